@@ -1,0 +1,40 @@
+# qlk-cosim: every target creates .venv and installs the project when missing.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+SCENARIO ?= sumo_scenarios/two_vehicles.sumocfg
+SEED   ?= 0
+
+.PHONY: install run test lint format bench precompute network sweep sweep-quick belief anytime clean
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	@touch $(STAMP)
+
+install: $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/qlk-cosim run --scenario $(SCENARIO) --planner qlk --seed $(SEED)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+format: $(STAMP)
+	$(BIN)/ruff check --fix .
+	$(BIN)/ruff format .
+
+bench: $(STAMP)
+	$(BIN)/python -m bench
+
+precompute: $(STAMP)
+	$(BIN)/qlk-cosim precompute
+
+clean:
+	rm -rf $(VENV) .cache .pytest_cache

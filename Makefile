@@ -38,3 +38,6 @@ precompute: $(STAMP)
 
 clean:
 	rm -rf $(VENV) .cache .pytest_cache
+
+network: $(STAMP)
+	cd sumo_scenarios && ../$(BIN)/netconvert -c road.netccfg

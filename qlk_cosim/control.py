@@ -1,0 +1,111 @@
+"""Low-level ego controller, run every SUMO step: PID on speed, lateral-offset tracking.
+
+The ego's own SUMO safety and lane-change logic is off (speed mode 32, lane-change mode
+0), so it can collide; the controller keeps the speed >= 0 itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class PidGains:
+    """Speed PID gains (acceleration m/s^2 per m/s of error, per m, per m/s^2)."""
+
+    kp: float = 2.0
+    ki: float = 0.1
+    kd: float = 0.0
+
+
+@dataclass(frozen=True)
+class PidState:
+    """Integrator and last error of the speed PID."""
+
+    integral: float = 0.0
+    last_error: float = 0.0
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Ego actuation limits from its vType: accel, decel (m/s^2, both > 0), lateral m/s."""
+
+    accel: float
+    decel: float
+    max_speed_lat: float
+
+
+def read_limits(conn: Any, vid: str) -> Limits:
+    """Read the actuation limits of vehicle ``vid``."""
+    return Limits(
+        accel=conn.vehicle.getAccel(vid),
+        decel=conn.vehicle.getDecel(vid),
+        max_speed_lat=conn.vehicle.getMaxSpeedLat(vid),
+    )
+
+
+def take_over(conn: Any, vid: str) -> None:
+    """Switch off SUMO's own safety checks and lane changing for ``vid``."""
+    conn.vehicle.setSpeedMode(vid, 32)
+    conn.vehicle.setLaneChangeMode(vid, 0)
+
+
+def pid_accel(
+    gains: PidGains,
+    state: PidState,
+    speed: float,
+    target: float,
+    limits: Limits,
+    step: float,
+) -> tuple[float, PidState]:
+    """Acceleration (m/s^2) toward ``target`` speed, clipped to the limits and to v >= 0."""
+    err = target - speed
+    integral = state.integral + err * step
+    deriv = (err - state.last_error) / step
+    a = gains.kp * err + gains.ki * integral + gains.kd * deriv
+    a = min(max(a, -limits.decel), limits.accel)
+    if speed + a * step < 0.0:
+        a = -speed / step
+    if a in (limits.accel, -limits.decel):
+        integral = state.integral  # anti-windup: no integration while saturated
+    return a, PidState(integral=integral, last_error=err)
+
+
+def lateral_offset(conn: Any, vid: str, lane_width: float) -> float:
+    """Offset (m) of ``vid`` from the ego-lane (index 0) centre, positive to the left."""
+    return conn.vehicle.getLateralLanePosition(vid) + conn.vehicle.getLaneIndex(vid) * lane_width
+
+
+def lateral_command(offset: float, target: float, tol: float = 0.01) -> float:
+    """Lateral distance (m) to request with changeSublane; 0 within ``tol`` of the target."""
+    d = target - offset
+    return 0.0 if abs(d) < tol else d
+
+
+@dataclass(frozen=True)
+class Targets:
+    """What the planner asked for: target speed (m/s) and lateral offset (m)."""
+
+    speed: float = 0.0
+    lateral: float = 0.0
+
+
+def apply(
+    conn: Any,
+    vid: str,
+    targets: Targets,
+    pid: PidState,
+    gains: PidGains,
+    limits: Limits,
+    lane_width: float,
+    step: float,
+) -> PidState:
+    """One controller step: set the acceleration and the lateral move; return the PID state."""
+    speed = conn.vehicle.getSpeed(vid)
+    a, pid = pid_accel(gains, pid, speed, targets.speed, limits, step)
+    conn.vehicle.setAcceleration(vid, a, step)
+    d = lateral_command(lateral_offset(conn, vid, lane_width), targets.lateral)
+    if d != 0.0:
+        conn.vehicle.changeSublane(vid, d)
+    return pid

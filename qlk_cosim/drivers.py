@@ -1,0 +1,157 @@
+"""Human behaviours in the target lane, applied every SUMO step (and every decision).
+
+- ``IdmDriver`` (aggressive): SUMO's IDM tracking its target speed; never yields (it
+  still brakes for an ego that is already in its lane, as IDM does for any leader).
+- ``YieldingDriver``: IDM, plus an explicit rule: while the ego is nudging or crossing
+  (not yet merged) and is at most ``yield_range`` m ahead of it, it slows below the
+  ego's speed to open a gap.
+- ``QlkDriver``: every decision period samples ACCEL/DECEL/KEEP (±1 m/s) from a
+  pluggable ``policy(state) -> probabilities`` and tracks that speed.
+
+All humans have SUMO's lane changing off (``setLaneChangeMode(h, 0)``) and the
+route files set ``lcCooperative``/``lcCooperativeSpeed``/``lcSpeedGain`` to 0, so the
+behaviour is ours and reproducible.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from planner.grid import GridState, HumanAction
+from qlk_cosim.mapping import Observation
+
+#: A ql-k policy: grid state -> probabilities over HumanAction (ACCEL, DECEL, KEEP).
+HumanPolicy = Callable[[GridState], Sequence[float]]
+
+
+class Driver(Protocol):
+    """A human driver: configured once, then called every decision and every step."""
+
+    vid: str
+
+    def setup(self, conn: Any) -> None: ...
+
+    def on_decision(self, state: GridState, rng: np.random.Generator) -> None: ...
+
+    def on_step(self, conn: Any, obs: Observation) -> None: ...
+
+
+@dataclass(frozen=True)
+class HumanParams:
+    """Per-episode human parameters: target speed (m/s), desired gap (m), IDM tau (s)."""
+
+    target_speed: float
+    gap: float
+    tau: float = 0.5
+
+
+def configure_idm(conn: Any, vid: str, p: HumanParams) -> None:
+    """Lane changes off; IDM desired speed = target; minGap so that the steady-state gap
+    at the target speed (minGap + tau·v) equals ``p.gap``."""
+    conn.vehicle.setLaneChangeMode(vid, 0)
+    conn.vehicle.setMaxSpeed(vid, max(p.target_speed, 0.1))
+    conn.vehicle.setMinGap(vid, max(0.5, p.gap - p.tau * p.target_speed))
+
+
+class IdmDriver:
+    """Aggressive human: IDM toward its target speed, never yields."""
+
+    def __init__(self, vid: str, params: HumanParams) -> None:
+        self.vid = vid
+        self.params = params
+
+    def setup(self, conn: Any) -> None:
+        configure_idm(conn, self.vid, self.params)
+
+    def on_decision(self, state: GridState, rng: np.random.Generator) -> None:
+        pass
+
+    def on_step(self, conn: Any, obs: Observation) -> None:
+        pass
+
+
+def yield_rule_fires(
+    obs: Observation, vid: str, yield_range: float, nudge_tol: float, merged_lat: float
+) -> bool:
+    """Whether human ``vid`` should yield: the ego is nudging or crossing (offset in
+    [nudge_tol, merged_lat)) and its front bumper is within [-2, yield_range] m ahead of the
+    human's front bumper (side by side up to just ahead)."""
+    human = next((h for h in obs.humans if h.vid == vid), None)
+    if human is None:
+        return False
+    ego = obs.ego
+    dx = ego.s - human.s
+    return nudge_tol <= ego.lat < merged_lat and -2.0 <= dx <= yield_range
+
+
+class YieldingDriver(IdmDriver):
+    """IDM human that slows down to let a nudging or crossing ego in."""
+
+    def __init__(
+        self,
+        vid: str,
+        params: HumanParams,
+        yield_range: float = 15.0,
+        nudge_tol: float = 0.4,
+        merged_lat: float = 3.0,
+        speed_margin: float = 1.5,
+    ) -> None:
+        super().__init__(vid, params)
+        self.yield_range = yield_range
+        self.nudge_tol = nudge_tol
+        self.merged_lat = merged_lat
+        self.speed_margin = speed_margin
+        self.yielding = False
+
+    def on_step(self, conn: Any, obs: Observation) -> None:
+        fire = yield_rule_fires(obs, self.vid, self.yield_range, self.nudge_tol, self.merged_lat)
+        if fire:
+            conn.vehicle.setSpeed(self.vid, max(0.0, obs.ego.speed - self.speed_margin))
+        elif self.yielding:
+            conn.vehicle.setSpeed(self.vid, -1)  # back to IDM
+        self.yielding = fire
+
+
+HUMAN_DV = {HumanAction.ACCEL: 1.0, HumanAction.DECEL: -1.0, HumanAction.KEEP: 0.0}
+
+
+def sample_action(probs: Sequence[float], rng: np.random.Generator) -> HumanAction:
+    """Sample a HumanAction from probabilities over (ACCEL, DECEL, KEEP)."""
+    p = np.asarray(probs, dtype=float)
+    if p.shape != (3,) or np.any(p < 0) or not np.isfinite(p).all() or p.sum() <= 0:
+        raise ValueError(f"policy must return 3 non-negative probabilities, got {probs!r}")
+    return HumanAction(int(rng.choice(3, p=p / p.sum())))
+
+
+class QlkDriver:
+    """Human driven by a policy over (ACCEL, DECEL, KEEP): ±1 m/s per decision period.
+
+    The target speed is tracked with ``setSpeed`` under SUMO's default speed mode, so the
+    human still never drives into its leader.
+    """
+
+    def __init__(self, vid: str, policy: HumanPolicy, v_max: float = 8.0) -> None:
+        self.vid = vid
+        self.policy = policy
+        self.v_max = v_max
+        self.target: float | None = None
+        self.last_action: HumanAction | None = None
+
+    def setup(self, conn: Any) -> None:
+        conn.vehicle.setLaneChangeMode(self.vid, 0)
+        self.target = float(round(conn.vehicle.getSpeed(self.vid)))
+
+    def on_decision(self, state: GridState, rng: np.random.Generator) -> None:
+        if state.human(self.vid) is None or self.target is None:
+            return
+        a = sample_action(self.policy(state), rng)
+        self.last_action = a
+        self.target = float(np.clip(self.target + HUMAN_DV[a], 0.0, self.v_max))
+
+    def on_step(self, conn: Any, obs: Observation) -> None:
+        if self.target is not None:
+            conn.vehicle.setSpeed(self.vid, self.target)

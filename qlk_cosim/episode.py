@@ -1,0 +1,301 @@
+"""The episode loop: every decision (dt = 1 s) observe -> map -> planner -> targets;
+every SUMO step (0.1 s) controller + drivers + metrics.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planner.grid import EgoAction, GridConfig, GridState
+from qlk_cosim import control
+from qlk_cosim.drivers import Driver, HumanParams, IdmDriver, YieldingDriver
+from qlk_cosim.mapping import Frame, Observation, observe, obstacle_distance, to_grid
+from qlk_cosim.metrics import (
+    Contact,
+    MetricsConfig,
+    ego_contacts,
+    merged,
+    min_gap,
+    stopped_time,
+    timed_out_near_obstacle,
+)
+from qlk_cosim.planners import Planner
+from qlk_cosim.randomize import Draw, draw, platoon_positions
+from qlk_cosim.scenario import Scenario, load_scenario
+from qlk_cosim.session import STEP_LENGTH, TimedConnection, open_session
+
+OUTCOMES = ("merge", "collision", "timeout")
+
+#: Builds the human drivers of an episode from the scenario and the seeded draw.
+DriverFactory = Callable[[Scenario, Draw], Sequence[Driver]]
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """Episode settings (s, m/s); ``yielding`` None = drawn from the seed."""
+
+    max_time: float = 60.0
+    decision_period: float = 1.0
+    grid: GridConfig = field(default_factory=GridConfig)
+    metrics: MetricsConfig = field(default_factory=MetricsConfig)
+    pid: control.PidGains = field(default_factory=control.PidGains)
+    yielding: bool | None = None
+    trace: bool = False
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """Outcome and measurements of one episode (s, m)."""
+
+    scenario: str
+    seed: int
+    yielding: bool
+    outcome: str
+    time_to_merge: float | None
+    collision: bool
+    collision_type: str
+    collision_with: str
+    timeout: bool
+    min_gap: float
+    decisions: int
+    mean_rollouts: float
+    mean_planner_time: float
+    sim_time: float
+    steps: int
+    wall_time: float
+    trace: tuple[dict[str, Any], ...] = ()
+
+
+def default_drivers(scenario: Scenario, d: Draw) -> list[Driver]:
+    """Aggressive or yielding IDM humans with the drawn target speeds and gaps."""
+    cls = YieldingDriver if d.yielding else IdmDriver
+    return [
+        cls(h.vid, HumanParams(target_speed=d.target_speeds[h.vid], gap=d.gaps[h.vid] or 7.5))
+        for h in scenario.humans
+    ]
+
+
+def insert_all(conn: Any, scenario: Scenario, max_steps: int = 50) -> None:
+    """Step until every vehicle of the scenario is in the network."""
+    wanted = {scenario.ego_id, *scenario.human_ids, *scenario.obstacle_ids}
+    for _ in range(max_steps):
+        conn.simulationStep()
+        if wanted <= set(conn.vehicle.getIDList()):
+            return
+    missing = wanted - set(conn.vehicle.getIDList())
+    raise RuntimeError(f"{scenario.sumocfg.name}: vehicles not inserted: {sorted(missing)}")
+
+
+def place_humans(conn: Any, scenario: Scenario, d: Draw) -> None:
+    """Move the followers of the platoon to the seeded gaps (lead stays at its departPos)."""
+    for vid, pos in platoon_positions(scenario, d).items():
+        lane = conn.vehicle.getLaneID(vid)
+        if abs(conn.vehicle.getLanePosition(vid) - pos) > 1e-6:
+            conn.vehicle.moveTo(vid, lane, max(pos, 0.0))
+
+
+def next_targets(
+    targets: control.Targets, committed: bool, action: EgoAction, cfg: GridConfig
+) -> tuple[control.Targets, bool]:
+    """Controller targets after an ego action (speed ±1 m/s; nudge; committed lane change)."""
+    speed = targets.speed
+    lateral = targets.lateral
+    if action == EgoAction.ACCEL:
+        speed = min(speed + 1.0, float(cfg.v_max))
+    elif action == EgoAction.DECEL:
+        speed = max(speed - 1.0, 0.0)
+    elif action == EgoAction.INDICATE and not committed:
+        lateral = cfg.nudge
+    elif action == EgoAction.LANE_CHANGE:
+        lateral = cfg.lane_width
+        committed = True
+    return control.Targets(speed=speed, lateral=lateral), committed
+
+
+def _trace_row(
+    obs: Observation, action: EgoAction | None, info: dict[str, Any] | None
+) -> dict[str, Any]:
+    row: dict[str, Any] = {
+        "time": round(obs.time, 3),
+        "ego_x": round(obs.ego.s, 3),
+        "ego_speed": round(obs.ego.speed, 3),
+        "ego_lat": round(obs.ego.lat, 3),
+        "action": "" if action is None else action.name,
+        "rollouts": "",
+        "planner_time": "",
+    }
+    if info is not None:
+        row["rollouts"] = info.get("rollouts", "")
+        row["planner_time"] = info.get("planner_time", "")
+        for vid, belief in (info.get("beliefs") or {}).items():
+            for k, p in belief.items():
+                row[f"belief_{vid}_k{k}"] = p
+    for h in obs.humans:
+        row[f"{h.vid}_x"] = round(h.s, 3)
+        row[f"{h.vid}_speed"] = round(h.speed, 3)
+    return row
+
+
+def run_episode(
+    conn: Any,
+    scenario: Scenario,
+    planner: Planner,
+    seed: int,
+    cfg: EpisodeConfig | None = None,
+    make_drivers: DriverFactory = default_drivers,
+) -> EpisodeResult:
+    """Run one episode on an open SUMO connection whose simulation has not been stepped."""
+    cfg = cfg or EpisodeConfig()
+    wall0 = time.perf_counter()
+    d = draw(scenario, seed, cfg.yielding)
+    rng = np.random.default_rng([seed, 1])  # human policies' sampling
+    mcfg = cfg.metrics
+    step = STEP_LENGTH
+    per_decision = max(1, int(round(cfg.decision_period / step)))
+
+    insert_all(conn, scenario)
+    place_humans(conn, scenario, d)
+    ego = scenario.ego_id
+    control.take_over(conn, ego)
+    limits = control.read_limits(conn, ego)
+    drivers = list(make_drivers(scenario, d))
+    for drv in drivers:
+        drv.setup(conn)
+    frame = Frame.from_conn(conn, scenario.lane_id(scenario.ego_lane))
+    planner.reset()
+
+    t0 = conn.simulation.getTime()
+    obs = observe(conn, scenario, frame)
+    targets, committed = control.Targets(), False
+    pid = control.PidState()
+    action: EgoAction | None = None
+    info: dict[str, Any] | None = None
+    rollouts: list[float] = []
+    ptimes: list[float] = []
+    decisions = 0
+    stopped = 0.0
+    gap = min_gap(obs)
+    contact: Contact | None = None
+    outcome = ""
+    time_to_merge: float | None = None
+    trace: list[dict[str, Any]] = []
+    k = 0
+    while True:
+        info = None
+        if k % per_decision == 0:
+            state: GridState = to_grid(obs, cfg.grid)
+            p0 = time.perf_counter()
+            decision = planner.act(state)
+            measured = time.perf_counter() - p0
+            info = dict(decision.info)
+            info.setdefault("planner_time", measured)
+            action = EgoAction(decision.action)
+            targets, committed = next_targets(targets, committed, action, cfg.grid)
+            for drv in drivers:
+                drv.on_decision(state, rng)
+            decisions += 1
+            rollouts.append(float(info.get("rollouts", 0) or 0))
+            ptimes.append(float(info["planner_time"]))
+        pid = control.apply(conn, ego, targets, pid, cfg.pid, limits, scenario.lane_width, step)
+        for drv in drivers:
+            drv.on_step(conn, obs)
+        conn.simulationStep()
+        k += 1
+        obs = observe(conn, scenario, frame)
+        if cfg.trace:
+            trace.append(_trace_row(obs, action, info))
+        gap = min(gap, min_gap(obs))
+        contacts = ego_contacts(obs.time, conn.simulation.getCollisions(), ego)
+        stopped = stopped_time(stopped, obs, step, mcfg)
+        elapsed = obs.time - t0
+        if contacts:
+            contact, outcome = contacts[0], "collision"
+        elif merged(obs, mcfg):
+            outcome, time_to_merge = "merge", elapsed
+        elif (
+            timed_out_near_obstacle(obs, obstacle_distance(obs), mcfg)
+            or stopped > mcfg.timeout_stopped
+            or elapsed >= cfg.max_time - 1e-9
+        ):
+            outcome = "timeout"
+        if outcome:
+            break
+    return EpisodeResult(
+        scenario=scenario.name,
+        seed=seed,
+        yielding=d.yielding,
+        outcome=outcome,
+        time_to_merge=time_to_merge,
+        collision=contact is not None,
+        collision_type="" if contact is None else contact.kind,
+        collision_with="" if contact is None else contact.other,
+        timeout=outcome == "timeout",
+        min_gap=gap,
+        decisions=decisions,
+        mean_rollouts=float(np.mean(rollouts)) if rollouts else 0.0,
+        mean_planner_time=float(np.mean(ptimes)) if ptimes else 0.0,
+        sim_time=round(obs.time - t0, 3),
+        steps=k,
+        wall_time=time.perf_counter() - wall0,
+        trace=tuple(trace),
+    )
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """An episode with the run's context: planner name, backend, SUMO's share of time (s)."""
+
+    planner: str
+    backend: str
+    episode: EpisodeResult
+    sumo_time: float
+
+    def row(self) -> dict[str, Any]:
+        """One tidy CSV row (no trace)."""
+        e = self.episode
+        return {
+            "scenario": e.scenario,
+            "planner": self.planner,
+            "seed": e.seed,
+            "backend": self.backend,
+            "yielding": e.yielding,
+            "outcome": e.outcome,
+            "time_to_merge": "" if e.time_to_merge is None else round(e.time_to_merge, 3),
+            "collision": e.collision,
+            "collision_type": e.collision_type,
+            "collision_with": e.collision_with,
+            "timeout": e.timeout,
+            "min_gap": round(e.min_gap, 3),
+            "decisions": e.decisions,
+            "mean_rollouts": round(e.mean_rollouts, 3),
+            "mean_planner_time": round(e.mean_planner_time, 6),
+            "sim_time": e.sim_time,
+            "wall_time": round(e.wall_time, 4),
+            "sumo_time": round(self.sumo_time, 4),
+        }
+
+
+def run(
+    scenario: str | Path | Scenario,
+    planner: Planner,
+    planner_name: str,
+    seed: int,
+    cfg: EpisodeConfig | None = None,
+    backend: str = "libsumo",
+    gui: bool = False,
+    make_drivers: DriverFactory = default_drivers,
+) -> RunResult:
+    """Load the scenario, open SUMO, run one episode, close SUMO."""
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    with open_session(sc.sumocfg, seed, backend=backend, gui=gui) as session:
+        conn = TimedConnection(session.conn)
+        result = run_episode(conn, sc, planner, seed, cfg, make_drivers)
+        return RunResult(
+            planner=planner_name, backend=session.backend, episode=result, sumo_time=conn.seconds
+        )

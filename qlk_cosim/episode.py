@@ -93,11 +93,15 @@ def insert_all(conn: Any, scenario: Scenario, max_steps: int = 50) -> None:
 
 
 def place_humans(conn: Any, scenario: Scenario, d: Draw) -> None:
-    """Move the followers of the platoon to the seeded gaps (lead stays at its departPos)."""
+    """Move the followers of the platoon to the seeded gaps (lead stays at its departPos).
+
+    moveTo takes effect in the next simulationStep, which this function performs.
+    """
     for vid, pos in platoon_positions(scenario, d).items():
         lane = conn.vehicle.getLaneID(vid)
         if abs(conn.vehicle.getLanePosition(vid) - pos) > 1e-6:
             conn.vehicle.moveTo(vid, lane, max(pos, 0.0))
+    conn.simulationStep()
 
 
 def next_targets(
@@ -160,9 +164,10 @@ def run_episode(
     per_decision = max(1, int(round(cfg.decision_period / step)))
 
     insert_all(conn, scenario)
-    place_humans(conn, scenario, d)
     ego = scenario.ego_id
     control.take_over(conn, ego)
+    conn.vehicle.setAcceleration(ego, 0.0, step)  # hold the ego while humans are placed
+    place_humans(conn, scenario, d)
     limits = control.read_limits(conn, ego)
     drivers = list(make_drivers(scenario, d))
     for drv in drivers:

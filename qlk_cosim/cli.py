@@ -1,0 +1,108 @@
+"""The ``qlk-cosim`` command line: ``run`` one episode; ``precompute`` (planner side)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from qlk_cosim.episode import EpisodeConfig, run
+from qlk_cosim.planners import make_planner, planner_names
+from qlk_cosim.records import append_row, write_rows
+from qlk_cosim.scenario import ScenarioError, load_scenario
+
+EXIT_USAGE = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="qlk-cosim",
+        description="Game-theoretic (ql-k) lane-change planner co-simulated with SUMO.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    r = sub.add_parser(
+        "run",
+        help="run one episode and append a row to a CSV",
+        description="Run one episode: the ego must leave its lane before the stopped vehicle.",
+    )
+    r.add_argument("--scenario", required=True, help="path of a .sumocfg (sumo_scenarios/)")
+    r.add_argument(
+        "--planner", required=True, help=f"planner name ({', '.join(planner_names())}, ...)"
+    )
+    r.add_argument("--seed", type=int, default=0, help="seed of SUMO and the scenario draw")
+    r.add_argument(
+        "--yielding",
+        choices=("yes", "no"),
+        default=None,
+        help="force the humans to yield or not (default: drawn from the seed)",
+    )
+    r.add_argument("--trace", default=None, help="write a per-step trace CSV here")
+    r.add_argument("--backend", choices=("libsumo", "traci"), default="libsumo")
+    r.add_argument("--gui", action="store_true", help="open sumo-gui (implies traci)")
+    r.add_argument("--csv", default="results/runs_cli.csv", help="append the result row here")
+    r.add_argument("--max-time", type=float, default=60.0, help="episode limit (s)")
+    p = sub.add_parser("precompute", help="build the planner's cached ql-k Q tables")
+    p.add_argument("rest", nargs=argparse.REMAINDER, help="options for the planner side")
+    return parser
+
+
+def _run(args: argparse.Namespace) -> int:
+    try:
+        scenario = load_scenario(args.scenario)
+    except ScenarioError as exc:
+        print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        planner = make_planner(args.planner, args.seed)
+    except KeyError as exc:
+        print(f"qlk-cosim: error: --planner: {exc.args[0]}", file=sys.stderr)
+        return EXIT_USAGE
+    cfg = EpisodeConfig(
+        max_time=args.max_time,
+        yielding=None if args.yielding is None else args.yielding == "yes",
+        trace=args.trace is not None,
+    )
+    if args.max_time <= 0:
+        print("qlk-cosim: error: --max-time must be > 0", file=sys.stderr)
+        return EXIT_USAGE
+    result = run(scenario, planner, args.planner, args.seed, cfg, args.backend, args.gui)
+    row = result.row()
+    append_row(args.csv, row)
+    if args.trace:
+        write_rows(args.trace, list(result.episode.trace))
+    e = result.episode
+    ttm = "-" if e.time_to_merge is None else f"{e.time_to_merge:.1f}s"
+    print(
+        f"{e.scenario} planner={args.planner} seed={e.seed} yielding={e.yielding}: "
+        f"{e.outcome} (merge {ttm}, collision {e.collision_type or 'none'}, "
+        f"min gap {e.min_gap:.2f} m, {e.decisions} decisions, wall {e.wall_time:.2f} s)"
+    )
+    return 0
+
+
+def _precompute(args: argparse.Namespace) -> int:
+    try:
+        from planner.levelk import precompute_cli
+    except ImportError:
+        print(
+            "qlk-cosim: error: precompute: planner.levelk.precompute_cli is not available",
+            file=sys.stderr,
+        )
+        return EXIT_USAGE
+    return int(precompute_cli(args) or 0)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit code (2 for bad input)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    if args.command == "run":
+        return _run(args)
+    return _precompute(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,45 @@
+"""Shared helpers for the co-simulation tests (scenario copies, scripted planners)."""
+
+from __future__ import annotations
+
+import re
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+from planner.grid import EgoAction, GridState
+from qlk_cosim.planners import Decision
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "sumo_scenarios"
+CONFIGS = ("one_vehicle", "two_vehicles", "six_vehicles")
+
+
+def copy_scenario(tmp: Path, name: str = "one_vehicle", drop: str = "") -> Path:
+    """Copy a scenario into ``tmp``; ``drop`` is a regex of vehicle ids to remove."""
+    cfg = SCENARIOS / f"{name}.sumocfg"
+    rou = re.search(r'route-files value="([^"]+)"', cfg.read_text()).group(1)
+    shutil.copy(SCENARIOS / "road.net.xml", tmp / "road.net.xml")
+    shutil.copy(cfg, tmp / cfg.name)
+    text = (SCENARIOS / rou).read_text()
+    if drop:
+        text = re.sub(
+            rf'\s*<vehicle id="(?:{drop})"[^>]*?(/>|>.*?</vehicle>)', "", text, flags=re.S
+        )
+    (tmp / rou).write_text(text)
+    return tmp / cfg.name
+
+
+@dataclass
+class Scripted:
+    """A planner that plays a fixed action until the ego speed reaches ``cruise``."""
+
+    action: EgoAction = EgoAction.KEEP
+    cruise: int = 5
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, state: GridState) -> Decision:
+        if state.ego_v < self.cruise:
+            return Decision(EgoAction.ACCEL, {"rollouts": 1})
+        return Decision(self.action, {"rollouts": 1, "beliefs": {"h0": {1: 0.5, 2: 0.5}}})

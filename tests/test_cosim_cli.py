@@ -1,0 +1,42 @@
+"""The qlk-cosim CLI entry function: a run writes a row; bad input exits with 2."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+from cosim_helpers import SCENARIOS, copy_scenario
+
+from qlk_cosim.cli import main
+
+
+@pytest.mark.sumo
+def test_run_appends_a_tidy_row_and_writes_a_trace(tmp_path, capsys) -> None:
+    out, trace = tmp_path / "runs.csv", tmp_path / "trace.csv"
+    args = ["run", "--scenario", str(SCENARIOS / "one_vehicle.sumocfg"), "--planner", "scripted"]
+    args += ["--seed", "1", "--csv", str(out), "--trace", str(trace), "--max-time", "10"]
+    assert main(args) == 0
+    assert main(args) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 2
+    assert rows[0]["outcome"] in ("merge", "collision", "timeout")
+    assert rows[0]["scenario"] == "one_vehicle" and rows[0]["planner"] == "scripted"
+    assert "one_vehicle planner=scripted seed=1" in capsys.readouterr().out
+    assert trace.read_text().startswith("time,ego_x,ego_speed,ego_lat,action")
+
+
+def test_bad_scenario_file_exits_2_naming_file_and_field(tmp_path, capsys) -> None:
+    cfg = copy_scenario(tmp_path, "six_vehicles", drop="ego")
+    code = main(["run", "--scenario", str(cfg), "--planner", "scripted", "--csv", "x.csv"])
+    assert code == 2
+    assert "six.rou.xml: no vehicle with vType param qlk.role=ego" in capsys.readouterr().err
+
+
+def test_unknown_planner_exits_2(capsys) -> None:
+    code = main(["run", "--scenario", str(SCENARIOS / "one_vehicle.sumocfg"), "--planner", "zz"])
+    assert code == 2
+    assert "unknown name 'zz'" in capsys.readouterr().err
+
+
+def test_missing_arguments_exit_2() -> None:
+    assert main(["run"]) == 2

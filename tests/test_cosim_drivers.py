@@ -1,0 +1,55 @@
+"""Human drivers on real libsumo: ql-k policy plug-in, yielding vs aggressive."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from cosim_helpers import SCENARIOS, Scripted
+
+from planner.grid import EgoAction, GridState, HumanAction
+from qlk_cosim.drivers import QlkDriver, sample_action
+from qlk_cosim.episode import EpisodeConfig, run
+
+
+def test_sample_action_follows_a_deterministic_policy_and_rejects_bad_ones() -> None:
+    rng = np.random.default_rng(0)
+    assert sample_action([0.0, 1.0, 0.0], rng) == HumanAction.DECEL
+    with pytest.raises(ValueError, match="3 non-negative probabilities"):
+        sample_action([0.5, 0.5], rng)
+
+
+@pytest.mark.sumo
+def test_qlk_driver_accelerates_one_m_s_per_decision_under_an_accel_policy() -> None:
+    seen: list[GridState] = []
+
+    def always_accel(state: GridState) -> list[float]:
+        seen.append(state)
+        return [1.0, 0.0, 0.0]
+
+    def drivers(scenario, d):
+        return [QlkDriver("h0", always_accel)]
+
+    cfg = EpisodeConfig(trace=True, max_time=4.0)
+    r = run(
+        SCENARIOS / "one_vehicle.sumocfg",
+        Scripted(EgoAction.KEEP, 0),
+        "k",
+        0,
+        cfg,
+        "libsumo",
+        make_drivers=drivers,
+    )
+    assert len(seen) == 4 and seen[0].human("h0") is not None
+    # 3 m/s at the start, +1 m/s per decision; IDM accel 2 m/s^2 tracks each within 0.5 s
+    assert r.episode.trace[-1]["h0_speed"] == pytest.approx(3.0 + len(seen), abs=0.1)
+
+
+@pytest.mark.sumo
+@pytest.mark.parametrize(("yielding", "passes"), [(True, False), (False, True)])
+def test_follower_yields_to_a_nudging_ego_only_when_yielding(yielding: bool, passes: bool) -> None:
+    # the ego stands still and nudges; h1 comes from behind in the target lane
+    cfg = EpisodeConfig(trace=True, max_time=12.0, yielding=yielding)
+    r = run(SCENARIOS / "two_vehicles.sumocfg", Scripted(EgoAction.INDICATE, 0), "n", 1, cfg)
+    last = r.episode.trace[-1]
+    assert (last["h1_x"] > last["ego_x"]) is passes
+    assert not r.episode.collision

@@ -1,0 +1,87 @@
+"""Co-simulation benchmark: wall time, real-time factor and SUMO's share per scenario.
+
+Run: ``.venv/bin/python bench/bench_cosim.py [--planner NAME] [--backend libsumo|traci]``.
+SUMO's share is the time spent inside simulationStep and TraCI calls over the episode's
+wall time (measured by wrapping the connection).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from qlk_cosim.episode import EpisodeConfig, run
+from qlk_cosim.planners import make_planner
+from qlk_cosim.session import open_session
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "sumo_scenarios"
+CONFIGS = ("one_vehicle", "two_vehicles", "six_vehicles")
+
+
+def bench_cosim(
+    planner: str = "scripted",
+    seeds: Sequence[int] = (0, 1, 2),
+    backend: str = "libsumo",
+    cfg: EpisodeConfig | None = None,
+    configs: Sequence[str] = CONFIGS,
+) -> list[dict[str, Any]]:
+    """One row per scenario: episodes, steps, wall time (s), real-time factor, SUMO share."""
+    rows = []
+    for name in configs:
+        wall = sim = sumo = 0.0
+        steps = 0
+        for seed in seeds:
+            r = run(
+                SCENARIOS / f"{name}.sumocfg",
+                make_planner(planner, seed),
+                planner,
+                seed,
+                cfg,
+                backend,
+            )
+            wall += r.episode.wall_time
+            sim += r.episode.sim_time
+            sumo += r.sumo_time
+            steps += r.episode.steps
+        rows.append(
+            {
+                "scenario": name,
+                "planner": planner,
+                "backend": backend,
+                "episodes": len(seeds),
+                "steps": steps,
+                "wall_time": round(wall, 4),
+                "steps_per_s": round(steps / wall, 1),
+                "real_time_factor": round(sim / wall, 1),
+                "sumo_share": round(sumo / wall, 3),
+            }
+        )
+    return rows
+
+
+def raw_steps_per_second(backend: str = "libsumo", steps: int = 600) -> float:
+    """SUMO steps/s of six_vehicles with nothing but simulationStep (no TraCI getters)."""
+    with open_session(SCENARIOS / "six_vehicles.sumocfg", 0, backend=backend) as s:
+        s.conn.simulationStep()
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            s.conn.simulationStep()
+        return steps / (time.perf_counter() - t0)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--planner", default="scripted")
+    ap.add_argument("--backend", default="libsumo", choices=("libsumo", "traci"))
+    ap.add_argument("--seeds", type=int, default=3)
+    args = ap.parse_args(argv)
+    print(f"raw simulationStep: {raw_steps_per_second(args.backend):.0f} steps/s")
+    for row in bench_cosim(args.planner, range(args.seeds), args.backend):
+        print(row)
+
+
+if __name__ == "__main__":
+    main()

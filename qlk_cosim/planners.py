@@ -98,10 +98,35 @@ def _scripted(cls: type) -> Callable[..., Planner]:
     return factory
 
 
+def _qlk(phi: float | None) -> Callable[..., Planner]:
+    """ql-k planner factory; ``phi=None`` keeps the default information-gain weight.
+
+    Keyword arguments: ``budget_seconds`` (s), ``budget_rollouts`` (count), and any
+    ``MctsConfig`` field (``horizon``, ``gamma``, ``c_uct``, ``phi``...).
+    """
+
+    def factory(seed: int, **kw: Any) -> Planner:
+        from dataclasses import fields, replace
+
+        from planner.agent import PlannerConfig, QlkPlanner
+        from planner.mcts import MctsConfig
+
+        base = PlannerConfig()
+        mcts_names = {f.name for f in fields(MctsConfig)}
+        mcts_kw = {k: kw.pop(k) for k in list(kw) if k in mcts_names}
+        if phi is not None:
+            mcts_kw["phi"] = phi
+        cfg = replace(base, mcts=replace(base.mcts, **mcts_kw), **kw)
+        return QlkPlanner(cfg, seed=seed)
+
+    return factory
+
+
 def _factories() -> dict[str, Callable[..., Planner]]:
-    """Registered planner names -> ``factory(seed, **kw)``; the planner package adds its own
-    entries here (e.g. ``qlk``, ``qlk-noig``)."""
+    """Registered planner names -> ``factory(seed, **kw)``."""
     return {
+        "qlk": _qlk(None),
+        "qlk-noig": _qlk(0.0),
         "keep-lane": _scripted(KeepLanePlanner),
         "always-merge": _scripted(AlwaysMergePlanner),
         "scripted": _scripted(GapMergePlanner),

@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Two humans in the target lane.
      Roles come from the vType param qlk.role (ego | human | obstacle); see README.md.
-     Ego front bumper at 80 m on lane 0; stopped car rear bumper 100 m ahead (180 m), bicycle
-     just in front of it; humans on lane 1 at 3 m/s, lead 2 m ahead of the ego, followers behind
+     Ego front bumper at 100 m on lane 0; stopped car rear bumper 100 m ahead (200 m), bicycle
+     just in front of it; humans on lane 1 at 3 m/s, lead 8 m behind the ego, followers behind
      (the runner re-places the followers at seeded gaps after the first step). -->
 <routes xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/routes_file.xsd">
     <vType id="ego_type" vClass="passenger" length="5.00" width="1.80" minGap="0.50" accel="3.0" decel="5.0"
@@ -29,15 +29,15 @@
         <param key="qlk.role" value="obstacle"/>
     </vType>
     <route id="r" edges="road"/>
-    <vehicle id="stopped" type="stopped_car_type" route="r" depart="0" departLane="0" departPos="185.00"
+    <vehicle id="stopped" type="stopped_car_type" route="r" depart="0" departLane="0" departPos="205.00"
              departSpeed="0">
-        <stop lane="road_0" endPos="185.00" duration="100000" parking="false"/>
+        <stop lane="road_0" endPos="205.00" duration="100000" parking="false"/>
     </vehicle>
-    <vehicle id="bicycle" type="bicycle_type" route="r" depart="0" departLane="0" departPos="187.60"
+    <vehicle id="bicycle" type="bicycle_type" route="r" depart="0" departLane="0" departPos="207.60"
              departSpeed="0">
-        <stop lane="road_0" endPos="187.60" duration="100000" parking="false"/>
+        <stop lane="road_0" endPos="207.60" duration="100000" parking="false"/>
     </vehicle>
-    <vehicle id="ego" type="ego_type" route="r" depart="0" departLane="0" departPos="80.00" departSpeed="0"/>
-    <vehicle id="h0" type="human_type" route="r" depart="0" departLane="1" departPos="82.00" departSpeed="3.00"/>
-    <vehicle id="h1" type="human_type" route="r" depart="0" departLane="1" departPos="69.50" departSpeed="3.00"/>
+    <vehicle id="ego" type="ego_type" route="r" depart="0" departLane="0" departPos="100.00" departSpeed="0"/>
+    <vehicle id="h0" type="human_type" route="r" depart="0" departLane="1" departPos="92.00" departSpeed="3.00"/>
+    <vehicle id="h1" type="human_type" route="r" depart="0" departLane="1" departPos="79.50" departSpeed="3.00"/>
 </routes>

@@ -49,7 +49,7 @@ def test_ego_driven_into_stopped_vehicle_is_a_rear_end_collision(tmp_path) -> No
 def test_cutting_in_beside_a_human_is_a_side_collision(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    rou.write_text(rou.read_text().replace('departPos="82.00"', 'departPos="78.00"'))
+    rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="100.00"'))
     ecfg = EpisodeConfig(yielding=False)
     r = run(cfg, make_planner("always-merge", 0), "am", 0, ecfg).episode
     assert r.outcome == "collision"

@@ -83,5 +83,5 @@ def test_known_sumo_positions_map_to_the_expected_grid_state() -> None:
         state = to_grid(obs, CFG)
     assert obs.ego.s == pytest.approx(100.0, abs=0.05)
     assert state.ego_v == 0 and state.ego_lat == 0
-    assert state.obstacle_d == 80  # stopped car rear bumper at 180 m
+    assert state.obstacle_d == 100  # stopped car rear bumper at 200 m
     assert state.humans == (Human("h0", 10, 3, 1),)

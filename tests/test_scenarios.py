@@ -70,7 +70,7 @@ def test_draw_is_reproducible_and_within_ranges() -> None:
     assert all(5.0 <= g <= 10.0 for vid, g in a.gaps.items() if vid != "h0")
     assert draw(sc, 7, yielding=True).yielding is True
     pos = platoon_positions(sc, a)
-    assert pos["h0"] == 82.0
+    assert abs(pos["h0"] - 92.0) <= 4.0
     assert pos["h0"] - 5.0 - pos["h1"] == pytest.approx(a.gaps["h1"])
 
 

@@ -1,0 +1,130 @@
+"""The ql-k planner as an agent: beliefs across steps, opponent selection, MCTS.
+
+Each decision step, ``act(state)``: (1) updates the belief of every target-lane human
+seen in the previous and the current state from its observed action (speed change);
+(2) selects the opponents; (3) reuses the matching subtree or starts a fresh root;
+(4) searches within the budget and returns a :class:`Decision`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner import belief as bl
+from planner.grid import EgoAction, GridConfig, GridState
+from planner.levelk import QTables, load_or_build
+from planner.mcts import MCTS, Budget, MctsConfig
+from planner.opponents import select_opponents
+from planner.policy import PolicyTable
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Everything that defines a ql-k planner (units: s, m, m/s)."""
+
+    grid: GridConfig = field(default_factory=GridConfig)
+    mcts: MctsConfig = field(default_factory=MctsConfig)
+    k_max: int = 2
+    lambdas: tuple[float, ...] = (1.0, 3.0, 5.0)
+    budget_seconds: float | None = 1.0
+    budget_rollouts: int | None = None
+
+    @property
+    def budget(self) -> Budget:
+        return Budget(self.budget_seconds, self.budget_rollouts)
+
+
+@dataclass(frozen=True)
+class Decision:
+    """An ego action and what led to it (rollouts, seconds, beliefs over k per human)."""
+
+    action: EgoAction
+    info: dict
+
+
+class QlkPlanner:
+    """Game-theoretic planner with ql-k opponents and active learning (phi > 0)."""
+
+    def __init__(
+        self,
+        config: PlannerConfig | None = None,
+        seed: int = 0,
+        tables: QTables | None = None,
+    ):
+        self.config = config or PlannerConfig()
+        cfg = self.config
+        self.tables = tables or load_or_build(cfg.grid, cfg.k_max)
+        if self.tables.k_max != cfg.k_max or self.tables.cfg != cfg.grid:
+            raise ValueError("Q tables were built for another grid config or k_max")
+        self.policies = PolicyTable(self.tables, cfg.lambdas)
+        self.seed = seed
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget beliefs and the tree; restart the random stream from the seed."""
+        self.rng = np.random.default_rng(self.seed)
+        self.tree = MCTS(self.config.grid, self.policies, self.config.mcts, self.rng)
+        self.beliefs: dict[str, bl.Belief] = {}
+        self._prev: GridState | None = None
+        self._prev_action: EgoAction | None = None
+        self._prev_opponents: tuple[str, ...] = ()
+
+    def belief_k(self, vid: str) -> dict[int, float]:
+        b = self.beliefs.get(vid) or bl.uniform(len(self.policies.thetas))
+        return bl.marginal_k(b, self.policies.thetas)
+
+    def observe(self, prev: GridState, now: GridState) -> dict[str, int]:
+        """Bayes-update the beliefs of target-lane humans seen in both states."""
+        space = self.tables.space
+        before = {h.vid: h for h in prev.humans if h.lane == 1}
+        actions: dict[str, int] = {}
+        floor = self.config.mcts.likelihood_floor
+        for h in now.humans:
+            p = before.get(h.vid)
+            if p is None or h.lane != 1:
+                continue
+            a = bl.observed_action(p.v, h.v)
+            rows = self.policies.rows(
+                space.index(prev.ego_lat, prev.ego_v, p.x, p.v, prev.obstacle_d)
+            )
+            b = self.beliefs.get(h.vid) or bl.uniform(len(rows))
+            self.beliefs[h.vid] = bl.update(b, rows, a, floor)
+            actions[h.vid] = a
+        return actions
+
+    def observe_last(self, state: GridState) -> None:
+        """Update the beliefs from the last decision's state to ``state`` (episode end)."""
+        if self._prev is not None:
+            self.observe(self._prev, state)
+            self._prev = state
+            self._prev_action = None
+
+    def act(self, state: GridState) -> Decision:
+        """Choose the ego action for ``state`` (see the module docstring)."""
+        observed: dict[str, int] = {}
+        if self._prev is not None:
+            observed = self.observe(self._prev, state)
+            if self._prev_action is not None:
+                opp_acts = tuple(observed.get(v, -1) for v in self._prev_opponents)
+                self.tree.advance(self._prev_action, opp_acts)
+        n_theta = len(self.policies.thetas)
+        for h in state.humans:
+            if h.lane == 1 and h.vid not in self.beliefs:
+                self.beliefs[h.vid] = bl.uniform(n_theta)
+        opponents = select_opponents(state)
+        result = self.tree.search(state, opponents, self.beliefs, self.config.budget)
+        self._prev = state
+        self._prev_action = result.action
+        self._prev_opponents = opponents
+        info = {
+            "rollouts": result.rollouts,
+            "planner_s": result.seconds,
+            "reused": result.reused,
+            "opponents": opponents,
+            "values": result.values,
+            "visits": result.visits,
+            "beliefs": {vid: self.belief_k(vid) for vid in self.beliefs},
+        }
+        return Decision(result.action, info)

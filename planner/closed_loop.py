@@ -1,0 +1,121 @@
+"""Closed loop on the grid model alone: the ego planner against simulated ql-k humans.
+
+The world keeps absolute positions (m); each step it shows the planner the ego-centred
+:class:`GridState` (humans within the window), applies the planner's action and each
+human's action sampled from its true ql-k policy, and stops at a merge, a collision, a
+failure (within d_fail of the obstacle unmerged) or after ``max_steps``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.grid import EgoAction, GridState, Human, step_raw
+from planner.policy import quantal
+
+
+@dataclass(frozen=True)
+class TrueHuman:
+    """A simulated human: front-bumper x (m, world frame), speed (m/s), level k, lambda."""
+
+    vid: str
+    x: int
+    v: int
+    k: int
+    lam: float
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    t: int
+    action: EgoAction
+    ego_v: int
+    ego_lat: int
+    obstacle_d: int
+    human_actions: dict[str, int]
+    beliefs: dict[str, dict[int, float]]
+    rollouts: int
+
+
+@dataclass(frozen=True)
+class ClosedLoopResult:
+    outcome: str  # "merged" | "collision" | "failed" | "max_steps"
+    steps: int
+    records: tuple[StepRecord, ...]
+    final_beliefs: dict[str, dict[int, float]]
+
+
+def human_policy(tables, h_x: int, h_v: int, k: int, lam: float, ego_lat, ego_v, d) -> np.ndarray:
+    """The true ql-k policy of a target-lane human relative to the ego (rel = h_x)."""
+    idx = tables.space.index(ego_lat, ego_v, h_x, h_v, d)
+    return quantal(tables.human[k][idx], lam)
+
+
+def run_closed_loop(
+    planner,
+    humans: tuple[TrueHuman, ...],
+    rng: np.random.Generator,
+    ego_v: int = 0,
+    obstacle_d: int = 60,
+    max_steps: int = 40,
+    stop_on_merge: bool = True,
+) -> ClosedLoopResult:
+    """Run one grid episode. ``planner`` has ``reset()``, ``act(GridState)``, ``tables``."""
+    cfg = planner.config.grid
+    tables = planner.tables
+    planner.reset()
+    ex, ev, lat, d = 0, ego_v, 0, obstacle_d
+    hx = [h.x for h in humans]
+    hv = [h.v for h in humans]
+    records = []
+    outcome = "max_steps"
+    w = cfg.window_cells
+    for t in range(max_steps):
+        visible = tuple(
+            Human(h.vid, x - ex, v, 1)
+            for h, x, v in zip(humans, hx, hv, strict=True)
+            if abs(x - ex) <= w
+        )
+        state = GridState(ev, lat, d, visible)
+        decision = planner.act(state)
+        acts = []
+        for h, x, v in zip(humans, hx, hv, strict=True):
+            p = human_policy(tables, x - ex, v, h.k, h.lam, lat, ev, d)
+            acts.append(int(rng.choice(3, p=p)))
+        a = decision.action
+        ex, ev, lat, d, nx, nv, _, collision, merged, failed = step_raw(
+            cfg, ex, ev, lat, d, tuple(hx), tuple(hv), (1,) * len(humans), a, tuple(acts)
+        )
+        hx, hv = list(nx), list(nv)
+        records.append(
+            StepRecord(
+                t,
+                a,
+                ev,
+                lat,
+                d,
+                {h.vid: ac for h, ac in zip(humans, acts, strict=True)},
+                decision.info["beliefs"],
+                decision.info["rollouts"],
+            )
+        )
+        if collision:
+            outcome = "collision"
+            break
+        if failed:
+            outcome = "failed"
+            break
+        if merged and stop_on_merge:
+            outcome = "merged"
+            break
+    # One last observation so the final human actions enter the beliefs.
+    visible = tuple(
+        Human(h.vid, x - ex, v, 1)
+        for h, x, v in zip(humans, hx, hv, strict=True)
+        if abs(x - ex) <= w
+    )
+    planner.observe_last(GridState(ev, lat, d, visible))
+    final = {h.vid: planner.belief_k(h.vid) for h in humans}
+    return ClosedLoopResult(outcome, len(records), tuple(records), final)

@@ -1,0 +1,328 @@
+"""The 40 m two-lane grid model: configuration, state, actions and the step function.
+
+Frame: longitudinal positions are the *front bumper* in metres (integer cells of
+``cell`` m) relative to the ego's front bumper at the current root, so the ego is at 0.
+Lane 0 is the ego lane, lane 1 the target lane. The ego's lateral offset from the
+ego-lane centre is counted in units of ``lat_unit`` (0.5 m): 0 = centred, 1 = nudged,
+``merge_units`` (6) and more = merged (within ``merge_tol`` of the target-lane centre).
+
+Dynamics per decision period ``dt`` (semi-implicit Euler, so positions stay integer):
+``v' = clip(v + a, 0, v_max)``, ``x' = x + v' dt``. Within the step, positions are
+interpolated linearly in time and the ego's lateral offset moves at ``lat_speed``;
+collisions are checked analytically over the whole step, so no vehicle can tunnel
+through another between two grid instants.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+
+class EgoAction(IntEnum):
+    """Ego actions: speed ±1 m/s, keep, nudge 0.5 m toward the target lane, lane change."""
+
+    ACCEL = 0
+    DECEL = 1
+    KEEP = 2
+    INDICATE = 3
+    LANE_CHANGE = 4
+
+
+class HumanAction(IntEnum):
+    """Human actions: speed ±1 m/s or keep."""
+
+    ACCEL = 0
+    DECEL = 1
+    KEEP = 2
+
+
+EGO_ACTIONS: tuple[EgoAction, ...] = tuple(EgoAction)
+HUMAN_ACTIONS: tuple[HumanAction, ...] = tuple(HumanAction)
+#: Speed change (m/s per step) of each action index; ego indices 3 and 4 keep speed.
+EGO_DV: tuple[int, ...] = (1, -1, 0, 0, 0)
+HUMAN_DV: tuple[int, ...] = (1, -1, 0)
+
+
+@dataclass(frozen=True)
+class GridConfig:
+    """Geometry, dynamics and rewards of the grid game (units: m, m/s, s)."""
+
+    half_window: float = 20.0
+    cell: float = 1.0
+    v_max: int = 8
+    dt: float = 1.0
+    car_length: float = 5.0
+    lane_width: float = 3.5
+    car_width: float = 1.8
+    lat_unit: float = 0.5
+    nudge: float = 0.5
+    lat_speed: float = 2.5
+    merge_tol: float = 0.5
+    d_fail: float = 10.0
+    d_max: int = 30
+    # Human desired speed and headway (safe gap = v * headway_time + standstill_gap).
+    v_des: int = 5
+    headway_time: float = 1.0
+    standstill_gap: float = 2.0
+    # Rewards.
+    ego_step_reward: float = -1.0
+    ego_collision_reward: float = -20.0
+    ego_fail_reward: float = -10.0
+    human_speed_weight: float = 2.0
+    human_headway_weight: float = 2.0
+    human_collision_reward: float = -10.0
+    gamma: float = 0.9
+
+    def __post_init__(self) -> None:
+        checks = {
+            "half_window": self.half_window > 0,
+            "cell": self.cell > 0,
+            "v_max": self.v_max >= 1,
+            "dt": self.dt > 0,
+            "car_length": self.car_length > 0,
+            "lane_width": self.lane_width > self.car_width > 0,
+            "lat_unit": self.lat_unit > 0,
+            "nudge": 0 < self.nudge < self.lane_width,
+            "lat_speed": self.lat_speed > 0,
+            "merge_tol": 0 <= self.merge_tol < self.lane_width,
+            "d_max": self.d_max >= 1,
+            "v_des": 0 <= self.v_des <= self.v_max,
+            "gamma": 0 < self.gamma < 1,
+        }
+        bad = [name for name, ok in checks.items() if not ok]
+        if bad:
+            raise ValueError(f"GridConfig: invalid field(s) {', '.join(bad)}")
+
+    @property
+    def window_cells(self) -> int:
+        """Half window in cells: humans with |x| <= this are in the game."""
+        return int(round(self.half_window / self.cell))
+
+    @property
+    def lat_target_units(self) -> int:
+        """Lateral offset (units) of the target-lane centre."""
+        return int(round(self.lane_width / self.lat_unit))
+
+    @property
+    def nudge_units(self) -> int:
+        return int(round(self.nudge / self.lat_unit))
+
+    @property
+    def merge_units(self) -> int:
+        """Smallest lateral offset (units) that counts as merged."""
+        return int(math.ceil((self.lane_width - self.merge_tol) / self.lat_unit - 1e-9))
+
+    @property
+    def lat_step_units(self) -> int:
+        """Lateral distance covered in one decision period (units)."""
+        return int(math.floor(self.lat_speed * self.dt / self.lat_unit + 1e-9))
+
+    @property
+    def y_enter_target(self) -> float:
+        """Offset (m) beyond which the ego's body overlaps the target lane."""
+        return self.lane_width / 2 - self.car_width / 2
+
+    @property
+    def y_leave_ego(self) -> float:
+        """Offset (m) beyond which the ego's body has left the ego lane."""
+        return self.lane_width / 2 + self.car_width / 2
+
+    def safe_gap(self, v: float) -> float:
+        """Desired gap (m) to the vehicle ahead at speed v (m/s)."""
+        return v * self.headway_time + self.standstill_gap
+
+
+@dataclass(frozen=True, slots=True)
+class Human:
+    """A human vehicle: front-bumper position x (m, relative to the ego), speed v (m/s)."""
+
+    vid: str
+    x: int
+    v: int
+    lane: int = 1
+
+
+@dataclass(frozen=True, slots=True)
+class GridState:
+    """The physical state of the grid game, ego-centred (ego front bumper at x = 0).
+
+    ego_lat: lateral offset from the ego-lane centre in lat_unit units (0..lane units).
+    obstacle_d: distance (m) from the ego front bumper to the nearest ego-lane obstacle.
+    """
+
+    ego_v: int
+    ego_lat: int
+    obstacle_d: int
+    humans: tuple[Human, ...] = field(default_factory=tuple)
+
+    def human(self, vid: str) -> Human | None:
+        for h in self.humans:
+            if h.vid == vid:
+                return h
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class StepOutcome:
+    """Result of one grid step: next ego speed/offset/position, humans, reward, flags."""
+
+    ego_x: int
+    ego_v: int
+    ego_lat: int
+    obstacle_d: int
+    humans: tuple[Human, ...]
+    ego_reward: float
+    collision: bool
+    merged: bool
+    failed: bool
+
+
+def lateral_target(cfg: GridConfig, lat: int, action: int) -> int:
+    """Lateral offset (units) after one step from offset ``lat`` under ego ``action``.
+
+    A lane change is committed once the ego has left the nudge position: it keeps moving
+    toward the target-lane centre at lat_speed whatever the action.
+    """
+    target = cfg.lat_target_units
+    step = cfg.lat_step_units
+    nudge = cfg.nudge_units
+    if lat > nudge or action == EgoAction.LANE_CHANGE:
+        return min(lat + step, target)
+    if action == EgoAction.INDICATE and lat < nudge:
+        return min(lat + step, nudge)
+    return lat
+
+
+def lane_intervals(cfg: GridConfig, lat0: int, lat1: int) -> tuple[float, float]:
+    """Fractions of the step (0..1) when the ego enters the target lane / leaves its own.
+
+    Returns (tau_in, tau_out): the ego overlaps the target lane for tau > tau_in and
+    its own lane for tau < tau_out; 2.0 means "not within this step", -1.0 "from the start".
+    The lateral offset is monotone and moves at lat_speed.
+    """
+    y0 = lat0 * cfg.lat_unit
+    y1 = lat1 * cfg.lat_unit
+    rate = cfg.lat_speed * cfg.dt  # m per unit step fraction
+    y_in = cfg.y_enter_target
+    y_out = cfg.y_leave_ego
+    if y0 > y_in:
+        tau_in = -1.0
+    elif y1 > y_in:
+        tau_in = (y_in - y0) / rate
+    else:
+        tau_in = 2.0
+    if y0 >= y_out:
+        tau_out = -1.0
+    elif y1 >= y_out:
+        tau_out = (y_out - y0) / rate
+    else:
+        tau_out = 2.0
+    return tau_in, tau_out
+
+
+def overlap_in(r0: float, r1: float, t0: float, t1: float, lo: float, hi: float) -> bool:
+    """Whether r(tau) = r0 + (r1 - r0) tau lies in the open interval (lo, hi) for some
+    tau in [t0, t1] (clipped to [0, 1]); an empty time interval never overlaps."""
+    t0 = max(t0, 0.0)
+    t1 = min(t1, 1.0)
+    if t0 > t1:
+        return False
+    a = r0 + (r1 - r0) * t0
+    b = r0 + (r1 - r0) * t1
+    if a > b:
+        a, b = b, a
+    return a < hi and b > lo
+
+
+def step_raw(
+    cfg: GridConfig,
+    ego_x: int,
+    ego_v: int,
+    ego_lat: int,
+    obstacle_d: int,
+    hx: tuple[int, ...],
+    hv: tuple[int, ...],
+    hlane: tuple[int, ...],
+    ego_action: int,
+    human_actions: tuple[int, ...],
+) -> tuple[int, int, int, int, tuple[int, ...], tuple[int, ...], float, bool, bool, bool]:
+    """Advance the grid one decision period (tuple form, for the search hot path).
+
+    Human i at front-bumper position ``hx[i]`` (same frame as ``ego_x``), speed
+    ``hv[i]``, lane ``hlane[i]`` takes ``human_actions[i]``. Collisions with humans count
+    in the lane(s) the ego occupies during the step; the obstacle is a static body in the
+    ego lane ``obstacle_d`` m ahead of the ego. Returns (ego_x, ego_v, ego_lat,
+    obstacle_d, hx, hv, ego_reward, collision, merged, failed) after the step.
+    """
+    dt = cfg.dt
+    L = cfg.car_length
+    vmax = cfg.v_max
+    if ego_lat >= cfg.merge_units:  # a merged ego drives on toward v_des
+        dv = (cfg.v_des > ego_v) - (cfg.v_des < ego_v)
+    else:
+        dv = EGO_DV[ego_action]
+    v1 = min(max(ego_v + dv, 0), vmax)
+    x1 = ego_x + int(round(v1 * dt))
+    lat1 = lateral_target(cfg, ego_lat, ego_action)
+    tau_in, tau_out = lane_intervals(cfg, ego_lat, lat1)
+    d1 = obstacle_d - (x1 - ego_x)
+    # Obstacle: static in lane 0; collision if the ego's front passes its rear there.
+    collision = (
+        ego_lat < cfg.merge_units
+        and tau_out > 0.0
+        and overlap_in(obstacle_d, d1, 0.0, tau_out, -math.inf, 0.0)
+    )
+    nx = []
+    nv = []
+    for x, v, lane, a in zip(hx, hv, hlane, human_actions, strict=True):
+        v2 = min(max(v + HUMAN_DV[a], 0), vmax)
+        x2 = x + int(round(v2 * dt))
+        if not collision:
+            if lane == 1:
+                collision = overlap_in(x - ego_x, x2 - x1, tau_in, 1.0, -L, L)
+            else:
+                collision = overlap_in(x - ego_x, x2 - x1, 0.0, tau_out, -L, L)
+        nx.append(x2)
+        nv.append(v2)
+    merged = lat1 >= cfg.merge_units
+    failed = (not merged) and (not collision) and d1 < cfg.d_fail
+    if ego_lat >= cfg.merge_units:
+        reward = 0.0
+    elif collision:
+        reward = cfg.ego_collision_reward
+    elif merged:
+        reward = 0.0
+    elif failed:
+        reward = cfg.ego_fail_reward
+    else:
+        reward = cfg.ego_step_reward
+    return x1, v1, lat1, d1, tuple(nx), tuple(nv), reward, collision, merged, failed
+
+
+def step(
+    cfg: GridConfig,
+    ego_x: int,
+    ego_v: int,
+    ego_lat: int,
+    obstacle_d: int,
+    humans: tuple[Human, ...],
+    ego_action: int,
+    human_actions: tuple[int, ...],
+) -> StepOutcome:
+    """Advance the grid one decision period; see :func:`step_raw`."""
+    x1, v1, lat1, d1, nx, nv, reward, collision, merged, failed = step_raw(
+        cfg,
+        ego_x,
+        ego_v,
+        ego_lat,
+        obstacle_d,
+        tuple(h.x for h in humans),
+        tuple(h.v for h in humans),
+        tuple(h.lane for h in humans),
+        ego_action,
+        tuple(human_actions),
+    )
+    new_humans = tuple(Human(h.vid, x, v, h.lane) for h, x, v in zip(humans, nx, nv, strict=True))
+    return StepOutcome(x1, v1, lat1, d1, new_humans, reward, collision, merged, failed)

@@ -1,0 +1,165 @@
+"""Level-k value iteration on the two-player game and the on-disk cache of Q tables.
+
+Level 0 is non-strategic: it treats the other agent as a static obstacle where it
+stands. Level k >= 1 is the best response to an opponent playing level k-1 (the
+opponent's level-(k-1) policy is the argmax of its Q, ties split evenly). We store the
+human's Q at levels 1..k_max (and, for completeness, level 0 and the ego's levels
+0..k_max-1); quantal policies are formed online from them for any rationality.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from planner.grid import EgoAction, GridConfig
+from planner.pairspace import PairSpace, Transitions, build_transitions
+
+#: Bump when the dynamics or the solver change, so old caches are not reused.
+MODEL_VERSION = 3
+DEFAULT_CACHE = Path(".cache") / "qtables"
+
+
+@dataclass(frozen=True)
+class QTables:
+    """Q tables of the pair game. ``human[k]`` has shape (n_states, 3), ``ego[k]`` (n, 5)."""
+
+    cfg: GridConfig
+    k_max: int
+    space: PairSpace
+    human: tuple[np.ndarray, ...]  # levels 0..k_max
+    ego: tuple[np.ndarray, ...]  # levels 0..k_max-1
+    build_seconds: float = 0.0
+
+    def human_q(self, k: int, index: int) -> np.ndarray:
+        """Q values (ACCEL, DECEL, KEEP) of a level-k human at a pair-state index."""
+        return self.human[k][index]
+
+
+def greedy_policy(q: np.ndarray, tie_tol: float = 1e-6) -> np.ndarray:
+    """Argmax policy with ties split evenly; shape like ``q``."""
+    best = q.max(axis=1, keepdims=True)
+    mask = (q >= best - tie_tol).astype(np.float32)
+    return mask / mask.sum(axis=1, keepdims=True)
+
+
+def _solve(
+    reward: np.ndarray,
+    cont: np.ndarray,
+    nxt: np.ndarray,
+    weights: np.ndarray,
+    tol: float,
+    max_iter: int,
+) -> np.ndarray:
+    """Value iteration for one agent against a fixed opponent policy.
+
+    reward/cont/nxt have shape (n_own, n_opp, n); weights (n_opp, n) is the opponent
+    policy. Returns Q of shape (n, n_own).
+    """
+    n_own, n_opp, n = reward.shape
+    exp_r = np.einsum("aon,on->an", reward, weights)  # expected immediate reward
+    wc = cont * weights[None]  # discount times opponent probability
+    v = np.zeros(n, dtype=np.float32)
+    q = np.empty((n_own, n), dtype=np.float32)
+    for _ in range(max_iter):
+        for a in range(n_own):
+            acc = exp_r[a].copy()
+            for o in range(n_opp):
+                acc += wc[a, o] * v[nxt[a, o]]
+            q[a] = acc
+        new_v = q.max(axis=0)
+        delta = float(np.max(np.abs(new_v - v)))
+        v = new_v
+        if delta < tol:
+            break
+    else:
+        raise RuntimeError(f"value iteration did not reach tol={tol} in {max_iter} iterations")
+    return np.ascontiguousarray(q.T)
+
+
+def _ego_view(t: Transitions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return t.ego_reward, t.ego_cont, t.next_index
+
+
+def _human_view(t: Transitions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    # Swap to (human action, ego action, n).
+    return (
+        t.human_reward.transpose(1, 0, 2),
+        t.human_cont.transpose(1, 0, 2),
+        t.next_index.transpose(1, 0, 2),
+    )
+
+
+def ego_policy(q_ego: np.ndarray, merged: np.ndarray) -> np.ndarray:
+    """Greedy ego policy from its Q; a merged ego keeps its speed. Shape (5, n)."""
+    pol = greedy_policy(q_ego)
+    pol[merged] = 0.0
+    pol[merged, EgoAction.KEEP] = 1.0
+    return np.ascontiguousarray(pol.T)
+
+
+def build_tables(
+    cfg: GridConfig, k_max: int = 2, tol: float = 1e-4, max_iter: int = 2000
+) -> QTables:
+    """Run value iteration for levels 0..k_max. Takes seconds to tens of seconds."""
+    if k_max < 1:
+        raise ValueError("k_max must be >= 1")
+    t0 = time.perf_counter()
+    space = PairSpace.build(cfg)
+    n = space.size
+    one = np.ones((1, n), dtype=np.float32)
+    # Level 0: the other agent is frozen where it stands.
+    t_static_h = build_transitions(space, human_static=True)
+    q_e = [_solve(*_ego_view(t_static_h), one, tol, max_iter)]
+    del t_static_h
+    t_static_e = build_transitions(space, ego_static=True)
+    q_h = [_solve(*_human_view(t_static_e), one, tol, max_iter)]
+    del t_static_e
+    full = build_transitions(space)
+    for k in range(1, k_max + 1):
+        pe = ego_policy(q_e[k - 1], full.merged)
+        q_h.append(_solve(*_human_view(full), pe, tol, max_iter))
+        if k < k_max:
+            ph = np.ascontiguousarray(greedy_policy(q_h[k - 1]).T)
+            q_e.append(_solve(*_ego_view(full), ph, tol, max_iter))
+    return QTables(cfg, k_max, space, tuple(q_h), tuple(q_e), time.perf_counter() - t0)
+
+
+def cache_key(cfg: GridConfig, k_max: int) -> str:
+    """Hash of everything the tables depend on."""
+    blob = json.dumps({"cfg": asdict(cfg), "k_max": k_max, "v": MODEL_VERSION}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def load_or_build(
+    cfg: GridConfig | None = None,
+    k_max: int = 2,
+    cache_dir: Path | str | None = DEFAULT_CACHE,
+) -> QTables:
+    """Load the Q tables from ``cache_dir`` or build and store them there.
+
+    ``cache_dir=None`` disables the cache. The file is written atomically.
+    """
+    cfg = cfg or GridConfig()
+    if cache_dir is None:
+        return build_tables(cfg, k_max)
+    path = Path(cache_dir) / f"q_{cache_key(cfg, k_max)}.npz"
+    if path.exists():
+        with np.load(path) as data:
+            human = tuple(data[f"h{k}"] for k in range(k_max + 1))
+            ego = tuple(data[f"e{k}"] for k in range(k_max))
+        return QTables(cfg, k_max, PairSpace.build(cfg), human, ego, 0.0)
+    tables = build_tables(cfg, k_max)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
+    arrays = {f"h{k}": q for k, q in enumerate(tables.human)}
+    arrays.update({f"e{k}": q for k, q in enumerate(tables.ego)})
+    np.savez(tmp, **arrays)
+    tmp.replace(path)
+    return tables

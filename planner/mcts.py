@@ -1,0 +1,338 @@
+"""Monte Carlo tree search with an information-gain reward (the paper's Algorithm 1).
+
+Nodes hold the grid state, the belief over each opponent's (k, lambda), visit counts
+and per-ego-action values. A rollout descends to depth H: unsampled ego actions first
+(at random), then UCT; opponents' actions are sampled from the belief-weighted ql-k
+policy, other humans keep their speed. Children are keyed by (ego action, opponent
+actions); a new child's belief is the Bayes update on the opponents' actions, and its
+reward is r + phi * sum of entropy reductions. After a real step, the child matching
+what happened becomes the root.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner import belief as bl
+from planner.grid import EGO_ACTIONS, EgoAction, GridConfig, GridState, HumanAction, step_raw
+from planner.pairspace import PairSpace
+from planner.policy import PolicyTable
+
+_KEEP = int(HumanAction.KEEP)
+_N_EGO = len(EGO_ACTIONS)
+
+
+@dataclass(frozen=True)
+class MctsConfig:
+    """Search parameters: horizon H (steps), discount, info-gain weight phi, UCT c."""
+
+    horizon: int = 4
+    gamma: float = 0.9
+    phi: float = 1.0
+    c_uct: float = 10.0
+    likelihood_floor: float = 0.05
+
+    def __post_init__(self) -> None:
+        bad = [
+            name
+            for name, ok in {
+                "horizon": self.horizon >= 1,
+                "gamma": 0 < self.gamma <= 1,
+                "phi": self.phi >= 0,
+                "c_uct": self.c_uct >= 0,
+                "likelihood_floor": 0 <= self.likelihood_floor < 1,
+            }.items()
+            if not ok
+        ]
+        if bad:
+            raise ValueError(f"MctsConfig: invalid field(s) {', '.join(bad)}")
+
+
+@dataclass(frozen=True)
+class Budget:
+    """Search budget: wall-clock seconds and/or a count of rollouts (first reached wins)."""
+
+    seconds: float | None = None
+    rollouts: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.seconds is None and self.rollouts is None:
+            raise ValueError("Budget needs seconds or rollouts")
+        if self.seconds is not None and not self.seconds > 0:
+            raise ValueError(f"Budget.seconds must be > 0, got {self.seconds}")
+        if self.rollouts is not None and self.rollouts < 1:
+            raise ValueError(f"Budget.rollouts must be >= 1, got {self.rollouts}")
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """What a search returns. values/visits are indexed by EgoAction (nan = unvisited)."""
+
+    action: EgoAction
+    values: tuple[float, ...]
+    visits: tuple[int, ...]
+    rollouts: int
+    seconds: float
+    reused: bool
+    root_visits: int
+
+
+class _Node:
+    __slots__ = (
+        "ex",
+        "ev",
+        "elat",
+        "d",
+        "hx",
+        "hv",
+        "terminal",
+        "beliefs",
+        "ents",
+        "r",
+        "n",
+        "na",
+        "q",
+        "children",
+        "unsampled",
+        "rows",
+        "cums",
+    )
+
+    def __init__(self, ex, ev, elat, d, hx, hv, terminal, beliefs, ents, r):
+        self.ex = ex
+        self.ev = ev
+        self.elat = elat
+        self.d = d
+        self.hx = hx
+        self.hv = hv
+        self.terminal = terminal
+        self.beliefs = beliefs
+        self.ents = ents
+        self.r = r
+        self.n = 0
+        self.na = [0] * _N_EGO
+        self.q = [0.0] * _N_EGO
+        self.children: dict = {}
+        self.unsampled = list(range(_N_EGO))
+        self.rows = None
+        self.cums = None
+
+
+class _Uniforms:
+    """Blocks of uniform draws from one numpy Generator (cheap per draw, reproducible)."""
+
+    __slots__ = ("rng", "buf", "i")
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self.buf: list[float] = []
+        self.i = 0
+        self.refill()
+
+    def refill(self) -> None:
+        self.buf = self.rng.random(4096).tolist()
+        self.i = 0
+
+
+class MCTS:
+    """The search tree over one set of opponents. See the module docstring."""
+
+    def __init__(
+        self,
+        grid: GridConfig,
+        policies: PolicyTable,
+        config: MctsConfig | None = None,
+        rng: np.random.Generator | None = None,
+    ):
+        self.grid = grid
+        self.cfg = config or MctsConfig()
+        self.policies = policies
+        self.space: PairSpace = policies.tables.space
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self._u = _Uniforms(self.rng)
+        self._root: _Node | None = None
+        self._ids: tuple[str, ...] = ()
+        self._lanes: tuple[int, ...] = ()
+        self._opp: tuple[int, ...] = ()
+        self._pending: _Node | None = None
+
+    # ----------------------------------------------------------------- public API
+    def search(
+        self,
+        state: GridState,
+        opponents: tuple[str, ...],
+        beliefs: dict[str, bl.Belief],
+        budget: Budget,
+    ) -> SearchResult:
+        """Run rollouts from ``state`` until the budget is spent; pick the best action."""
+        t0 = time.perf_counter()
+        reused = self._try_reuse(state, opponents)
+        if not reused:
+            self._new_root(state, opponents, beliefs)
+        else:
+            root = self._root
+            root.beliefs = tuple(beliefs[v] for v in opponents)
+            root.ents = tuple(bl.entropy(b) for b in root.beliefs)
+        root = self._root
+        deadline = None if budget.seconds is None else t0 + budget.seconds
+        max_r = budget.rollouts
+        done = 0
+        clock = time.perf_counter
+        rollout = self._rollout
+        while True:
+            if max_r is not None and done >= max_r:
+                break
+            if deadline is not None and clock() >= deadline:
+                break
+            rollout(root)
+            done += 1
+        visits = tuple(root.na)
+        values = tuple(root.q[a] if root.na[a] else math.nan for a in range(_N_EGO))
+        best = max(
+            (a for a in range(_N_EGO) if root.na[a]),
+            key=lambda a: root.q[a],
+            default=int(EgoAction.KEEP),
+        )
+        return SearchResult(EgoAction(best), values, visits, done, clock() - t0, reused, root.n)
+
+    def advance(self, ego_action: int, opponent_actions: tuple[int, ...]) -> None:
+        """Remember the child reached by a real step; ``search`` reuses it if it matches."""
+        self._pending = None
+        if self._root is None:
+            return
+        key = (int(ego_action), tuple(int(a) for a in opponent_actions))
+        self._pending = self._root.children.get(key)
+
+    def reset(self) -> None:
+        self._root = None
+        self._pending = None
+
+    # ----------------------------------------------------------------- tree set-up
+    def _new_root(self, state: GridState, opponents, beliefs) -> None:
+        self._ids = tuple(h.vid for h in state.humans)
+        self._lanes = tuple(h.lane for h in state.humans)
+        missing = [v for v in opponents if v not in self._ids]
+        if missing:
+            raise ValueError(f"opponents {missing} are not humans of the state")
+        self._opp = tuple(self._ids.index(v) for v in opponents)
+        bs = tuple(beliefs[v] for v in opponents)
+        self._root = _Node(
+            0,
+            state.ego_v,
+            state.ego_lat,
+            state.obstacle_d,
+            tuple(h.x for h in state.humans),
+            tuple(h.v for h in state.humans),
+            False,
+            bs,
+            tuple(bl.entropy(b) for b in bs),
+            0.0,
+        )
+        self._pending = None
+
+    def _try_reuse(self, state: GridState, opponents) -> bool:
+        node = self._pending
+        self._pending = None
+        if node is None or node.terminal:
+            return False
+        if tuple(self._ids[i] for i in self._opp) != tuple(opponents):
+            return False
+        if (node.ev, node.elat, node.d) != (state.ego_v, state.ego_lat, state.obstacle_d):
+            return False
+        have = {
+            vid: (x - node.ex, v, lane)
+            for vid, x, v, lane in zip(self._ids, node.hx, node.hv, self._lanes, strict=True)
+            if abs(x - node.ex) <= self.grid.window_cells
+        }
+        seen = {h.vid: (h.x, h.v, h.lane) for h in state.humans}
+        if have != seen:
+            return False
+        self._root = node
+        return True
+
+    # ----------------------------------------------------------------- hot path
+    def _opponent_rows(self, node: _Node) -> None:
+        idx = self.space.index
+        rows = []
+        cums = []
+        for i, b in zip(self._opp, node.beliefs, strict=True):
+            r = self.policies.rows(
+                idx(node.elat, node.ev, node.hx[i] - node.ex, node.hv[i], node.d)
+            )
+            rows.append(r)
+            p = bl.mixture(b, r)
+            cums.append((p[0], p[0] + p[1]))
+        node.rows = rows
+        node.cums = cums
+
+    def _rollout(self, root: _Node) -> None:
+        cfg = self.cfg
+        horizon = cfg.horizon
+        gamma = cfg.gamma
+        c = cfg.c_uct
+        u = self._u
+        path = []
+        node = root
+        depth = 0
+        while depth < horizon and not node.terminal:
+            if u.i >= 4000:
+                u.refill()
+            buf = u.buf
+            if node.unsampled:
+                j = int(buf[u.i] * len(node.unsampled))
+                u.i += 1
+                a = node.unsampled.pop(j)
+            else:
+                logn = math.log(node.n)
+                na = node.na
+                q = node.q
+                a = 0
+                best = -math.inf
+                for k in range(_N_EGO):
+                    s = q[k] + c * math.sqrt(logn / na[k])
+                    if s > best:
+                        best = s
+                        a = k
+            if node.cums is None:
+                self._opponent_rows(node)
+            oa = []
+            for lo, hi in node.cums:
+                x = buf[u.i]
+                u.i += 1
+                oa.append(0 if x < lo else (1 if x < hi else 2))
+            key = (a, tuple(oa))
+            child = node.children.get(key)
+            if child is None:
+                child = self._expand(node, a, oa)
+                node.children[key] = child
+            path.append((node, a, child.r))
+            node = child
+            depth += 1
+        ret = 0.0
+        for n, a, r in reversed(path):
+            ret = r + gamma * ret
+            n.n += 1
+            k = n.na[a] + 1
+            n.na[a] = k
+            n.q[a] += (ret - n.q[a]) / k
+
+    def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:
+        acts = [_KEEP] * len(node.hx)
+        for i, ai in zip(self._opp, oa, strict=True):
+            acts[i] = ai
+        x1, v1, lat1, d1, hx1, hv1, reward, collision, merged, failed = step_raw(
+            self.grid, node.ex, node.ev, node.elat, node.d, node.hx, node.hv, self._lanes, a, acts
+        )
+        floor = self.cfg.likelihood_floor
+        beliefs = tuple(
+            bl.update(b, rows, ai, floor)
+            for b, rows, ai in zip(node.beliefs, node.rows, oa, strict=True)
+        )
+        ents = tuple(bl.entropy(b) for b in beliefs)
+        gain = sum(node.ents) - sum(ents)
+        r = reward + self.cfg.phi * gain
+        return _Node(x1, v1, lat1, d1, hx1, hv1, collision or merged or failed, beliefs, ents, r)

@@ -47,8 +47,8 @@ class ClosedLoopResult:
     final_beliefs: dict[str, dict[int, float]]
 
 
-def human_policy(tables, h_x: int, h_v: int, k: int, lam: float, ego_lat, ego_v, d) -> np.ndarray:
-    """The true ql-k policy of a target-lane human relative to the ego (rel = h_x)."""
+def _true_policy(tables, h_x: int, h_v: int, k: int, lam: float, ego_lat, ego_v, d) -> np.ndarray:
+    """The true ql-k policy of a target-lane human at relative position h_x (m)."""
     idx = tables.space.index(ego_lat, ego_v, h_x, h_v, d)
     return quantal(tables.human[k][idx], lam)
 
@@ -82,7 +82,7 @@ def run_closed_loop(
         decision = planner.act(state)
         acts = []
         for h, x, v in zip(humans, hx, hv, strict=True):
-            p = human_policy(tables, x - ex, v, h.k, h.lam, lat, ev, d)
+            p = _true_policy(tables, x - ex, v, h.k, h.lam, lat, ev, d)
             acts.append(int(rng.choice(3, p=p)))
         a = decision.action
         ex, ev, lat, d, nx, nv, _, collision, merged, failed = step_raw(

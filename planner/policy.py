@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from planner.grid import GridState
 from planner.levelk import QTables
 
 
@@ -58,3 +59,17 @@ class PolicyTable:
 
     def k_of(self, theta: int) -> int:
         return self.thetas[theta][0]
+
+
+def human_policy(tables: QTables, state: GridState, vid: str, k: int, lam: float) -> np.ndarray:
+    """pi(ACCEL, DECEL, KEEP) of the ql-k human ``vid`` of ``state`` (target lane).
+
+    A human outside the window (or absent from the state) plays its free-driving policy.
+    """
+    if not 1 <= k <= tables.k_max:
+        raise ValueError(f"level k must be in 1..{tables.k_max}, got {k}")
+    h = state.human(vid)
+    if h is None:
+        raise KeyError(f"human {vid!r} is not in the state")
+    idx = tables.space.index(state.ego_lat, state.ego_v, h.x, h.v, state.obstacle_d)
+    return quantal(tables.human[k][idx], lam)

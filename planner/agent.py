@@ -41,7 +41,7 @@ class Decision:
     """An ego action and what led to it (rollouts, seconds, beliefs over k per human)."""
 
     action: EgoAction
-    info: dict
+    info: dict = field(default_factory=dict)
 
 
 class QlkPlanner:
@@ -120,7 +120,7 @@ class QlkPlanner:
         self._prev_opponents = opponents
         info = {
             "rollouts": result.rollouts,
-            "planner_s": result.seconds,
+            "planner_time": result.seconds,
             "reused": result.reused,
             "opponents": opponents,
             "values": result.values,

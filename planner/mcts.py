@@ -32,7 +32,7 @@ class MctsConfig:
 
     horizon: int = 4
     gamma: float = 0.9
-    phi: float = 1.0
+    phi: float = 20.0
     c_uct: float = 10.0
     likelihood_floor: float = 0.05
 

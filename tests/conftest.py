@@ -1,0 +1,13 @@
+"""Shared fixtures: the Q tables are built once per test session (in a temp cache)."""
+
+from __future__ import annotations
+
+import pytest
+
+from planner.grid import GridConfig
+from planner.levelk import QTables, load_or_build
+
+
+@pytest.fixture(scope="session")
+def tables(tmp_path_factory) -> QTables:
+    return load_or_build(GridConfig(), k_max=2, cache_dir=tmp_path_factory.mktemp("qtables"))

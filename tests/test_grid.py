@@ -1,0 +1,118 @@
+"""Grid dynamics: collisions over the whole step, the crossing phase, the obstacle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.grid import EgoAction, GridConfig, HumanAction, step_raw
+from planner.pairspace import PairSpace, pair_step
+
+CFG = GridConfig()
+A, D, K = HumanAction.ACCEL, HumanAction.DECEL, HumanAction.KEEP
+
+
+def _step(ego_v, ego_lat, d, humans, ego_action, human_actions):
+    hx = tuple(h[0] for h in humans)
+    hv = tuple(h[1] for h in humans)
+    lanes = tuple(h[2] for h in humans)
+    return step_raw(CFG, 0, ego_v, ego_lat, d, hx, hv, lanes, ego_action, human_actions)
+
+
+def test_fast_car_cannot_pass_through_slow_car_between_grid_instants() -> None:
+    # Ego lane: the ego stands; a fast car starts 6 m behind (bodies clear) and would end
+    # 7 m ahead (bodies clear): it passed through the ego, which is a collision.
+    cfg = GridConfig(v_max=13)
+    out = step_raw(cfg, 0, 0, 0, 100, (-6,), (12,), (0,), EgoAction.KEEP, (A,))
+    assert out[4][0] - out[0] >= cfg.car_length
+    assert out[7]
+    # The same car 11 m behind ends 2 m behind the ego's front: overlapping, a collision;
+    # From 21 m behind it ends 3 m short of the ego's rear bumper: no collision.
+    assert step_raw(cfg, 0, 0, 0, 100, (-11,), (12,), (0,), EgoAction.KEEP, (A,))[7]
+    assert not step_raw(cfg, 0, 0, 0, 100, (-21,), (12,), (0,), EgoAction.KEEP, (A,))[7]
+
+
+def test_tunnelling_is_detected_even_when_both_instants_are_clear() -> None:
+    # Ego merged at 0 m/s; human starts 6 m behind (clear) and ends 7 m ahead (clear).
+    cfg = GridConfig(v_max=13)
+    out = step_raw(cfg, 0, 0, 7, 100, (-6,), (12,), (1,), EgoAction.KEEP, (A,))
+    start_gap, end_gap = -6 - 0, out[4][0] - out[0]
+    assert start_gap <= -cfg.car_length and end_gap >= cfg.car_length
+    assert out[7]
+
+
+def test_crossing_phase_collides_with_target_lane_car_beside_the_ego() -> None:
+    out = _step(3, 0, 100, [(-1, 3, 1)], EgoAction.LANE_CHANGE, (K,))
+    assert out[7]
+    assert out[2] == CFG.lat_step_units  # mid-crossing: in both lanes
+    assert not out[8]
+
+
+def test_nudge_does_not_touch_the_target_lane() -> None:
+    out = _step(3, 0, 100, [(-1, 3, 1)], EgoAction.INDICATE, (K,))
+    assert not out[7]
+    assert out[2] == CFG.nudge_units
+
+
+def test_lane_change_into_free_lane_merges_in_two_steps_and_one_from_the_nudge() -> None:
+    s1 = _step(3, 0, 100, [], EgoAction.LANE_CHANGE, ())
+    assert not s1[8]
+    s2 = _step(s1[1], s1[2], s1[3], [], EgoAction.KEEP, ())
+    assert s2[8] and s2[6] == 0.0
+    nudged = _step(3, CFG.nudge_units, 100, [], EgoAction.LANE_CHANGE, ())
+    assert nudged[8]
+
+
+def test_stopped_vehicle_is_an_obstacle_in_the_ego_lane() -> None:
+    out = _step(5, 0, 3, [], EgoAction.KEEP, ())
+    assert out[7] and out[6] == CFG.ego_collision_reward
+
+
+def test_merged_ego_passes_the_obstacle() -> None:
+    out = _step(5, 7, 3, [], EgoAction.KEEP, ())
+    assert not out[7]
+
+
+def test_unmerged_ego_within_fail_distance_fails() -> None:
+    out = _step(2, 0, CFG.d_fail + 1, [], EgoAction.KEEP, ())
+    assert out[9] and out[6] == CFG.ego_fail_reward
+
+
+def test_vectorised_pair_dynamics_match_the_scalar_step() -> None:
+    space = PairSpace.build(CFG)
+    rng = np.random.default_rng(3)
+    n = 400
+    comp = {
+        "lat": rng.choice(space.lats, n),
+        "ve": rng.integers(0, CFG.v_max + 1, n),
+        "rel": rng.integers(-space.window, space.window + 1, n),
+        "hv": rng.integers(0, CFG.v_max + 1, n),
+        "d": rng.integers(0, CFG.d_max + 1, n),
+        "absent": np.zeros(n, dtype=bool),
+    }
+    for a_e in EgoAction:
+        for a_h in HumanAction:
+            o = pair_step(space, comp, a_e, a_h)
+            for i in range(n):
+                ref = step_raw(
+                    CFG,
+                    0,
+                    int(comp["ve"][i]),
+                    int(comp["lat"][i]),
+                    int(comp["d"][i]),
+                    (int(comp["rel"][i]),),
+                    (int(comp["hv"][i]),),
+                    (1,),
+                    a_e,
+                    (a_h,),
+                )
+                assert (o["ve1"][i], o["lat1"][i], o["d1"][i]) == (ref[1], ref[2], ref[3])
+                assert o["rel1"][i] == ref[4][0] - ref[0]
+                assert bool(o["collision"][i]) == ref[7]
+                assert bool(o["merged1"][i]) == ref[8]
+                assert o["ego_r"][i] == pytest.approx(ref[6])
+
+
+def test_invalid_grid_config_names_the_field() -> None:
+    with pytest.raises(ValueError, match="gamma"):
+        GridConfig(gamma=1.5)

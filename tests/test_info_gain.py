@@ -1,0 +1,44 @@
+"""Active learning on the grid: beliefs over k against ql-k humans of known (k, lambda).
+
+Measured with 500 rollouts per decision, 20 trials per k (lambda drawn from {1, 3, 5}),
+a human 8-14 m behind an ego that is already moving (the start of StudyStart below):
+phi = 20: 95% of the final beliefs give > 0.5 to the true k; phi = 0: about 25%, because
+the phi = 0 ego merges at once (2 steps) and learns little. See the issue note for the
+full figures.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from planner.agent import PlannerConfig, QlkPlanner
+from planner.belief_study import StudyStart, belief_study
+from planner.mcts import MctsConfig
+
+START = StudyStart(human_x=(-14, -8), human_v=(3, 5), ego_v=(2, 4), obstacle_d=60)
+
+
+def _study(tables, phi: float, trials: int = 20):
+    cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget_seconds=None, budget_rollouts=500)
+    return belief_study(QlkPlanner(cfg, tables=tables), trials, seed=1, start=START)
+
+
+@pytest.fixture(scope="module")
+def with_gain(tables):
+    return _study(tables, 20.0)
+
+
+@pytest.fixture(scope="module")
+def without_gain(tables):
+    return _study(tables, 0.0)
+
+
+def test_belief_on_the_true_level_exceeds_half_in_most_episodes(with_gain) -> None:
+    assert with_gain.accuracy > 0.8
+
+
+def test_belief_rises_faster_with_information_gain(with_gain, without_gain) -> None:
+    assert with_gain.curve[2] > without_gain.curve[2] + 0.1
+    assert with_gain.accuracy > without_gain.accuracy + 0.3
+    # It pays for the information with time: probing delays the merge.
+    assert with_gain.mean_steps > without_gain.mean_steps

@@ -1,0 +1,67 @@
+"""Level-k semantics of the value-iteration tables, and their on-disk cache."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import planner.levelk as levelk
+from planner.grid import GridConfig, HumanAction
+from planner.levelk import load_or_build
+from planner.policy import quantal
+
+
+def _pi(tables, k, lat, ve, rel, hv, d, lam=3.0):
+    return quantal(tables.human[k][tables.space.index(lat, ve, rel, hv, d)], lam)
+
+
+def test_level1_human_yields_to_indicating_ego_more_than_level2(tables) -> None:
+    nudge = tables.cfg.nudge_units
+    # The ego nudges toward the target lane at 2 m/s; the human is 6 m behind at 3 m/s.
+    p1 = _pi(tables, 1, nudge, 2, -6, 3, 30)
+    p2 = _pi(tables, 2, nudge, 2, -6, 3, 30)
+    assert p1[HumanAction.DECEL] > 0.9
+    assert p2[HumanAction.DECEL] < 0.1
+    assert p1[HumanAction.DECEL] > p2[HumanAction.DECEL]
+
+
+def test_levels_agree_when_the_ego_is_far_ahead(tables) -> None:
+    p1 = _pi(tables, 1, 0, 3, 15, 3, 30)
+    p2 = _pi(tables, 2, 0, 3, 15, 3, 30)
+    assert np.allclose(p1, p2, atol=1e-6)
+
+
+def test_free_human_accelerates_toward_its_desired_speed(tables) -> None:
+    p = _pi(tables, 1, 0, 3, None, 2, 30)
+    assert p[HumanAction.ACCEL] == p.max()
+
+
+def test_q_tables_have_one_row_per_pair_state(tables) -> None:
+    n = tables.space.size
+    assert [q.shape for q in tables.human] == [(n, 3)] * 3
+    assert [q.shape for q in tables.ego] == [(n, 5)] * 2
+    assert all(np.isfinite(q).all() for q in tables.human + tables.ego)
+
+
+def test_second_load_reads_the_cache_without_value_iteration(tmp_path, monkeypatch) -> None:
+    cfg = GridConfig(half_window=8.0, v_max=4, d_max=12, d_fail=4.0, v_des=3)
+    first = load_or_build(cfg, k_max=2, cache_dir=tmp_path)
+    assert len(list(tmp_path.glob("q_*.npz"))) == 1
+
+    def no_build(*a, **k):
+        raise AssertionError("value iteration ran although the cache exists")
+
+    monkeypatch.setattr(levelk, "build_tables", no_build)
+    second = load_or_build(cfg, k_max=2, cache_dir=tmp_path)
+    for a, b in zip(first.human + first.ego, second.human + second.ego, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_cache_key_changes_with_the_config() -> None:
+    assert levelk.cache_key(GridConfig(), 2) != levelk.cache_key(GridConfig(v_des=4), 2)
+    assert levelk.cache_key(GridConfig(), 2) != levelk.cache_key(GridConfig(), 3)
+
+
+def test_k_max_below_one_is_rejected() -> None:
+    with pytest.raises(ValueError, match="k_max"):
+        levelk.build_tables(GridConfig(), k_max=0)

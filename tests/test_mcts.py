@@ -1,0 +1,116 @@
+"""MCTS behaviour: prompt merges, safe gaps, budgets, determinism, root reuse."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner import belief as bl
+from planner.agent import PlannerConfig, QlkPlanner
+from planner.closed_loop import TrueHuman, run_closed_loop
+from planner.grid import EgoAction, GridState, Human
+from planner.mcts import MCTS, Budget, MctsConfig
+from planner.opponents import select_opponents
+from planner.policy import PolicyTable
+
+
+def _planner(tables, rollouts=2000, seconds=None, phi=10.0, seed=0) -> QlkPlanner:
+    cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget_seconds=seconds, budget_rollouts=rollouts)
+    return QlkPlanner(cfg, seed=seed, tables=tables)
+
+
+def test_changes_lane_promptly_when_the_target_lane_is_empty(tables) -> None:
+    p = _planner(tables)
+    d = p.act(GridState(ego_v=3, ego_lat=0, obstacle_d=60, humans=()))
+    assert d.action == EgoAction.LANE_CHANGE
+    r = run_closed_loop(p, (), np.random.default_rng(0), ego_v=0, obstacle_d=60)
+    assert r.outcome == "merged" and r.steps <= 3
+
+
+def test_does_not_change_lane_into_an_occupied_gap(tables) -> None:
+    p = _planner(tables)
+    # A human right beside the ego: a lane change now would hit it; waiting is safe.
+    d = p.act(GridState(ego_v=3, ego_lat=0, obstacle_d=60, humans=(Human("h", -1, 3),)))
+    assert d.action != EgoAction.LANE_CHANGE
+    values = d.info["values"]
+    assert values[EgoAction.LANE_CHANGE] < max(v for v in values if not np.isnan(v))
+
+
+def test_closed_loop_against_ql_k_humans_rarely_collides(tables) -> None:
+    outcomes = []
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        humans = (
+            TrueHuman("a", int(rng.integers(-9, -3)), 3, 1 + seed % 2, 3.0),
+            TrueHuman("b", int(rng.integers(6, 12)), 3, 2 - seed % 2, 3.0),
+        )
+        r = run_closed_loop(_planner(tables, 1000, seed=seed), humans, rng, obstacle_d=50)
+        outcomes.append(r.outcome)
+    assert outcomes.count("collision") <= 1
+    assert outcomes.count("merged") >= 10
+
+
+def test_search_keeps_to_its_time_budget(tables) -> None:
+    p = _planner(tables, rollouts=None, seconds=0.1)
+    state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
+    for _ in range(3):
+        d = p.act(state)
+        assert 0.1 <= d.info["planner_time"] < 0.1 + 0.03
+        assert d.info["rollouts"] > 100
+
+
+def test_search_is_deterministic_for_a_seed_and_rollout_budget(tables) -> None:
+    state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
+    a = _planner(tables, 1500, seed=7).act(state)
+    b = _planner(tables, 1500, seed=7).act(state)
+    c = _planner(tables, 1500, seed=8).act(state)
+    assert (a.action, a.info["values"], a.info["visits"]) == (
+        b.action,
+        b.info["values"],
+        b.info["visits"],
+    )
+    assert a.info["visits"] != c.info["visits"]
+
+
+def test_root_reuse_keeps_the_statistics_of_the_matching_child(tables) -> None:
+    pt = PolicyTable(tables, (1.0, 3.0, 5.0))
+    tree = MCTS(tables.cfg, pt, MctsConfig(), np.random.default_rng(0))
+    state = GridState(2, 0, 40, (Human("a", -6, 3),))
+    opp = select_opponents(state)
+    beliefs = {"a": bl.uniform(len(pt.thetas))}
+    first = tree.search(state, opp, beliefs, Budget(rollouts=3000))
+    # The most visited child under the chosen action is what "really happened".
+    root = tree._root
+    (key, child) = max(
+        ((k, c) for k, c in root.children.items() if k[0] == first.action),
+        key=lambda kc: kc[1].n,
+    )
+    visits_before, values_before = child.n, list(child.q)
+    new_state = GridState(
+        child.ev, child.elat, child.d, (Human("a", child.hx[0] - child.ex, child.hv[0]),)
+    )
+    tree.advance(key[0], key[1])
+    new_beliefs = {"a": child.beliefs[0]}
+    again = tree.search(new_state, opp, new_beliefs, Budget(rollouts=1))
+    assert again.reused
+    assert again.root_visits == visits_before + 1
+    assert tree._root is child
+    assert child.q != [0.0] * 5 and len(values_before) == 5
+
+
+def test_root_is_fresh_when_the_observation_differs_from_every_child(tables) -> None:
+    pt = PolicyTable(tables, (1.0, 3.0, 5.0))
+    tree = MCTS(tables.cfg, pt, MctsConfig(), np.random.default_rng(0))
+    state = GridState(2, 0, 40, (Human("a", -6, 3),))
+    beliefs = {"a": bl.uniform(len(pt.thetas))}
+    r = tree.search(state, ("a",), beliefs, Budget(rollouts=500))
+    tree.advance(r.action, (0,))
+    odd = GridState(2, 0, 40, (Human("a", 13, 8),))
+    assert not tree.search(odd, ("a",), beliefs, Budget(rollouts=10)).reused
+
+
+def test_budget_needs_seconds_or_rollouts() -> None:
+    with pytest.raises(ValueError, match="Budget"):
+        Budget()
+    with pytest.raises(ValueError, match="rollouts"):
+        Budget(rollouts=0)

@@ -149,7 +149,7 @@ def load_or_build(
     cfg = cfg or GridConfig()
     if cache_dir is None:
         return build_tables(cfg, k_max)
-    path = Path(cache_dir) / f"q_{cache_key(cfg, k_max)}.npz"
+    path = cache_path(cfg, k_max, cache_dir)
     if path.exists():
         with np.load(path) as data:
             human = tuple(data[f"h{k}"] for k in range(k_max + 1))
@@ -163,3 +163,22 @@ def load_or_build(
     np.savez(tmp, **arrays)
     tmp.replace(path)
     return tables
+
+
+def cache_path(cfg: GridConfig, k_max: int, cache_dir: Path | str = DEFAULT_CACHE) -> Path:
+    """Where the tables of (cfg, k_max) are stored."""
+    return Path(cache_dir) / f"q_{cache_key(cfg, k_max)}.npz"
+
+
+def precompute(k_max: int = 2, cache_dir: Path | str = DEFAULT_CACHE) -> str:
+    """Build (or load) the default grid's tables; returns a one-line report."""
+    cfg = GridConfig()
+    path = cache_path(cfg, k_max, cache_dir)
+    what = "loaded" if path.exists() else "built"
+    t0 = time.perf_counter()
+    tables = load_or_build(cfg, k_max, cache_dir)
+    dt = time.perf_counter() - t0
+    return (
+        f"{what} ql-k Q tables (k_max={k_max}, {tables.space.size} pair states) "
+        f"in {dt:.2f} s: {path}"
+    )

@@ -41,8 +41,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--gui", action="store_true", help="open sumo-gui (implies traci)")
     r.add_argument("--csv", default="results/runs_cli.csv", help="append the result row here")
     r.add_argument("--max-time", type=float, default=60.0, help="episode limit (s)")
-    p = sub.add_parser("precompute", help="build the planner's cached ql-k Q tables")
-    p.add_argument("rest", nargs=argparse.REMAINDER, help="options for the planner side")
+    p = sub.add_parser(
+        "precompute",
+        help="build the planner's cached ql-k Q tables",
+        description="Build the ql-k Q tables of the default grid by value iteration and "
+        "store them in the cache; a second run only loads them.",
+    )
+    p.add_argument("--k-max", type=int, default=2, help="highest level k (default 2)")
+    p.add_argument("--cache-dir", default=".cache/qtables", help="cache folder")
     return parser
 
 
@@ -81,15 +87,13 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _precompute(args: argparse.Namespace) -> int:
-    try:
-        from planner.levelk import precompute_cli
-    except ImportError:
-        print(
-            "qlk-cosim: error: precompute: planner.levelk.precompute_cli is not available",
-            file=sys.stderr,
-        )
+    from planner.levelk import precompute
+
+    if args.k_max < 1:
+        print("qlk-cosim: error: precompute: --k-max must be >= 1", file=sys.stderr)
         return EXIT_USAGE
-    return int(precompute_cli(args) or 0)
+    print(precompute(args.k_max, args.cache_dir))
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,6 +1,7 @@
 """Co-simulation benchmark: wall time, real-time factor and SUMO's share per scenario.
 
-Run: ``.venv/bin/python bench/bench_cosim.py [--planner NAME] [--backend libsumo|traci]``.
+Run: ``.venv/bin/python -m bench.bench_cosim [--planner NAME] [--backend libsumo|traci]
+[--rollouts N]``.
 SUMO's share is the time spent inside simulationStep and TraCI calls over the episode's
 wall time (measured by wrapping the connection).
 """
@@ -27,6 +28,7 @@ def bench_cosim(
     backend: str = "libsumo",
     cfg: EpisodeConfig | None = None,
     configs: Sequence[str] = CONFIGS,
+    planner_kw: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """One row per scenario: episodes, steps, wall time (s), real-time factor, SUMO share."""
     rows = []
@@ -36,7 +38,7 @@ def bench_cosim(
         for seed in seeds:
             r = run(
                 SCENARIOS / f"{name}.sumocfg",
-                make_planner(planner, seed),
+                make_planner(planner, seed, **(planner_kw or {})),
                 planner,
                 seed,
                 cfg,
@@ -77,9 +79,13 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--planner", default="scripted")
     ap.add_argument("--backend", default="libsumo", choices=("libsumo", "traci"))
     ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument(
+        "--rollouts", type=int, default=None, help="fixed rollout budget (qlk planners)"
+    )
     args = ap.parse_args(argv)
+    kw = {"budget_rollouts": args.rollouts, "budget_seconds": None} if args.rollouts else {}
     print(f"raw simulationStep: {raw_steps_per_second(args.backend):.0f} steps/s")
-    for row in bench_cosim(args.planner, range(args.seeds), args.backend):
+    for row in bench_cosim(args.planner, range(args.seeds), args.backend, planner_kw=kw):
         print(row)
 
 

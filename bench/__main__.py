@@ -1,0 +1,18 @@
+"""``make bench``: the planner benchmark, then the co-simulation benchmark."""
+
+from __future__ import annotations
+
+import sys
+
+from bench import bench_cosim, bench_planner
+
+
+def main() -> int:
+    print("== planner ==", flush=True)
+    bench_planner.main([])
+    print("\n== co-simulation ==", flush=True)
+    return int(bench_cosim.main(["--planner", "qlk", "--rollouts", "2000"]) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -9,11 +9,11 @@ Plans (horizon ``H`` decision periods of ``grid.dt`` s): a target speed ``v*`` t
 ego ramps toward at ±1 m/s per step, optionally a LANE_CHANGE issued at step ``t`` and a
 speed change (±1 or 0 m/s per step) while crossing. Cost: ``wait_weight`` per step not
 merged plus ``speed_weight`` per (m/s)² of deviation from ``v_ref`` and ``effort_weight``
-per m/s of speed change. Hard constraint for a lane change: from the step it is issued
-to the end of the horizon (through the crossing and after it) every target-lane human
+per m/s of speed change. Hard constraint for a lane change: every target-lane human
 ahead keeps a gap (bumper to bumper, m) >= ``time_gap``·v_ego + ``standstill_gap`` and
-every one behind keeps >= ``time_gap``·v_human + ``standstill_gap``; no collision, no
-failure. Plans that keep the lane cost more than any feasible lane change; among them the
+every one behind keeps >= ``time_gap``·v_human + ``standstill_gap``, from the step it
+is issued through the crossing and ``after_steps`` steps after the merge; no collision,
+no failure. Plans that keep the lane cost more than any feasible lane change; among them the
 planner prefers the one that can still stop ``stop_distance`` m before the obstacle and
 ends with the smallest gap deficit (so it lines up with a gap or waits for the humans
 to pass). It never nudges (INDICATE): it does not signal its intention.
@@ -34,12 +34,14 @@ _COLLISION_PENALTY = 1e6
 
 @dataclass(frozen=True)
 class MpcConfig:
-    """Horizon (steps), safe-gap rule (s, m), stop margin (m), cost weights, v_ref (m/s)."""
+    """Horizon and post-merge checks (steps), safe gaps (s, m), stop margin (m), cost
+    weights, reference speed v_ref (m/s)."""
 
     grid: GridConfig = field(default_factory=GridConfig)
     horizon: int = 8
     time_gap: float = 1.5
     standstill_gap: float = 3.0
+    after_steps: int = 2
     stop_distance: int = 12
     v_ref: int = 5
     wait_weight: float = 1.0
@@ -49,8 +51,8 @@ class MpcConfig:
     stop_weight: float = 10.0
 
     def __post_init__(self) -> None:
-        if self.horizon < 3:
-            raise ValueError("MpcConfig: horizon must be >= 3 (lane change + crossing + after)")
+        if self.after_steps < 0 or self.horizon < 2 + self.after_steps:
+            raise ValueError("MpcConfig: need horizon >= 2 + after_steps >= 2 (crossing + after)")
         if self.time_gap < 0 or self.standstill_gap < 0:
             raise ValueError("MpcConfig: time_gap and standstill_gap must be >= 0")
         if not 0 <= self.v_ref <= self.grid.v_max:
@@ -153,10 +155,10 @@ class ConservativeMpcPlanner:
                 cost += c.wait_weight + self._speed_cost(s.v, nxt.v)
                 if merged:
                     merged_at = k
+            elif k - merged_at >= c.after_steps:
+                return cost
             s = nxt
-        if merged_at is None or merged_at >= c.horizon - 1:
-            return None  # must be merged with at least one step checked after it
-        return cost
+        return None  # the crossing and the checks after it do not fit in the horizon
 
     def act(self, state: GridState) -> Decision:
         """Best first action of the cheapest plan (see the module docstring)."""
@@ -183,7 +185,7 @@ class ConservativeMpcPlanner:
             worst_stop = 0.0
             crashed = False
             for k in range(c.horizon):
-                if can_issue and k <= c.horizon - 3 and not crashed:
+                if can_issue and k <= c.horizon - 2 - c.after_steps and not crashed:
                     for cross in crossing_actions:
                         cost = self._lane_change_cost(s, k, cross, hlane)
                         plans += 1

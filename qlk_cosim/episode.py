@@ -25,7 +25,7 @@ from qlk_cosim.metrics import (
     stopped_time,
     timed_out_near_obstacle,
 )
-from qlk_cosim.planners import Planner
+from qlk_cosim.planners import Planner, controls_ego
 from qlk_cosim.randomize import Draw, draw, platoon_positions
 from qlk_cosim.scenario import Scenario, load_scenario
 from qlk_cosim.session import STEP_LENGTH, TimedConnection, open_session
@@ -154,7 +154,12 @@ def run_episode(
     cfg: EpisodeConfig | None = None,
     make_drivers: DriverFactory = default_drivers,
 ) -> EpisodeResult:
-    """Run one episode on an open SUMO connection whose simulation has not been stepped."""
+    """Run one episode on an open SUMO connection whose simulation has not been stepped.
+
+    A planner with ``controls_ego = False`` (SUMO's own models drive the ego) is set up
+    with ``planner.setup(conn, ego)`` instead of the take-over; the loop still calls
+    ``act`` every decision but sends no controller commands and traces no action.
+    """
     cfg = cfg or EpisodeConfig()
     wall0 = time.perf_counter()
     d = draw(scenario, seed, cfg.yielding)
@@ -165,7 +170,11 @@ def run_episode(
 
     insert_all(conn, scenario)
     ego = scenario.ego_id
-    control.take_over(conn, ego)
+    drives_ego = controls_ego(planner)
+    if drives_ego:
+        control.take_over(conn, ego)
+    else:
+        planner.setup(conn, ego)  # type: ignore[attr-defined]
     conn.vehicle.setAcceleration(ego, 0.0, step)  # hold the ego while humans are placed
     place_humans(conn, scenario, d)
     limits = control.read_limits(conn, ego)
@@ -200,14 +209,16 @@ def run_episode(
             measured = time.perf_counter() - p0
             info = dict(decision.info)
             info.setdefault("planner_time", measured)
-            action = EgoAction(decision.action)
-            targets, committed = next_targets(targets, committed, action, cfg.grid)
+            action = EgoAction(decision.action) if drives_ego else None
+            if action is not None:
+                targets, committed = next_targets(targets, committed, action, cfg.grid)
             for drv in drivers:
                 drv.on_decision(state, rng)
             decisions += 1
             rollouts.append(float(info.get("rollouts", 0) or 0))
             ptimes.append(float(info["planner_time"]))
-        pid = control.apply(conn, ego, targets, pid, cfg.pid, limits, scenario.lane_width, step)
+        if drives_ego:
+            pid = control.apply(conn, ego, targets, pid, cfg.pid, limits, scenario.lane_width, step)
         for drv in drivers:
             drv.on_step(conn, obs)
         conn.simulationStep()

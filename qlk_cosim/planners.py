@@ -2,6 +2,8 @@
 
 A planner has ``reset()`` and ``act(state: GridState) -> Decision``; ``Decision.info``
 may carry ``rollouts`` (int), ``planner_time`` (s) and ``beliefs`` ({human id: {k: p}}).
+A planner whose ``controls_ego`` is False leaves the ego to SUMO's own models and has
+``setup(conn, ego)`` (see :class:`SumoLaneChangePlanner`).
 Planners are created by name with ``make_planner(name, seed, **kw)``.
 """
 
@@ -9,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, ClassVar, Protocol
 
 from planner.grid import EgoAction, GridState
 
@@ -91,6 +93,57 @@ class GapMergePlanner:
         return Decision(_speed_action(state.ego_v, self.cruise))
 
 
+#: SUMO's default speed mode (all safety checks on).
+SUMO_DEFAULT_SPEED_MODE = 31
+#: SUMO's default lane-change mode (strategic, cooperative, speed-gain, keep-right; safe).
+SUMO_DEFAULT_LANE_CHANGE_MODE = 0b011001010101
+
+
+def controls_ego(planner: object) -> bool:
+    """Whether the episode loop drives the ego for ``planner`` (``controls_ego``, default True)."""
+    return bool(getattr(planner, "controls_ego", True))
+
+
+@dataclass
+class SumoLaneChangePlanner:
+    """SUMO's own models drive the ego: what a SUMO user gets by default (``sumo-lc``).
+
+    ``controls_ego`` is False: the episode loop does not take the ego over, sends no
+    controller commands and only observes; ``act`` is called for the record and its
+    action is ignored. ``setup`` restores SUMO's default speed mode (safety checks on) and
+    lane-change mode (SL2015 strategic / speed-gain changes) and caps the ego's speed at
+    ``max_speed`` m/s (default the grid's v_max, as fast as our planners may go; None keeps
+    the vType's). SUMO leaves lane 0 for the stopped vehicle by itself (speed gain), so no
+    changeLane request is needed.
+    """
+
+    max_speed: float | None = 8.0
+    controls_ego: ClassVar[bool] = False
+
+    def reset(self) -> None:
+        pass
+
+    def setup(self, conn: Any, ego: str) -> None:
+        """Hand the ego to SUMO's car-following and lane-change models."""
+        conn.vehicle.setSpeedMode(ego, SUMO_DEFAULT_SPEED_MODE)
+        conn.vehicle.setLaneChangeMode(ego, SUMO_DEFAULT_LANE_CHANGE_MODE)
+        if self.max_speed is not None:
+            conn.vehicle.setMaxSpeed(ego, self.max_speed)
+
+    def act(self, state: GridState) -> Decision:
+        return Decision(EgoAction.KEEP, {"rollouts": 0})
+
+
+def _cv_mpc(seed: int, **kw: Any) -> Planner:
+    """Conservative constant-velocity MPC (stand-in for NNMPC); ``kw``: MpcConfig fields.
+
+    Deterministic, so ``seed`` is ignored.
+    """
+    from planner.baselines import ConservativeMpcPlanner, MpcConfig
+
+    return ConservativeMpcPlanner(MpcConfig(**kw))
+
+
 def _scripted(cls: type) -> Callable[..., Planner]:
     def factory(seed: int, **kw: Any) -> Planner:
         return cls(**kw)
@@ -130,6 +183,8 @@ def _factories() -> dict[str, Callable[..., Planner]]:
         "keep-lane": _scripted(KeepLanePlanner),
         "always-merge": _scripted(AlwaysMergePlanner),
         "scripted": _scripted(GapMergePlanner),
+        "cv-mpc": _cv_mpc,
+        "sumo-lc": _scripted(SumoLaneChangePlanner),
     }
 
 

@@ -10,18 +10,13 @@ Planners are created by name with ``make_planner(name, seed, **kw)``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol
 
+from planner.agent import Decision
 from planner.grid import EgoAction, GridState
 
-
-@dataclass(frozen=True)
-class Decision:
-    """An ego action and what the planner reports about it."""
-
-    action: EgoAction
-    info: dict[str, Any] = field(default_factory=dict)
+__all__ = ["Decision", "Planner", "make_planner", "planner_names"]
 
 
 class Planner(Protocol):

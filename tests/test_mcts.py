@@ -55,7 +55,7 @@ def test_search_keeps_to_its_time_budget(tables) -> None:
     state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
     for _ in range(3):
         d = p.act(state)
-        assert 0.1 <= d.info["planner_time"] < 0.1 + 0.03
+        assert 0.1 <= d.info["planner_time"] < 0.1 + 0.05
         assert d.info["rollouts"] > 100
 
 

@@ -5,8 +5,10 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 SCENARIO ?= sumo_scenarios/two_vehicles.sumocfg
 SEED   ?= 0
+WORKERS ?=
+STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: install run test lint format bench precompute network sweep sweep-quick belief anytime clean
+.PHONY: install run test lint format bench precompute network sweep sweep-quick belief belief-full anytime rate clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -41,3 +43,23 @@ clean:
 
 network: $(STAMP)
 	cd sumo_scenarios && ../$(BIN)/netconvert -c road.netccfg
+
+# Protocols (configs/*.yaml; outputs and durations in results/README.md). Resumable:
+# an interrupted target, run again, does only the missing runs. WORKERS=N overrides.
+sweep: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/table2.yaml $(STUDY_ARGS)
+
+sweep-quick: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/table2_quick.yaml $(STUDY_ARGS)
+
+belief: $(STAMP)
+	$(BIN)/qlk-cosim belief configs/belief.yaml $(STUDY_ARGS)
+
+belief-full: $(STAMP)
+	$(BIN)/qlk-cosim belief configs/belief_full.yaml $(STUDY_ARGS)
+
+anytime: $(STAMP)
+	$(BIN)/qlk-cosim anytime configs/anytime.yaml $(STUDY_ARGS)
+
+rate: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/rate.yaml $(STUDY_ARGS)

@@ -1,4 +1,9 @@
-"""The ``qlk-cosim`` command line: ``run`` one episode; ``precompute`` (planner side)."""
+"""The ``qlk-cosim`` command line.
+
+``run`` one episode; ``precompute`` (planner side); ``sweep``, ``anytime`` and
+``belief`` run a YAML-described protocol in worker processes (resumable) and write
+its tables; ``report`` rebuilds the tables from a runs CSV.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +15,7 @@ from qlk_cosim.episode import EpisodeConfig, run
 from qlk_cosim.planners import make_planner, planner_names
 from qlk_cosim.records import append_row, write_rows
 from qlk_cosim.scenario import ScenarioError, load_scenario
+from qlk_cosim.study import add_study_parsers
 
 EXIT_USAGE = 2
 
@@ -49,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--k-max", type=int, default=2, help="highest level k (default 2)")
     p.add_argument("--cache-dir", default=".cache/qtables", help="cache folder")
+    add_study_parsers(sub)
     return parser
 
 
@@ -105,7 +112,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exc.code or 0)
     if args.command == "run":
         return _run(args)
-    return _precompute(args)
+    if args.command == "precompute":
+        return _precompute(args)
+    return int(args.handler(args))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,20 @@
+# Anytime curve (make anytime): qlk's Table II metrics against the planner budget.
+# Budgets are the rollout-count equivalents of T = 0.05, 0.1, 0.25, 0.5, 1 s on the
+# measuring machine (results/README.md); 3 scenarios x 5 budgets x 50 seeds = 750 runs.
+name: anytime
+out: results
+runs_file: runs_anytime.csv
+scenarios:
+  - sumo_scenarios/one_vehicle.sumocfg
+  - sumo_scenarios/two_vehicles.sumocfg
+  - sumo_scenarios/six_vehicles.sumocfg
+planners: [qlk]
+budgets:
+  - {rollouts: 5000, equivalent_seconds: 0.05}
+  - {rollouts: 10000, equivalent_seconds: 0.1}
+  - {rollouts: 25000, equivalent_seconds: 0.25}
+  - {rollouts: 50000, equivalent_seconds: 0.5}
+  - {rollouts: 100000, equivalent_seconds: 1.0}
+seeds: {first: 0, count: 50}
+yielding: even-seeds
+max_time: 60.0

@@ -1,0 +1,24 @@
+# Table I, a quarter of the protocol (make belief): 25 runs per k combination instead of 100
+# (the first 25 seeds of belief_full.yaml, so these rows are a subset of the full ones).
+# Full protocol: make belief-full. As there: ql-k driven humans (planner.policy.human_policy
+# on the planner's own Q tables), every k combination in 1..k_max, lambda drawn per run and
+# human from {1, 3, 5}; one opponent (1-vehicle scenario: k = 1, 2) and two opponents
+# (2-vehicle scenario: (1,1), (1,2), (2,1), (2,2)); budgets are the
+# rollout equivalents of T = 0.5, 1, 2 s; with (qlk) and without (qlk-noig) information gain.
+# 150 runs x 3 budgets x 2 planners = 900 runs.
+name: table1
+out: results
+runs_file: runs_belief.csv
+scenarios:
+  - sumo_scenarios/one_vehicle.sumocfg
+  - sumo_scenarios/two_vehicles.sumocfg
+planners: [qlk, qlk-noig]
+budgets:
+  - {rollouts: 50000, equivalent_seconds: 0.5}
+  - {rollouts: 100000, equivalent_seconds: 1.0}
+  - {rollouts: 200000, equivalent_seconds: 2.0}
+k_max: 2
+lambdas: [1, 3, 5]
+runs_per_combination: 25
+first_seed: 0
+max_time: 60.0

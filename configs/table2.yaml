@@ -1,0 +1,18 @@
+# Table II protocol (make sweep): 3 scenarios x 4 planners x 50 seeds = 600 runs.
+# Seeds 0..49; yielding humans exactly when the seed is even (25 yielding, 25 aggressive
+# per scenario and planner). The paper's T = 1 s is replaced by its rollout-count
+# equivalent on the measuring machine (results/README.md), so a seed always gives the
+# same row; use `budget: {seconds: 1.0}` for the wall-clock version.
+name: table2
+out: results
+runs_file: runs.csv
+scenarios:
+  - sumo_scenarios/one_vehicle.sumocfg
+  - sumo_scenarios/two_vehicles.sumocfg
+  - sumo_scenarios/six_vehicles.sumocfg
+planners: [qlk, qlk-noig, cv-mpc, sumo-lc]
+budget: {rollouts: 100000, equivalent_seconds: 1.0}
+budgeted_planners: [qlk, qlk-noig]
+seeds: {first: 0, count: 50}
+yielding: even-seeds
+max_time: 60.0

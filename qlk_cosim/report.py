@@ -1,0 +1,519 @@
+"""Tables and plots from a runs CSV: Table II, the anytime curve, Table I.
+
+Everything here is a function of the rows alone (no clock, no config), so the same
+runs.csv always gives the same files. Rows are de-duplicated by ``run_id`` (the last
+row wins); rows with ``status=error`` are counted and left out of the metrics.
+Intervals are 95%: Student t for the mean time to merge over merged runs, Wilson for
+rates and accuracies.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections import defaultdict
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from qlk_cosim.records import write_rows
+from qlk_cosim.stats import Estimate, t_interval, wilson
+
+Row = dict[str, str]
+PLANNER_ORDER = ("qlk", "qlk-noig", "cv-mpc", "sumo-lc")
+PLANNER_TITLES = {
+    "qlk": "ours, info gain (qlk)",
+    "qlk-noig": "ours, no info gain (qlk-noig)",
+    "cv-mpc": "CV-MPC (NNMPC stand-in)",
+    "sumo-lc": "SUMO lane-change model (sumo-lc)",
+}
+METRICS = (
+    ("time_to_merge_s", "time to merge (s)"),
+    ("collision_rate", "collision rate"),
+    ("timeout_rate", "timeout rate"),
+)
+
+
+# ---------------------------------------------------------------- reading
+def read_runs(path: str | Path) -> list[Row]:
+    """Rows of a runs CSV, one per run_id (the last one wins), in file order."""
+    with Path(path).open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    last = {r["run_id"]: r for r in rows}
+    return list(last.values())
+
+
+def _true(x: str) -> bool:
+    return x.strip().lower() in ("true", "1", "yes")
+
+
+def budget_label(r: Row) -> str:
+    """'200000 rollouts (≈1 s)', '1 s' or '' for a planner without a budget."""
+    t = f"{float(r['budget_t']):g} s" if r.get("budget_t") else ""
+    if r.get("budget_rollouts"):
+        return f"{r['budget_rollouts']} rollouts" + (f" (≈{t})" if t else "")
+    if r.get("budget_seconds"):
+        return f"{float(r['budget_seconds']):g} s"
+    return ""
+
+
+def _budget_key(r: Row) -> tuple[float, float]:
+    t = float(r["budget_t"]) if r.get("budget_t") else math.inf
+    n = float(r["budget_rollouts"]) if r.get("budget_rollouts") else math.inf
+    return (t, n)
+
+
+def _scenario_title(n_humans: int) -> str:
+    return f"{n_humans} other vehicle" + ("" if n_humans == 1 else "s")
+
+
+def _planner_rank(label: str) -> tuple[int, str]:
+    return (PLANNER_ORDER.index(label) if label in PLANNER_ORDER else len(PLANNER_ORDER), label)
+
+
+# ---------------------------------------------------------------- lane-change metrics
+@dataclass(frozen=True)
+class Cell:
+    """Table II metrics of one group of runs."""
+
+    runs: int
+    errors: int
+    time_to_merge: Estimate
+    collision: Estimate
+    timeout: Estimate
+
+    def metric(self, key: str) -> Estimate:
+        return {
+            "time_to_merge_s": self.time_to_merge,
+            "collision_rate": self.collision,
+            "timeout_rate": self.timeout,
+        }[key]
+
+
+def cell(rows: Sequence[Row]) -> Cell:
+    ok = [r for r in rows if r["status"] == "ok"]
+    ttm = [float(r["time_to_merge"]) for r in ok if r["outcome"] == "merge"]
+    n = len(ok)
+    return Cell(
+        runs=n,
+        errors=len(rows) - n,
+        time_to_merge=t_interval(ttm),
+        collision=wilson(sum(_true(r["collision"]) for r in ok), n),
+        timeout=wilson(sum(_true(r["timeout"]) for r in ok), n),
+    )
+
+
+def _columns(rows: Sequence[Row]) -> dict[str, list[Row]]:
+    """Rows by table column: the planner label, plus the budget if a planner has several."""
+    budgets: dict[str, set[str]] = defaultdict(set)
+    for r in rows:
+        budgets[r["planner"]].add(budget_label(r))
+    cols: dict[str, list[Row]] = defaultdict(list)
+    for r in rows:
+        p = r["planner"]
+        cols[p if len(budgets[p]) == 1 else f"{p} @ {budget_label(r)}"].append(r)
+    return cols
+
+
+@dataclass(frozen=True)
+class Table:
+    """Cells by (scenario title, column); scenarios and columns in display order."""
+
+    scenarios: tuple[str, ...]
+    columns: tuple[str, ...]
+    cells: dict[tuple[str, str], Cell]
+    commits: tuple[str, ...]
+    hosts: tuple[str, ...]
+    budgets: dict[str, str]
+    speed: dict[str, tuple[float, float]]  # column -> (rollouts/s, mean s per decision)
+
+
+def planner_speed(rows: Iterable[Row]) -> tuple[float, float]:
+    """Pooled over decisions of ok runs: (rollouts per second of search, s per decision)."""
+    n = t = r = 0.0
+    for row in rows:
+        if row["status"] != "ok" or not row.get("decisions"):
+            continue
+        d = float(row["decisions"])
+        n += d
+        t += d * float(row["mean_planner_time"] or 0)
+        r += d * float(row["mean_rollouts"] or 0)
+    return (r / t if t > 0 else math.nan, t / n if n > 0 else math.nan)
+
+
+def lane_change_table(rows: Sequence[Row]) -> Table:
+    """Table II: group by scenario (ordered by number of humans) and planner column."""
+    rows = [r for r in rows if r.get("kind", "lane-change") == "lane-change"]
+    if not rows:
+        raise ValueError("no lane-change runs in the CSV")
+    by_sc: dict[str, list[Row]] = defaultdict(list)
+    n_of: dict[str, int] = {}
+    for r in rows:
+        title = _scenario_title(int(r["n_humans"]))
+        by_sc[title].append(r)
+        n_of[title] = int(r["n_humans"])
+    scenarios = tuple(sorted(by_sc, key=lambda s: n_of[s]))
+    cols = _columns(rows)
+
+    def col_key(c: str) -> tuple:
+        first = cols[c][0]
+        return (_planner_rank(first["planner"]), _budget_key(first))
+
+    columns = tuple(sorted(cols, key=col_key))
+    cells = {}
+    for c in columns:
+        ids = {r["run_id"] for r in cols[c]}
+        for s in scenarios:
+            cells[(s, c)] = cell([r for r in by_sc[s] if r["run_id"] in ids])
+    budgets = {c: budget_label(cols[c][0]) for c in columns}
+    speed = {c: planner_speed(cols[c]) for c in columns}
+    commits, hosts = _distinct(rows, "commit"), _distinct(rows, "host")
+    return Table(scenarios, columns, cells, commits, hosts, budgets, speed)
+
+
+def _speed_line(t: Table) -> str:
+    parts = []
+    for c in t.columns:
+        rps, spd = t.speed[c]
+        if not math.isnan(spd):
+            rate = "" if math.isnan(rps) or rps == 0 else f"{rps:,.0f} rollouts/s, "
+            parts.append(f"{c}: {rate}{spd:.3g} s/decision")
+    return "Measured planner speed (pooled over decisions): " + "; ".join(parts) + "."
+
+
+def _distinct(rows: Iterable[Row], key: str) -> tuple[str, ...]:
+    return tuple(sorted({r.get(key, "") for r in rows} - {""}))
+
+
+def _num(x: float, digits: int = 4) -> str:
+    return "" if math.isnan(x) else f"{round(x, digits):g}"
+
+
+def fmt_time(e: Estimate) -> str:
+    if e.n == 0:
+        return "– (no merge)"
+    if e.n == 1:
+        return f"{e.value:.2f} (n=1)"
+    return f"{e.value:.2f} [{e.lo:.2f}, {e.hi:.2f}] (n={e.n})"
+
+
+def fmt_rate(e: Estimate) -> str:
+    if e.n == 0:
+        return "–"
+    k = round(e.value * e.n)
+    return f"{100 * e.value:.0f}% [{100 * e.lo:.1f}, {100 * e.hi:.1f}] ({k}/{e.n})"
+
+
+def _fmt_metric(key: str, e: Estimate) -> str:
+    return fmt_time(e) if key == "time_to_merge_s" else fmt_rate(e)
+
+
+def table_csv_rows(t: Table) -> list[dict[str, str]]:
+    """The paper's layout: one row per scenario x metric; per column value, lo, hi, n."""
+    out = []
+    for s in t.scenarios:
+        for key, _ in METRICS:
+            row = {"scenario": s, "metric": key}
+            for c in t.columns:
+                e = t.cells[(s, c)].metric(key)
+                row.update(
+                    {c: _num(e.value), f"{c}_lo": _num(e.lo), f"{c}_hi": _num(e.hi)}
+                    | {f"{c}_n": str(e.n)}
+                )
+            out.append(row)
+    return out
+
+
+def _md_table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return lines
+
+
+def _provenance(commits: Sequence[str], hosts: Sequence[str]) -> list[str]:
+    return [
+        f"Runs from commit(s) {', '.join(commits) or '?'} on host(s) {', '.join(hosts) or '?'}.",
+    ]
+
+
+def table_markdown(t: Table, title: str) -> str:
+    """Table II as Markdown: rows scenario x metric, columns planners."""
+    header = ["Scenario", "Metric", *[PLANNER_TITLES.get(c, c) for c in t.columns]]
+    body = []
+    for s in t.scenarios:
+        for i, (key, name) in enumerate(METRICS):
+            body.append(
+                [s if i == 0 else "", name]
+                + [_fmt_metric(key, t.cells[(s, c)].metric(key)) for c in t.columns]
+            )
+    lines = [f"# {title}", ""] + _md_table(header, body) + [""]
+    runs = ", ".join(
+        f"{c}: {sum(t.cells[(s, c)].runs for s in t.scenarios)}"
+        + (f" (+{e} failed)" if (e := sum(t.cells[(s, c)].errors for s in t.scenarios)) else "")
+        for c in t.columns
+    )
+    budgets = ", ".join(f"{c}: {b}" for c, b in t.budgets.items() if b) or "none"
+    lines += [
+        "Time to merge: mean over merged runs, 95% t-interval [lo, hi], n merged runs. "
+        "Rates: share of runs, 95% Wilson interval [lo, hi] in %, (count/runs). "
+        "Collision and timeout as in the paper's note (timeout: within 10 m of the stopped "
+        "vehicle, 15 s standing, or the episode limit). Error runs are left out.",
+        "",
+        f"Runs per planner: {runs}. Planner budgets: {budgets}.",
+        "",
+        _speed_line(t),
+        "",
+        *_provenance(t.commits, t.hosts),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _plot_bars(t: Table, path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(4.2 * len(METRICS), 3.6))
+    width = 0.8 / max(1, len(t.columns))
+    for ax, (key, name) in zip(axes, METRICS, strict=True):
+        for j, c in enumerate(t.columns):
+            es = [t.cells[(s, c)].metric(key) for s in t.scenarios]
+            scale = 1.0 if key == "time_to_merge_s" else 100.0
+            vals = [0.0 if math.isnan(e.value) else scale * e.value for e in es]
+            err = [
+                [0.0 if math.isnan(e.lo) else scale * (e.value - e.lo) for e in es],
+                [0.0 if math.isnan(e.hi) else scale * (e.hi - e.value) for e in es],
+            ]
+            xs = [i + (j - (len(t.columns) - 1) / 2) * width for i in range(len(t.scenarios))]
+            ax.bar(xs, vals, width, yerr=err, capsize=3, label=c)
+        ax.set_xticks(range(len(t.scenarios)), t.scenarios, fontsize=8)
+        ax.set_ylabel(name if key == "time_to_merge_s" else f"{name} (%)")
+        ax.set_title(name)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"{title} (95% CI)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+
+
+def write_table2(rows: Sequence[Row], out: str | Path, stem: str = "table2") -> list[Path]:
+    """Write ``stem``.csv/.md/.png (Table II layout) into ``out``; returns the paths."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t = lane_change_table(rows)
+    paths = [out / f"{stem}.csv", out / f"{stem}.md", out / f"{stem}.png"]
+    write_rows(paths[0], table_csv_rows(t))
+    paths[1].write_text(table_markdown(t, "Table II: lane-changing performance"))
+    _plot_bars(t, paths[2], "Lane-changing performance")
+    return paths
+
+
+# ---------------------------------------------------------------- anytime curve
+def write_anytime(rows: Sequence[Row], out: str | Path, stem: str = "anytime") -> list[Path]:
+    """Metrics against the planner budget: ``stem``.csv/.md/.png in ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t = lane_change_table(rows)
+    paths = [out / f"{stem}.csv", out / f"{stem}.md", out / f"{stem}.png"]
+    write_rows(paths[0], table_csv_rows(t))
+    header = ["Scenario", "Metric", *[t.budgets[c] or c for c in t.columns]]
+    body = []
+    for s in t.scenarios:
+        for i, (key, name) in enumerate(METRICS):
+            body.append(
+                [s if i == 0 else "", name]
+                + [_fmt_metric(key, t.cells[(s, c)].metric(key)) for c in t.columns]
+            )
+    planners = sorted({r["planner"] for r in rows}, key=_planner_rank)
+    lines = [f"# Anytime curve: {', '.join(planners)} against the planner budget", ""]
+    lines += _md_table(header, body)
+    lines += ["", "Columns: planner budget per decision (rollout counts; ≈ T on the machine "]
+    lines[-1] += "that measured the equivalence, see results/README.md). Intervals as in Table II."
+    lines += ["", _speed_line(t)]
+    lines += ["", *_provenance(t.commits, t.hosts), ""]
+    paths[1].write_text("\n".join(lines))
+    _plot_curve(t, rows, paths[2])
+    return paths
+
+
+def _plot_curve(t: Table, rows: Sequence[Row], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols = _columns(rows)
+    xs = []
+    for c in t.columns:
+        r = cols[c][0]
+        x = r.get("budget_t") or r.get("budget_seconds") or r.get("budget_rollouts") or "nan"
+        xs.append(float(x))
+    unit = "T (s, or its rollout equivalent)" if any(r.get("budget_t") for r in rows) else ""
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(4.2 * len(METRICS), 3.6))
+    for ax, (key, name) in zip(axes, METRICS, strict=True):
+        scale = 1.0 if key == "time_to_merge_s" else 100.0
+        for s in t.scenarios:
+            es = [t.cells[(s, c)].metric(key) for c in t.columns]
+            ys = [scale * e.value for e in es]
+            err = [
+                [0.0 if math.isnan(e.lo) else scale * (e.value - e.lo) for e in es],
+                [0.0 if math.isnan(e.hi) else scale * (e.hi - e.value) for e in es],
+            ]
+            ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, label=s)
+        ax.set_xscale("log")
+        ax.set_xlabel(unit or "budget")
+        ax.set_ylabel(name if key == "time_to_merge_s" else f"{name} (%)")
+        ax.set_title(name)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Anytime curve (95% CI)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------- Table I
+READ_POINT = (
+    "Accuracy is read once per run, at the end of the episode (merge, collision or "
+    "timeout), from the ego's belief after its last decision: a human's belief is "
+    "accurate if it gives P(k = true k) > 0.5 (the uniform prior, 0.5, is not). Every "
+    "human of the scenario counts (each is an opponent at some point of the interaction), "
+    "so a two-opponent run adds two beliefs; the average over k combinations equals the "
+    "pooled share because every combination has the same number of runs. 'observed' is "
+    "the mean number of the human's actions the ego observed (the human was in the "
+    "planner's 40 m window at two consecutive decisions); 'moved' is the mean |P(true k) "
+    "− 0.5|. The Wilson interval treats beliefs as independent."
+)
+
+
+@dataclass(frozen=True)
+class BeliefCell:
+    accuracy: Estimate
+    mean_p_true: float
+    mean_observed: float
+    share_observed: float
+    mean_moved: float
+
+
+def _belief_items(rows: Iterable[Row]) -> list[tuple[Row, int, float, int]]:
+    """(row, true k, P(true k), observed count) per human of each ok row."""
+    out = []
+    for r in rows:
+        if r["status"] != "ok":
+            continue
+        ks = [int(x) for x in r["human_k"].split(";")]
+        ps = [float(x) for x in r["p_true_k"].split(";")]
+        ns = [int(x) for x in r["n_observed"].split(";")]
+        out += [(r, k, p, n) for k, p, n in zip(ks, ps, ns, strict=True)]
+    return out
+
+
+def belief_cell(rows: Sequence[Row]) -> BeliefCell:
+    items = _belief_items(rows)
+    n = len(items)
+    if n == 0:
+        return BeliefCell(wilson(0, 0), math.nan, math.nan, math.nan, math.nan)
+    return BeliefCell(
+        accuracy=wilson(sum(p > 0.5 for _, _, p, _ in items), n),
+        mean_p_true=sum(p for _, _, p, _ in items) / n,
+        mean_observed=sum(o for *_, o in items) / n,
+        share_observed=sum(o > 0 for *_, o in items) / n,
+        mean_moved=sum(abs(p - 0.5) for _, _, p, _ in items) / n,
+    )
+
+
+def _t_label(r: Row) -> str:
+    if r.get("budget_t"):
+        return f"{float(r['budget_t']):g}"
+    return budget_label(r)
+
+
+def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> list[Path]:
+    """Table I (belief accuracy): ``stem``.csv (per k combination) and ``stem``.md."""
+    rows = [r for r in rows if r.get("kind") == "belief"]
+    if not rows:
+        raise ValueError("no belief runs in the CSV")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    groups: dict[tuple[int, str, str], list[Row]] = defaultdict(list)
+    budget_of: dict[str, tuple[float, float]] = {}
+    for r in rows:
+        groups[(int(r["n_humans"]), _t_label(r), r["planner"])].append(r)
+        budget_of[_t_label(r)] = _budget_key(r)
+    opps = sorted({g[0] for g in groups})
+    ts = sorted({g[1] for g in groups}, key=lambda t: budget_of[t])
+    planners = sorted({g[2] for g in groups}, key=_planner_rank)
+    detail = []
+    for (n, t, p), rs in sorted(
+        groups.items(), key=lambda kv: (kv[0][0], budget_of[kv[0][1]], _planner_rank(kv[0][2]))
+    ):
+        combos = sorted({r["human_k"] for r in rs})
+        for combo in [*combos, "all"]:
+            sub = rs if combo == "all" else [r for r in rs if r["human_k"] == combo]
+            c = belief_cell(sub)
+            detail.append(
+                {
+                    "opponents": n,
+                    "T_s": t,
+                    "planner": p,
+                    "true_k": combo,
+                    "runs": sum(r["status"] == "ok" for r in sub),
+                    "errors": sum(r["status"] != "ok" for r in sub),
+                    "beliefs": c.accuracy.n,
+                    "accuracy": _num(c.accuracy.value),
+                    "accuracy_lo": _num(c.accuracy.lo),
+                    "accuracy_hi": _num(c.accuracy.hi),
+                    "mean_p_true_k": _num(c.mean_p_true),
+                    "mean_observed": _num(c.mean_observed, 2),
+                    "share_observed": _num(c.share_observed),
+                    "mean_moved": _num(c.mean_moved),
+                }
+            )
+    paths = [out / f"{stem}.csv", out / f"{stem}.md"]
+    write_rows(paths[0], detail)
+    names = {1: "One", 2: "Two"}
+    main_rows = []
+    for n in opps:
+        for i, t in enumerate(ts):
+            cells = [belief_cell(groups.get((n, t, p), [])) for p in planners]
+            main_rows.append(
+                [names.get(n, str(n)) if i == 0 else "", t] + [fmt_rate(c.accuracy) for c in cells]
+            )
+    header = ["# Opponents", "T (s)", *[PLANNER_TITLES.get(p, p) for p in planners]]
+    lines = ["# Table I: belief accuracy", ""] + _md_table(header, main_rows)
+    lines += ["", READ_POINT, "", "## Per k combination", ""]
+    drows = [
+        [
+            str(d["opponents"]),
+            d["T_s"],
+            d["planner"],
+            d["true_k"].replace(";", ","),
+            d["accuracy"],
+            d["mean_p_true_k"],
+            d["mean_observed"],
+            d["share_observed"],
+            d["mean_moved"],
+            str(d["beliefs"]),
+        ]
+        for d in detail
+    ]
+    dheader = ["opp.", "T (s)", "planner", "true k", "accuracy", "mean P(true k)"]
+    dheader += ["observed", "share observed", "moved", "beliefs"]
+    lines += _md_table(dheader, drows)
+    budgets = sorted({budget_label(r) for r in rows}, key=lambda b: b)
+    lines += ["", f"Budgets: {'; '.join(budgets)}."]
+    lines += ["", *_provenance(_distinct(rows, "commit"), _distinct(rows, "host")), ""]
+    paths[1].write_text("\n".join(lines))
+    return paths
+
+
+def write_report(rows: Sequence[Row], out: str | Path, kind: str = "auto") -> list[Path]:
+    """Dispatch: ``table1`` for belief runs, ``anytime`` or ``table2`` for lane-change runs."""
+    if kind == "auto":
+        kind = "table1" if any(r.get("kind") == "belief" for r in rows) else "table2"
+    if kind == "table1":
+        return write_table1(rows, out)
+    if kind == "anytime":
+        return write_anytime(rows, out)
+    return write_table2(rows, out)

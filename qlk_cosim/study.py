@@ -1,0 +1,156 @@
+"""The ``sweep``, ``anytime``, ``belief`` and ``report`` subcommands of ``qlk-cosim``.
+
+Each protocol command validates its YAML (exit 2 naming file and field on a bad
+value), runs the missing runs in worker processes (appending to the runs CSV at once),
+then writes its tables from the rows of this config. Exit codes: 0 done (even with
+error rows: they are recorded), 1 the worker pool broke, 2 bad input, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from qlk_cosim.report import read_runs, write_report
+from qlk_cosim.runs import RunSpec
+from qlk_cosim.sweep import SweepOutcome, run_specs
+from qlk_cosim.sweep_config import ConfigError, load_belief, load_sweep
+
+EXIT_BROKEN = 1
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+
+def _err(msg: str) -> None:
+    print(f"qlk-cosim: error: {msg}", file=sys.stderr)
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="YAML file (see configs/README.md)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: config, else cores)"
+    )
+    p.add_argument(
+        "--out", default=None, help="output folder for runs CSV and tables (default: config out)"
+    )
+    p.add_argument(
+        "--retry-errors", action="store_true", help="run again the runs recorded as errors"
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def add_study_parsers(sub: Any) -> None:
+    """Register the subcommands on the ``qlk-cosim`` subparsers object."""
+    s = sub.add_parser(
+        "sweep",
+        help="run a lane-change sweep (Table II) from a YAML config and write table2.*",
+        description="Run scenarios x planners x budgets x seeds (configs/table2.yaml is the "
+        "paper's Table II protocol). Resumable: runs already in the runs CSV are skipped. "
+        "Writes <out>/<runs_file> and <out>/table2.{csv,md,png}.",
+    )
+    _common(s)
+    s.set_defaults(handler=_sweep, report_kind="table2", loader=load_sweep)
+    a = sub.add_parser(
+        "anytime",
+        help="run the anytime sweep (metrics against the budget) and write anytime.*",
+        description="Like sweep, with a list of budgets; writes <out>/anytime.{csv,md,png}.",
+    )
+    _common(a)
+    a.set_defaults(handler=_sweep, report_kind="anytime", loader=load_sweep)
+    b = sub.add_parser(
+        "belief",
+        help="run the belief-accuracy study (Table I) and write table1.*",
+        description="ql-k driven humans of every k combination, lambda drawn per run; "
+        "writes <out>/<runs_file> and <out>/table1.{csv,md}.",
+    )
+    _common(b)
+    b.set_defaults(handler=_sweep, report_kind="table1", loader=load_belief)
+    r = sub.add_parser(
+        "report",
+        help="rebuild the tables from a runs CSV",
+        description="Rebuild Table II (lane-change runs), the anytime curve or Table I "
+        "(belief runs) from every row of RUNS.csv.",
+    )
+    r.add_argument("runs", help="a runs CSV written by sweep, anytime or belief")
+    r.add_argument("--out", default=None, help="output folder (default: the CSV's folder)")
+    r.add_argument(
+        "--kind",
+        choices=("auto", "table2", "anytime", "table1"),
+        default="auto",
+        help="which table (auto: table1 for belief runs, else table2)",
+    )
+    r.set_defaults(handler=_report)
+
+
+def warm_cache(specs: list[RunSpec]) -> None:
+    """Build or load the default Q tables once before the workers start (no race)."""
+    if any(s.planner_name.startswith("qlk") for s in specs):
+        from planner.levelk import load_or_build
+
+        load_or_build()
+
+
+def _summary(o: SweepOutcome, runs: Path) -> str:
+    return (
+        f"{o.total} runs: {o.skipped} already done, {o.done} run now ({o.errors} errors)"
+        f"; rows in {runs}"
+    )
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    try:
+        cfg = args.loader(args.config)
+        specs = cfg.specs()
+    except ConfigError as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+    if args.workers is not None and args.workers < 1:
+        _err("--workers must be >= 1")
+        return EXIT_USAGE
+    out = Path(args.out) if args.out else cfg.out
+    runs = out / cfg.runs_file
+    workers = args.workers or cfg.workers
+    print(f"{cfg.path}: {len(specs)} runs, {workers} workers -> {runs}", file=sys.stderr)
+    warm_cache(specs)
+    try:
+        outcome = run_specs(
+            specs,
+            runs,
+            workers,
+            retry_errors=args.retry_errors,
+            progress=not args.no_progress,
+            desc=cfg.name,
+        )
+    except ValueError as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+    print(_summary(outcome, runs), file=sys.stderr)
+    if outcome.interrupted:
+        _err("interrupted; finished runs are kept, run the same command again to resume")
+        return EXIT_INTERRUPTED
+    if outcome.broken:
+        _err("a worker process died; run the same command again to resume")
+        return EXIT_BROKEN
+    ids = {s.run_id for s in specs}
+    rows = [r for r in read_runs(runs) if r["run_id"] in ids]
+    for path in write_report(rows, out, args.report_kind):
+        print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    path = Path(args.runs)
+    if not path.is_file():
+        _err(f"{path}: file not found")
+        return EXIT_USAGE
+    try:
+        rows = read_runs(path)
+        paths = write_report(rows, Path(args.out) if args.out else path.parent, args.kind)
+    except (ValueError, KeyError) as exc:
+        _err(f"{path}: {exc}")
+        return EXIT_USAGE
+    for p in paths:
+        print(f"wrote {p}", file=sys.stderr)
+    return 0

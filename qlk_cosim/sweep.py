@@ -1,0 +1,158 @@
+"""Run many specs in worker processes; append each finished row to runs.csv at once.
+
+- Workers: a spawn-context process pool (libsumo allows one simulation per process;
+  each worker runs its episodes one after the other). Workers ignore SIGINT; the
+  parent handles Ctrl-C, keeps every row already written and stops the workers.
+- Resumable: rows are keyed by ``run_id``; specs whose id is already in runs.csv are
+  skipped (error rows too, unless ``retry_errors``).
+- A failing run is a row with ``status=error``; a worker that dies (a crash inside
+  SUMO) breaks the pool: the sweep stops, and running it again resumes.
+"""
+
+from __future__ import annotations
+
+import csv
+import multiprocessing
+import os
+import signal
+import sys
+from collections.abc import Iterable, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from qlk_cosim.runs import RunSpec, columns, execute
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """Counts of one sweep invocation."""
+
+    total: int
+    skipped: int  # already in runs.csv
+    done: int  # finished now (ok or error)
+    errors: int  # of those, status=error
+    interrupted: bool = False
+    broken: bool = False
+
+
+class RunsFile:
+    """runs.csv with a fixed header; every row is flushed and fsynced when appended."""
+
+    def __init__(self, path: str | Path, kind: str) -> None:
+        self.path = Path(path)
+        self.header = list(columns(kind))
+        if self.path.exists() and self.path.stat().st_size > 0:
+            with self.path.open(newline="") as f:
+                have = next(csv.reader(f), [])
+            if have != self.header:
+                raise ValueError(
+                    f"{self.path}: header differs from this version's {kind} runs "
+                    "(written by other code?); use another --out or move the file"
+                )
+
+    def rows(self) -> list[dict[str, str]]:
+        if not self.path.exists():
+            return []
+        with self.path.open(newline="") as f:
+            return list(csv.DictReader(f))
+
+    def finished_ids(self, include_errors: bool = True) -> set[str]:
+        return {r["run_id"] for r in self.rows() if include_errors or r.get("status") == "ok"}
+
+    def append(self, row: Mapping[str, Any]) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        new = not self.path.exists() or self.path.stat().st_size == 0
+        with self.path.open("a", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=self.header, restval="", extrasaction="raise")
+            if new:
+                w.writeheader()
+            w.writerow(row)
+            f.flush()
+            os.fsync(f.fileno())
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Cancel pending runs and end the pool's own worker processes (by their pids)."""
+    procs = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=5)
+
+
+def pending(specs: Iterable[RunSpec], done_ids: set[str]) -> list[RunSpec]:
+    """Specs not yet in runs.csv, in order, without duplicates."""
+    seen: set[str] = set()
+    out = []
+    for s in specs:
+        rid = s.run_id
+        if rid not in done_ids and rid not in seen:
+            seen.add(rid)
+            out.append(s)
+    return out
+
+
+def run_specs(
+    specs: Sequence[RunSpec],
+    runs_path: str | Path,
+    workers: int,
+    retry_errors: bool = False,
+    progress: bool = True,
+    desc: str = "runs",
+) -> SweepOutcome:
+    """Run the specs missing from ``runs_path`` on ``workers`` processes (see module doc)."""
+    if not specs:
+        return SweepOutcome(0, 0, 0, 0)
+    kinds = {s.kind for s in specs}
+    if len(kinds) != 1:
+        raise ValueError(f"one kind of run per runs file, got {sorted(kinds)}")
+    runs = RunsFile(runs_path, kinds.pop())
+    todo = pending(specs, runs.finished_ids(include_errors=not retry_errors))
+    unique = len({s.run_id for s in specs})
+    skipped = unique - len(todo)
+    done = errors = 0
+    interrupted = broken = False
+    bar = tqdm(total=len(todo), desc=desc, unit="run", disable=not progress, file=sys.stderr)
+    ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(
+        max_workers=max(1, min(workers, len(todo) or 1)),
+        mp_context=ctx,
+        initializer=_ignore_sigint,
+    )
+    try:
+        futures: set[Future] = {pool.submit(execute, s) for s in todo}
+        while futures:
+            finished, futures = wait(futures, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                try:
+                    row = fut.result()
+                except BrokenProcessPool:
+                    broken = True
+                    continue
+                runs.append(row)
+                done += 1
+                errors += row["status"] != "ok"
+                bar.update(1)
+                bar.set_postfix(errors=errors)
+            if broken:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+        if interrupted or broken:
+            _stop_workers(pool)
+        else:
+            pool.shutdown(wait=True)
+    return SweepOutcome(len(todo) + skipped, skipped, done, errors, interrupted, broken)

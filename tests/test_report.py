@@ -1,0 +1,134 @@
+"""Reports from runs CSVs (no SUMO): intervals, Table II layout, Table I, determinism."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from qlk_cosim.records import write_rows
+from qlk_cosim.report import lane_change_table, read_runs, write_table1, write_table2
+from qlk_cosim.runs import columns
+from qlk_cosim.stats import t_interval, wilson
+
+
+def _row(planner: str, seed: int, n_humans: int = 1, **kw) -> dict[str, object]:
+    row = dict.fromkeys(columns("lane-change"), "")
+    row.update(
+        run_id=f"{planner}-{n_humans}-{seed}",
+        status="ok",
+        kind="lane-change",
+        scenario=f"s{n_humans}",
+        n_humans=n_humans,
+        planner=planner,
+        seed=seed,
+        outcome="merge",
+        time_to_merge=5.0 + seed,
+        collision=False,
+        timeout=False,
+        decisions=5,
+        mean_rollouts=100,
+        mean_planner_time=0.01,
+        commit="abc1234",
+        host="box",
+    )
+    row.update(kw)
+    return row
+
+
+def _runs() -> list[dict[str, object]]:
+    rows = []
+    for n in (6, 1):
+        for p in ("sumo-lc", "qlk", "cv-mpc"):
+            for s in range(4):
+                rows.append(_row(p, s, n))
+    rows.append(_row("qlk", 9, 1, outcome="collision", time_to_merge="", collision=True))
+    rows.append(_row("qlk", 10, 1, outcome="timeout", time_to_merge="", timeout=True))
+    rows.append(_row("qlk", 11, 1, status="error", error="boom", outcome="", time_to_merge=""))
+    return rows
+
+
+def test_wilson_and_t_intervals_match_textbook_values() -> None:
+    w = wilson(0, 50)
+    assert (w.value, w.lo) == (0.0, 0.0) and w.hi == pytest.approx(0.0713, abs=1e-4)
+    w = wilson(1, 50)
+    assert (w.lo, w.hi) == pytest.approx((0.00354, 0.10501), abs=1e-4)
+    t = t_interval([1.0, 2.0, 3.0])
+    assert t.value == 2.0 and t.hi - t.value == pytest.approx(4.3027 / 3**0.5, rel=1e-4)
+    assert t_interval([]).n == 0 and wilson(0, 0).n == 0
+
+
+def test_table2_rows_are_scenarios_by_metric_and_columns_planners_in_paper_order() -> None:
+    t = lane_change_table([{k: str(v) for k, v in r.items()} for r in _runs()])
+    assert t.scenarios == ("1 other vehicle", "6 other vehicles")
+    assert t.columns == ("qlk", "cv-mpc", "sumo-lc")
+    c = t.cells[("1 other vehicle", "qlk")]
+    assert (c.runs, c.errors) == (6, 1)
+    assert c.time_to_merge.n == 4 and c.time_to_merge.value == pytest.approx(6.5)
+    assert (c.collision.value, c.timeout.value) == (pytest.approx(1 / 6), pytest.approx(1 / 6))
+
+
+def test_report_makes_the_same_table_again_from_the_same_runs_csv(tmp_path) -> None:
+    rows = _runs()
+    write_rows(tmp_path / "runs.csv", rows)
+    shuffled = rows[:]
+    random.Random(3).shuffle(shuffled)
+    write_rows(tmp_path / "shuffled.csv", shuffled)
+    a = write_table2(read_runs(tmp_path / "runs.csv"), tmp_path / "a")
+    b = write_table2(read_runs(tmp_path / "runs.csv"), tmp_path / "b")
+    c = write_table2(read_runs(tmp_path / "shuffled.csv"), tmp_path / "c")
+    for pa, pb, pc in zip(a[:2], b[:2], c[:2], strict=True):
+        assert pa.read_text() == pb.read_text() == pc.read_text()
+    md = a[1].read_text()
+    assert "| 1 other vehicle | time to merge (s) | 6.50 [" in md
+    assert "qlk: 10 (+1 failed)" in md and "abc1234" in md
+
+
+def test_a_repeated_run_id_counts_once_and_the_last_row_wins(tmp_path) -> None:
+    rows = [_row("qlk", 0, status="error", error="x"), _row("qlk", 0), _row("qlk", 1)]
+    write_rows(tmp_path / "runs.csv", rows)
+    got = read_runs(tmp_path / "runs.csv")
+    assert [r["status"] for r in got] == ["ok", "ok"]
+
+
+def _belief_row(n: int, planner: str, ks: str, ps: str, obs: str, seed: int, t: float) -> dict:
+    row = dict.fromkeys(columns("belief"), "")
+    row.update(
+        run_id=f"{planner}-{ks}-{seed}-{t}",
+        status="ok",
+        kind="belief",
+        n_humans=n,
+        planner=planner,
+        seed=seed,
+        budget_rollouts=int(t * 1000),
+        budget_t=t,
+        human_k=ks,
+        p_true_k=ps,
+        n_observed=obs,
+    )
+    return row
+
+
+def test_table1_counts_each_humans_belief_and_strictly_above_one_half(tmp_path) -> None:
+    rows = [
+        _belief_row(1, "qlk", "1", "0.9", "3", 0, 1.0),
+        _belief_row(1, "qlk", "2", "0.5", "0", 1, 1.0),  # uniform: not accurate
+        _belief_row(2, "qlk", "1;2", "0.7;0.2", "4;2", 0, 1.0),
+        _belief_row(2, "qlk-noig", "1;2", "0.4;0.6", "4;2", 0, 1.0),
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    paths = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)
+    detail = {(d["opponents"], d["planner"], d["true_k"]): d for d in read_runs_plain(paths[0])}
+    assert detail[("1", "qlk", "all")]["accuracy"] == "0.5"
+    assert detail[("1", "qlk", "all")]["share_observed"] == "0.5"
+    assert detail[("2", "qlk", "all")]["accuracy"] == "0.5"
+    assert detail[("2", "qlk-noig", "1;2")]["beliefs"] == "2"
+    md = paths[1].read_text()
+    assert "| One | 1 | 50% [" in md and "| Two | 1 | 50% [" in md
+
+
+def read_runs_plain(path) -> list[dict[str, str]]:
+    import csv
+
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))

@@ -1,0 +1,170 @@
+"""Sweeps on real SUMO: end to end, resume without duplicates, failing runs, bad YAML."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+from cosim_helpers import SCENARIOS, copy_scenario
+
+from qlk_cosim import sweep as sweep_mod
+from qlk_cosim.cli import main
+from qlk_cosim.sweep import run_specs
+from qlk_cosim.sweep_config import load_belief, load_sweep
+
+ONE = str(SCENARIOS / "one_vehicle.sumocfg")
+TWO = str(SCENARIOS / "two_vehicles.sumocfg")
+
+
+def _yaml(tmp: Path, body: str, name: str = "cfg.yaml") -> Path:
+    path = tmp / name
+    path.write_text(f"out: {tmp / 'out'}\n" + body)
+    return path
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.sumo
+def test_tiny_sweep_runs_end_to_end_and_report_rebuilds_its_tables(tmp_path) -> None:
+    cfg = _yaml(
+        tmp_path,
+        f"scenarios: [{ONE}]\nplanners: [qlk, scripted]\nbudget: {{rollouts: 200}}\n"
+        "seeds: [0, 1]\nmax_time: 20\nworkers: 2\n",
+    )
+    assert main(["sweep", str(cfg), "--no-progress"]) == 0
+    out = tmp_path / "out"
+    rows = _rows(out / "runs.csv")
+    assert len(rows) == 4 and {r["status"] for r in rows} == {"ok"}
+    assert {(r["planner"], r["seed"], r["yielding"]) for r in rows} == {
+        (p, s, y) for p in ("qlk", "scripted") for s, y in (("0", "True"), ("1", "False"))
+    }
+    qlk = [r for r in rows if r["planner"] == "qlk"]
+    assert all(r["budget_rollouts"] == "200" and float(r["mean_rollouts"]) == 200 for r in qlk)
+    assert all(r["budget_rollouts"] == "" for r in rows if r["planner"] == "scripted")
+    table = (out / "table2.md").read_text()
+    assert "| 1 other vehicle | time to merge (s) |" in table and "collision rate" in table
+    assert (out / "table2.png").stat().st_size > 0
+    again = tmp_path / "again"
+    assert main(["report", str(out / "runs.csv"), "--out", str(again)]) == 0
+    for name in ("table2.csv", "table2.md"):
+        assert (again / name).read_text() == (out / name).read_text()
+
+
+@pytest.mark.sumo
+def test_interrupted_sweep_keeps_rows_and_resume_adds_no_duplicates(tmp_path, monkeypatch) -> None:
+    cfg = _yaml(tmp_path, f"scenarios: [{ONE}]\nplanners: [scripted]\nseeds: [0, 1, 2, 3]\n")
+    specs = load_sweep(cfg).specs()
+    runs = tmp_path / "out" / "runs.csv"
+    real_wait, calls = sweep_mod.wait, []
+
+    def wait_then_interrupt(*args, **kw):
+        if calls:
+            raise KeyboardInterrupt
+        calls.append(1)
+        return real_wait(*args, **kw)
+
+    monkeypatch.setattr(sweep_mod, "wait", wait_then_interrupt)
+    first = run_specs(specs, runs, workers=1, progress=False)
+    assert first.interrupted and 1 <= first.done < 4
+    assert len(_rows(runs)) == first.done
+    monkeypatch.setattr(sweep_mod, "wait", real_wait)
+    second = run_specs(specs, runs, workers=2, progress=False)
+    assert (second.skipped, second.done) == (first.done, 4 - first.done)
+    assert run_specs(specs, runs, workers=2, progress=False).done == 0
+    ids = [r["run_id"] for r in _rows(runs)]
+    assert len(ids) == len(set(ids)) == 4
+    assert set(ids) == {s.run_id for s in specs}
+
+
+@pytest.mark.sumo
+def test_failing_run_is_recorded_and_the_others_complete(tmp_path) -> None:
+    bad_dir = tmp_path / "bad"
+    bad_dir.mkdir()
+    bad = copy_scenario(bad_dir, "one_vehicle")
+    rou = bad_dir / "one.rou.xml"
+    rou.write_text(
+        rou.read_text().replace(
+            'id="ego" type="ego_type" route="r" depart="0"',
+            'id="ego" type="ego_type" route="r" depart="1000"',
+        )
+    )
+    cfg = _yaml(tmp_path, f"scenarios: [{bad}, {ONE}]\nplanners: [scripted]\nseeds: [0]\n")
+    assert main(["sweep", str(cfg), "--no-progress"]) == 0
+    rows = {r["scenario_file"]: r for r in _rows(tmp_path / "out" / "runs.csv")}
+    assert rows[str(bad)]["status"] == "error"
+    assert "RuntimeError: one_vehicle.sumocfg: vehicles not inserted" in rows[str(bad)]["error"]
+    assert rows[ONE]["status"] == "ok" and rows[ONE]["outcome"] in ("merge", "collision", "timeout")
+    assert "scripted: 1 (+1 failed)" in (tmp_path / "out" / "table2.md").read_text()
+
+
+GOOD = f"scenarios: [{ONE}]\nplanners: [scripted]\nseeds: [0]\n"
+
+
+@pytest.mark.parametrize(
+    ("body", "field"),
+    [
+        (GOOD + "budget: {rollouts: 0}\n", "budget.rollouts: must be an integer >= 1"),
+        (GOOD + "budget: {seconds: 1, rollouts: 5}\n", "budget: give exactly one of"),
+        (GOOD.replace("[scripted]", "[scripted, nope]"), "planners[1]: unknown planner 'nope'"),
+        (GOOD + "yielding: maybe\n", "yielding: must be one of"),
+        (GOOD.replace("[0]", "{first: 0, count: 0}"), "seeds.count: must be an integer >= 1"),
+        (GOOD + "max_time: -3\n", "max_time: must be > 0"),
+        (GOOD + "wrokers: 2\n", "wrokers: unknown field"),
+        (GOOD.replace(ONE, "nowhere.sumocfg"), "scenarios[0]: "),
+        ("planners: [scripted]\nseeds: [0]\n", "scenarios: missing"),
+    ],
+)
+def test_bad_yaml_value_exits_2_naming_file_and_field(tmp_path, capsys, body, field) -> None:
+    cfg = _yaml(tmp_path, body)
+    assert main(["sweep", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert f"{cfg}: {field}" in err
+    if "nowhere" in body:
+        assert "nowhere.sumocfg: file not found" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_belief_yaml_names_file_and_field(tmp_path, capsys) -> None:
+    cfg = _yaml(
+        tmp_path,
+        f"scenarios: [{ONE}]\nplanners: [qlk]\nbudgets: [{{rollouts: 10}}]\n"
+        "runs_per_combination: 1\nlambdas: [1, -3]\n",
+    )
+    assert main(["belief", str(cfg)]) == 2
+    assert f"{cfg}: lambdas: must be a non-empty list of numbers > 0" in capsys.readouterr().err
+
+
+def test_belief_specs_cover_every_k_combination_with_seeded_lambdas(tmp_path) -> None:
+    cfg = _yaml(
+        tmp_path,
+        f"scenarios: [{ONE}, {TWO}]\nplanners: [qlk, qlk-noig]\n"
+        "budgets: [{rollouts: 10}, {rollouts: 20}]\nruns_per_combination: 3\n",
+    )
+    specs = load_belief(cfg).specs()
+    assert len(specs) == (2 + 4) * 3 * 2 * 2
+    assert {s.human_k for s in specs if s.n_humans == 2} == {(1, 1), (1, 2), (2, 1), (2, 2)}
+    assert all(lam in (1.0, 3.0, 5.0) for s in specs for lam in s.human_lambda)
+    same = {(s.human_k, s.seed): s.human_lambda for s in specs}
+    assert all(same[(s.human_k, s.seed)] == s.human_lambda for s in specs)
+    assert len({s.run_id for s in specs}) == len(specs)
+
+
+@pytest.mark.sumo
+def test_belief_run_observes_qlk_humans_and_writes_table1(tmp_path) -> None:
+    cfg = _yaml(
+        tmp_path,
+        f"scenarios: [{ONE}]\nplanners: [qlk]\nbudgets: [{{rollouts: 300}}]\n"
+        "runs_per_combination: 2\nworkers: 2\n",
+    )
+    assert main(["belief", str(cfg), "--no-progress"]) == 0
+    rows = _rows(tmp_path / "out" / "runs_belief.csv")
+    assert len(rows) == 4 and {r["status"] for r in rows} == {"ok"}
+    assert {r["human_k"] for r in rows} == {"1", "2"}
+    assert all(int(r["n_observed"]) >= 1 for r in rows)  # h0 was in the window
+    assert any(abs(float(r["p_true_k"]) - 0.5) > 1e-3 for r in rows)  # beliefs moved
+    text = (tmp_path / "out" / "table1.md").read_text()
+    assert "| One | " in text and "at the end of the episode" in text

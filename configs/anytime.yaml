@@ -10,11 +10,11 @@ scenarios:
   - sumo_scenarios/six_vehicles.sumocfg
 planners: [qlk]
 budgets:
-  - {rollouts: 5000, equivalent_seconds: 0.05}
-  - {rollouts: 10000, equivalent_seconds: 0.1}
-  - {rollouts: 25000, equivalent_seconds: 0.25}
-  - {rollouts: 50000, equivalent_seconds: 0.5}
-  - {rollouts: 100000, equivalent_seconds: 1.0}
+  - {rollouts: 8000, equivalent_seconds: 0.05}
+  - {rollouts: 16000, equivalent_seconds: 0.1}
+  - {rollouts: 40000, equivalent_seconds: 0.25}
+  - {rollouts: 80000, equivalent_seconds: 0.5}
+  - {rollouts: 160000, equivalent_seconds: 1.0}
 seeds: {first: 0, count: 50}
 yielding: even-seeds
 max_time: 60.0

@@ -2,7 +2,8 @@
 
 - Workers: a spawn-context process pool (libsumo allows one simulation per process;
   each worker runs its episodes one after the other). Workers ignore SIGINT; the
-  parent handles Ctrl-C, keeps every row already written and stops the workers.
+  parent handles Ctrl-C (and SIGTERM), keeps every row already written and stops the
+  workers.
 - Resumable: rows are keyed by ``run_id``; specs whose id is already in runs.csv are
   skipped (error rows too, unless ``retry_errors``).
 - A failing run is a row with ``status=error``; a worker that dies (a crash inside
@@ -80,6 +81,10 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _raise_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
     """Cancel pending runs and end the pool's own worker processes (by their pids)."""
     procs = list(getattr(pool, "_processes", {}).values())
@@ -124,6 +129,8 @@ def run_specs(
     done = errors = 0
     interrupted = broken = False
     bar = tqdm(total=len(todo), desc=desc, unit="run", disable=not progress, file=sys.stderr)
+    # SIGTERM (kill) stops a sweep like Ctrl-C; a background job may have SIGINT ignored.
+    old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
     ctx = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(
         max_workers=max(1, min(workers, len(todo) or 1)),
@@ -150,6 +157,7 @@ def run_specs(
     except KeyboardInterrupt:
         interrupted = True
     finally:
+        signal.signal(signal.SIGTERM, old_term)
         bar.close()
         if interrupted or broken:
             _stop_workers(pool)

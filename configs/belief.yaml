@@ -1,11 +1,11 @@
-# Table I, a quarter of the protocol (make belief): 25 runs per k combination instead of 100
-# (the first 25 seeds of belief_full.yaml, so these rows are a subset of the full ones).
+# Table I, a tenth of the protocol (make belief): 10 runs per k combination instead of 100
+# (the first 10 seeds of belief_full.yaml, so these rows are a subset of the full ones).
 # Full protocol: make belief-full. As there: ql-k driven humans (planner.policy.human_policy
 # on the planner's own Q tables), every k combination in 1..k_max, lambda drawn per run and
 # human from {1, 3, 5}; one opponent (1-vehicle scenario: k = 1, 2) and two opponents
 # (2-vehicle scenario: (1,1), (1,2), (2,1), (2,2)); budgets are the
 # rollout equivalents of T = 0.5, 1, 2 s; with (qlk) and without (qlk-noig) information gain.
-# 150 runs x 3 budgets x 2 planners = 900 runs.
+# 60 runs x 3 budgets x 2 planners = 360 runs (about 30 min on 2 cores).
 name: table1
 out: results
 runs_file: runs_belief.csv
@@ -19,6 +19,6 @@ budgets:
   - {rollouts: 320000, equivalent_seconds: 2.0}
 k_max: 2
 lambdas: [1, 3, 5]
-runs_per_combination: 25
+runs_per_combination: 10
 first_seed: 0
 max_time: 60.0

@@ -97,7 +97,7 @@ def cell(rows: Sequence[Row]) -> Cell:
     return Cell(
         runs=n,
         errors=len(rows) - n,
-        time_to_merge=t_interval(ttm),
+        time_to_merge=t_interval(ttm, floor=0.0),
         collision=wilson(sum(_true(r["collision"]) for r in ok), n),
         timeout=wilson(sum(_true(r["timeout"]) for r in ok), n),
     )

@@ -22,8 +22,9 @@ class Estimate:
 NAN = float("nan")
 
 
-def t_interval(xs: Sequence[float], level: float = 0.95) -> Estimate:
-    """Mean and t-interval; n = 1 gives the mean with an unbounded (nan) interval."""
+def t_interval(xs: Sequence[float], level: float = 0.95, floor: float = -math.inf) -> Estimate:
+    """Mean and t-interval, its lower end clipped at ``floor`` (e.g. 0 for durations);
+    n = 1 gives the mean with an unbounded (nan) interval."""
     n = len(xs)
     if n == 0:
         return Estimate(NAN, NAN, NAN, 0)
@@ -32,7 +33,7 @@ def t_interval(xs: Sequence[float], level: float = 0.95) -> Estimate:
         return Estimate(mean, NAN, NAN, 1)
     sd = math.sqrt(math.fsum((x - mean) ** 2 for x in xs) / (n - 1))
     half = float(stats.t.ppf(0.5 + level / 2, n - 1)) * sd / math.sqrt(n)
-    return Estimate(mean, mean - half, mean + half, n)
+    return Estimate(mean, max(floor, mean - half), mean + half, n)
 
 
 def wilson(successes: int, n: int, level: float = 0.95) -> Estimate:

@@ -56,6 +56,7 @@ def test_wilson_and_t_intervals_match_textbook_values() -> None:
     t = t_interval([1.0, 2.0, 3.0])
     assert t.value == 2.0 and t.hi - t.value == pytest.approx(4.3027 / 3**0.5, rel=1e-4)
     assert t_interval([]).n == 0 and wilson(0, 0).n == 0
+    assert t_interval([0.1, 5.0], floor=0.0).lo == 0.0
 
 
 def test_table2_rows_are_scenarios_by_metric_and_columns_planners_in_paper_order() -> None:

@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from qlk_cosim.episode import EpisodeConfig, run
+from qlk_cosim.gui_view import GuiOptions
 from qlk_cosim.planners import make_planner, planner_names
 from qlk_cosim.records import append_row, write_rows
 from qlk_cosim.scenario import ScenarioError, load_scenario
@@ -45,6 +46,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--trace", default=None, help="write a per-step trace CSV here")
     r.add_argument("--backend", choices=("libsumo", "traci"), default="libsumo")
     r.add_argument("--gui", action="store_true", help="open sumo-gui (implies traci)")
+    r.add_argument(
+        "--gui-delay",
+        type=float,
+        default=100.0,
+        help="with --gui: ms per 0.1 s step (100 = real time, 0 = as fast as possible)",
+    )
+    r.add_argument(
+        "--screenshot", default=None, help="with --gui: save the final view to this image"
+    )
     r.add_argument("--csv", default="results/runs_cli.csv", help="append the result row here")
     r.add_argument("--max-time", type=float, default=60.0, help="episode limit (s)")
     p = sub.add_parser(
@@ -78,7 +88,13 @@ def _run(args: argparse.Namespace) -> int:
     if args.max_time <= 0:
         print("qlk-cosim: error: --max-time must be > 0", file=sys.stderr)
         return EXIT_USAGE
-    result = run(scenario, planner, args.planner, args.seed, cfg, args.backend, args.gui)
+    if args.screenshot and not args.gui:
+        print("qlk-cosim: error: --screenshot needs --gui", file=sys.stderr)
+        return EXIT_USAGE
+    view = GuiOptions(delay_ms=args.gui_delay, screenshot=args.screenshot)
+    result = run(
+        scenario, planner, args.planner, args.seed, cfg, args.backend, args.gui, gui_options=view
+    )
     row = result.row()
     append_row(args.csv, row)
     if args.trace:

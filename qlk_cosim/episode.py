@@ -15,6 +15,7 @@ import numpy as np
 from planner.grid import EgoAction, GridConfig, GridState
 from qlk_cosim import control
 from qlk_cosim.drivers import Driver, HumanParams, IdmDriver, YieldingDriver
+from qlk_cosim.gui_view import GuiOptions, frame_merge_area, sumo_gui_args, take_screenshot
 from qlk_cosim.mapping import Frame, Observation, observe, obstacle_distance, to_grid
 from qlk_cosim.metrics import (
     Contact,
@@ -306,12 +307,23 @@ def run(
     backend: str = "libsumo",
     gui: bool = False,
     make_drivers: DriverFactory = default_drivers,
+    gui_options: GuiOptions | None = None,
 ) -> RunResult:
-    """Load the scenario, open SUMO, run one episode, close SUMO."""
+    """Load the scenario, open SUMO, run one episode, close SUMO.
+
+    ``gui`` opens sumo-gui (traci) with ``gui_options`` (real-time delay, a view of the
+    merge area, an optional screenshot at the end); the results are the same as without.
+    """
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-    with open_session(sc.sumocfg, seed, backend=backend, gui=gui) as session:
+    view = gui_options or GuiOptions()
+    extra = sumo_gui_args(view) if gui else ()
+    with open_session(sc.sumocfg, seed, backend=backend, gui=gui, extra_args=extra) as session:
         conn = TimedConnection(session.conn)
+        if gui:
+            frame_merge_area(session.conn, sc, view)
         result = run_episode(conn, sc, planner, seed, cfg, make_drivers)
+        if gui:
+            take_screenshot(session.conn, sc, view)
         return RunResult(
             planner=planner_name, backend=session.backend, episode=result, sumo_time=conn.seconds
         )

@@ -1,7 +1,7 @@
 # Anytime curve (make anytime): qlk's Table II metrics against the planner budget.
 # Budgets are the rollout-count equivalents of T = 0.05, 0.1, 0.25, 0.5, 1 s on the
-# measuring machine (results/README.md); 3 scenarios x 5 budgets x 20 seeds = 300 runs
-# (seeds 0..19, half yielding; raise seeds.count for tighter intervals).
+# measuring machine (results/README.md); 3 scenarios x 5 budgets x 10 seeds = 150 runs
+# (seeds 0..9, half yielding; raise seeds.count for tighter intervals).
 name: anytime
 out: results
 runs_file: runs_anytime.csv
@@ -16,6 +16,6 @@ budgets:
   - {rollouts: 40000, equivalent_seconds: 0.25}
   - {rollouts: 80000, equivalent_seconds: 0.5}
   - {rollouts: 160000, equivalent_seconds: 1.0}
-seeds: {first: 0, count: 20}
+seeds: {first: 0, count: 10}
 yielding: even-seeds
 max_time: 60.0

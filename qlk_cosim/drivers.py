@@ -75,17 +75,32 @@ class IdmDriver:
 
 
 def yield_rule_fires(
-    obs: Observation, vid: str, yield_range: float, nudge_tol: float, merged_lat: float
+    obs: Observation,
+    vid: str,
+    yield_range: float,
+    nudge_tol: float,
+    merged_lat: float,
+    ego_length: float = 5.0,
+    min_ego_speed: float = 1.0,
 ) -> bool:
-    """Whether human ``vid`` should yield: the ego is nudging or crossing (offset in
-    [nudge_tol, merged_lat)) and its front bumper is within [-2, yield_range] m ahead of the
-    human's front bumper (side by side up to just ahead)."""
+    """Whether human ``vid`` should yield to a nudging or crossing ego (offset in
+    [nudge_tol, merged_lat)).
+
+    It yields (opens a gap) when the ego is ahead of it (the ego's front bumper
+    ego_length..yield_range m ahead of the human's), and drops back when the ego is
+    alongside (-2 m..ego_length) and moving (>= min_ego_speed m/s). Alongside a standing
+    ego it drives on: stopping there would only block both.
+    """
     human = next((h for h in obs.humans if h.vid == vid), None)
     if human is None:
         return False
     ego = obs.ego
+    if not nudge_tol <= ego.lat < merged_lat:
+        return False
     dx = ego.s - human.s
-    return nudge_tol <= ego.lat < merged_lat and -2.0 <= dx <= yield_range
+    if ego_length <= dx <= yield_range:
+        return True
+    return -2.0 <= dx < ego_length and ego.speed >= min_ego_speed
 
 
 class YieldingDriver(IdmDriver):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from cosim_helpers import SCENARIOS, Scripted
+from cosim_helpers import SCENARIOS, Scripted, copy_scenario
 
 from planner.grid import EgoAction, GridState, HumanAction
 from qlk_cosim.drivers import QlkDriver, sample_action
@@ -52,4 +52,17 @@ def test_follower_yields_to_a_nudging_ego_only_when_yielding(yielding: bool, pas
     r = run(SCENARIOS / "two_vehicles.sumocfg", Scripted(EgoAction.INDICATE, 0), "n", 1, cfg)
     last = r.episode.trace[-1]
     assert (last["h1_x"] > last["ego_x"]) is passes
+    assert not r.episode.collision
+
+
+@pytest.mark.sumo
+def test_yielding_human_alongside_a_standing_nudging_ego_drives_on(tmp_path) -> None:
+    # Stopping beside a standing ego would block both lanes' users for good.
+    cfg_path = copy_scenario(tmp_path, "one_vehicle")
+    rou = tmp_path / "one.rou.xml"
+    rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="99.00"'))
+    cfg = EpisodeConfig(trace=True, max_time=8.0, yielding=True)
+    r = run(cfg_path, Scripted(EgoAction.INDICATE, 0), "n", 0, cfg)
+    last = r.episode.trace[-1]
+    assert last["h0_x"] > last["ego_x"] + 5.0
     assert not r.episode.collision

@@ -181,6 +181,13 @@ def _belief(spec: RunSpec) -> dict[str, Any]:
     return row
 
 
+def error_row(spec: RunSpec, message: str) -> dict[str, Any]:
+    """The CSV row of a run that failed outside ``execute`` (e.g. its worker died)."""
+    row = _base_row(spec)
+    row.update(status="error", error=message, finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
+    return {c: row.get(c, "") for c in columns(spec.kind)}
+
+
 def execute(spec: RunSpec) -> dict[str, Any]:
     """Run ``spec`` in this process and return its CSV row (status ok or error)."""
     row = _base_row(spec)

@@ -18,7 +18,6 @@ from qlk_cosim.runs import RunSpec
 from qlk_cosim.sweep import SweepOutcome, run_specs
 from qlk_cosim.sweep_config import ConfigError, load_belief, load_sweep
 
-EXIT_BROKEN = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
@@ -94,7 +93,8 @@ def warm_cache(specs: list[RunSpec]) -> None:
 
 def _summary(o: SweepOutcome, runs: Path) -> str:
     return (
-        f"{o.total} runs: {o.skipped} already done, {o.done} run now ({o.errors} errors)"
+        f"{o.total} runs: {o.skipped} already done, {o.done} run now ({o.errors} errors, "
+        f"{o.crashed} of them crashed workers)"
         f"; rows in {runs}"
     )
 
@@ -130,9 +130,6 @@ def _sweep(args: argparse.Namespace) -> int:
     if outcome.interrupted:
         _err("interrupted; finished runs are kept, run the same command again to resume")
         return EXIT_INTERRUPTED
-    if outcome.broken:
-        _err("a worker process died; run the same command again to resume")
-        return EXIT_BROKEN
     ids = {s.run_id for s in specs}
     rows = [r for r in read_runs(runs) if r["run_id"] in ids]
     for path in write_report(rows, out, args.report_kind):

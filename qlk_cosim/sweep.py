@@ -6,8 +6,10 @@
   workers.
 - Resumable: rows are keyed by ``run_id``; specs whose id is already in runs.csv are
   skipped (error rows too, unless ``retry_errors``).
-- A failing run is a row with ``status=error``; a worker that dies (a crash inside
-  SUMO) breaks the pool: the sweep stops, and running it again resumes.
+- A failing run is a row with ``status=error``. A worker that dies (a crash inside
+  SUMO) breaks the pool: the runs that were in flight are then re-run one by one, each
+  in a fresh worker; the one whose worker dies again is recorded as an error row, the
+  others keep their real rows, and the sweep goes on with a new pool.
 """
 
 from __future__ import annotations
@@ -17,7 +19,8 @@ import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Iterable, Mapping, Sequence
+from collections import deque
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -26,7 +29,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from qlk_cosim.runs import RunSpec, columns, execute
+from qlk_cosim.runs import RunSpec, columns, error_row, execute
 
 
 @dataclass(frozen=True)
@@ -38,7 +41,7 @@ class SweepOutcome:
     done: int  # finished now (ok or error)
     errors: int  # of those, status=error
     interrupted: bool = False
-    broken: bool = False
+    crashed: int = 0  # runs whose worker process died (recorded as error rows)
 
 
 class RunsFile:
@@ -108,6 +111,31 @@ def pending(specs: Iterable[RunSpec], done_ids: set[str]) -> list[RunSpec]:
     return out
 
 
+Runner = Callable[[RunSpec], dict[str, Any]]
+
+#: Error message of a run whose worker process died.
+CRASH_MESSAGE = "worker process died during this run (a crash inside SUMO?)"
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_ignore_sigint,
+    )
+
+
+def _run_alone(spec: RunSpec, runner: Runner) -> dict[str, Any]:
+    """Run one spec in a fresh single worker; a dying worker gives an error row."""
+    pool = _new_pool(1)
+    try:
+        return pool.submit(runner, spec).result()
+    except BrokenProcessPool:
+        return error_row(spec, CRASH_MESSAGE)
+    finally:
+        _stop_workers(pool)
+
+
 def run_specs(
     specs: Sequence[RunSpec],
     runs_path: str | Path,
@@ -115,8 +143,12 @@ def run_specs(
     retry_errors: bool = False,
     progress: bool = True,
     desc: str = "runs",
+    runner: Runner = execute,
 ) -> SweepOutcome:
-    """Run the specs missing from ``runs_path`` on ``workers`` processes (see module doc)."""
+    """Run the specs missing from ``runs_path`` on ``workers`` processes (see module doc).
+
+    ``runner`` executes one spec in a worker (a picklable top-level function).
+    """
     if not specs:
         return SweepOutcome(0, 0, 0, 0)
     kinds = {s.kind for s in specs}
@@ -126,41 +158,54 @@ def run_specs(
     todo = pending(specs, runs.finished_ids(include_errors=not retry_errors))
     unique = len({s.run_id for s in specs})
     skipped = unique - len(todo)
-    done = errors = 0
-    interrupted = broken = False
+    done = errors = crashed = 0
+    interrupted = False
     bar = tqdm(total=len(todo), desc=desc, unit="run", disable=not progress, file=sys.stderr)
+
+    def record(row: Mapping[str, Any]) -> None:
+        nonlocal done, errors, crashed
+        runs.append(row)
+        done += 1
+        errors += row["status"] != "ok"
+        crashed += row["error"] == CRASH_MESSAGE
+        bar.update(1)
+        bar.set_postfix(errors=errors)
+
     # SIGTERM (kill) stops a sweep like Ctrl-C; a background job may have SIGINT ignored.
     old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
-    ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(
-        max_workers=max(1, min(workers, len(todo) or 1)),
-        mp_context=ctx,
-        initializer=_ignore_sigint,
-    )
+    n_workers = max(1, min(workers, len(todo) or 1))
+    queue = deque(todo)
+    in_flight: dict[Future, RunSpec] = {}
+    pool = _new_pool(n_workers)
     try:
-        futures: set[Future] = {pool.submit(execute, s) for s in todo}
-        while futures:
-            finished, futures = wait(futures, return_when=FIRST_COMPLETED)
+        while queue or in_flight:
+            while queue and len(in_flight) < n_workers:
+                spec = queue.popleft()
+                in_flight[pool.submit(runner, spec)] = spec
+            finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+            broken = False
             for fut in finished:
                 try:
                     row = fut.result()
                 except BrokenProcessPool:
                     broken = True
                     continue
-                runs.append(row)
-                done += 1
-                errors += row["status"] != "ok"
-                bar.update(1)
-                bar.set_postfix(errors=errors)
+                del in_flight[fut]
+                record(row)
             if broken:
-                break
+                suspects = list(in_flight.values())
+                in_flight.clear()
+                _stop_workers(pool)
+                for spec in suspects:
+                    record(_run_alone(spec, runner))
+                pool = _new_pool(n_workers)
     except KeyboardInterrupt:
         interrupted = True
     finally:
         signal.signal(signal.SIGTERM, old_term)
         bar.close()
-        if interrupted or broken:
+        if interrupted:
             _stop_workers(pool)
         else:
             pool.shutdown(wait=True)
-    return SweepOutcome(len(todo) + skipped, skipped, done, errors, interrupted, broken)
+    return SweepOutcome(len(todo) + skipped, skipped, done, errors, interrupted, crashed=crashed)

@@ -168,3 +168,19 @@ def test_belief_run_observes_qlk_humans_and_writes_table1(tmp_path) -> None:
     assert any(abs(float(r["p_true_k"]) - 0.5) > 1e-3 for r in rows)  # beliefs moved
     text = (tmp_path / "out" / "table1.md").read_text()
     assert "| One | " in text and "at the end of the episode" in text
+
+
+@pytest.mark.sumo
+def test_worker_crash_is_recorded_and_the_sweep_goes_on(tmp_path) -> None:
+    from sweep_helpers import crash_on_seed_one
+
+    cfg = load_sweep(
+        _yaml(tmp_path, f"scenarios: [{ONE}]\nplanners: [scripted]\nseeds: [0, 1, 2, 3]\n")
+    )
+    runs = tmp_path / "out" / "runs.csv"
+    outcome = run_specs(cfg.specs(), runs, 2, progress=False, runner=crash_on_seed_one)
+    rows = {int(r["seed"]): r for r in _rows(runs)}
+    assert sorted(rows) == [0, 1, 2, 3]
+    assert rows[1]["status"] == "error" and rows[1]["error"] == sweep_mod.CRASH_MESSAGE
+    assert all(rows[s]["status"] == "ok" for s in (0, 2, 3))
+    assert (outcome.done, outcome.errors, outcome.crashed) == (4, 1, 1)

@@ -1,0 +1,15 @@
+"""Runners for sweep tests; top-level so spawned workers can import them."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from qlk_cosim.runs import RunSpec, execute
+
+
+def crash_on_seed_one(spec: RunSpec) -> dict[str, Any]:
+    """Like ``execute``, but the worker process dies abruptly for seed 1 (a SUMO crash)."""
+    if spec.seed == 1:
+        os._exit(3)
+    return execute(spec)

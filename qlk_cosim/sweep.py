@@ -179,19 +179,25 @@ def run_specs(
     pool = _new_pool(n_workers)
     try:
         while queue or in_flight:
+            broken = False
             while queue and len(in_flight) < n_workers:
                 spec = queue.popleft()
-                in_flight[pool.submit(runner, spec)] = spec
-            finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
-            broken = False
-            for fut in finished:
                 try:
-                    row = fut.result()
-                except BrokenProcessPool:
+                    in_flight[pool.submit(runner, spec)] = spec
+                except BrokenProcessPool:  # a worker died since the last wait
+                    queue.appendleft(spec)
                     broken = True
-                    continue
-                del in_flight[fut]
-                record(row)
+                    break
+            if not broken:
+                finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    try:
+                        row = fut.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        continue
+                    del in_flight[fut]
+                    record(row)
             if broken:
                 suspects = list(in_flight.values())
                 in_flight.clear()

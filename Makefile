@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/qlk-cosim run --scenario $(SCENARIO) --planner qlk --seed $(SEED)
+	$(BIN)/qlk-cosim run --scenario $(SCENARIO) --planner qlk --seed $(SEED) --verbose
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

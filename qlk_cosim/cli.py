@@ -57,6 +57,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--csv", default="results/runs_cli.csv", help="append the result row here")
     r.add_argument("--max-time", type=float, default=60.0, help="episode limit (s)")
+    r.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="print every decision: time, ego speed and offset, action, rollouts, P(k=1)",
+    )
     p = sub.add_parser(
         "precompute",
         help="build the planner's cached ql-k Q tables",
@@ -83,7 +89,7 @@ def _run(args: argparse.Namespace) -> int:
     cfg = EpisodeConfig(
         max_time=args.max_time,
         yielding=None if args.yielding is None else args.yielding == "yes",
-        trace=args.trace is not None,
+        trace=args.trace is not None or args.verbose,
     )
     if args.max_time <= 0:
         print("qlk-cosim: error: --max-time must be > 0", file=sys.stderr)
@@ -100,6 +106,9 @@ def _run(args: argparse.Namespace) -> int:
     if args.trace:
         write_rows(args.trace, list(result.episode.trace))
     e = result.episode
+    if args.verbose:
+        for line in decision_lines(e.trace):
+            print(line)
     ttm = "-" if e.time_to_merge is None else f"{e.time_to_merge:.1f}s"
     print(
         f"{e.scenario} planner={args.planner} seed={e.seed} yielding={e.yielding}: "
@@ -117,6 +126,25 @@ def _precompute(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     print(precompute(args.k_max, args.cache_dir))
     return 0
+
+
+def decision_lines(trace: Sequence[dict]) -> list[str]:
+    """One line per decision of a trace: t, ego speed/offset, action, rollouts, P(k=1)."""
+    lines = []
+    for row in trace:
+        if row.get("rollouts", "") == "":
+            continue
+        beliefs = " ".join(
+            f"{key[len('belief_') : -len('_k1')]}:{row[key]:.2f}"
+            for key in sorted(row)
+            if key.startswith("belief_") and key.endswith("_k1")
+        )
+        lines.append(
+            f"t={row['time']:5.1f}s v={row['ego_speed']:4.1f} m/s lat={row['ego_lat']:4.2f} m "
+            f"{row['action'] or '-':<11} rollouts={row['rollouts']!s:>7}"
+            + (f"  P(k=1) {beliefs}" if beliefs else "")
+        )
+    return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:

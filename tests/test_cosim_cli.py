@@ -40,3 +40,33 @@ def test_unknown_planner_exits_2(capsys) -> None:
 
 def test_missing_arguments_exit_2() -> None:
     assert main(["run"]) == 2
+
+
+def test_verbose_lines_show_each_decision_with_beliefs() -> None:
+    from qlk_cosim.cli import decision_lines
+
+    trace = [
+        {
+            "time": 0.3,
+            "ego_speed": 0.0,
+            "ego_lat": 0.2,
+            "action": "INDICATE",
+            "rollouts": 10,
+            "belief_h0_k1": 0.5,
+            "belief_h0_k2": 0.5,
+        },
+        {"time": 0.4, "ego_speed": 0.1, "ego_lat": 0.3, "action": "INDICATE", "rollouts": ""},
+        {
+            "time": 1.3,
+            "ego_speed": 1.0,
+            "ego_lat": 0.5,
+            "action": "KEEP",
+            "rollouts": 7,
+            "belief_h0_k1": 0.8,
+            "belief_h0_k2": 0.2,
+        },
+    ]
+    lines = decision_lines(trace)
+    assert len(lines) == 2
+    assert "INDICATE" in lines[0] and "h0:0.50" in lines[0]
+    assert "KEEP" in lines[1] and "h0:0.80" in lines[1]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import itertools
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -88,19 +88,15 @@ class SweepConfig:
             for seed in self.seeds:
                 for y in _yielding_values(self.yielding, seed):
                     out.append(
-                        RunSpec(
-                            kind="lane-change",
-                            scenario_file=sc,
-                            n_humans=n_humans,
-                            planner=pl.label,
-                            planner_name=pl.name,
-                            planner_kwargs=pl.kwargs,
-                            seed=seed,
-                            yielding=y,
-                            budget_seconds=budget.seconds if use_budget else None,
-                            budget_rollouts=budget.rollouts if use_budget else None,
-                            budget_t=budget.t if use_budget else None,
-                            max_time=self.max_time,
+                        _spec(
+                            "lane-change",
+                            sc,
+                            n_humans,
+                            pl,
+                            seed,
+                            y,
+                            budget if use_budget else None,
+                            self.max_time,
                         )
                     )
         return _dedupe(out)
@@ -143,25 +139,36 @@ class BeliefConfig:
                     rng = np.random.default_rng([seed, *ks])
                     lams = tuple(float(x) for x in rng.choice(self.lambdas, size=n))
                     for budget, pl in itertools.product(self.budgets, self.planners):
-                        out.append(
-                            RunSpec(
-                                kind="belief",
-                                scenario_file=sc,
-                                n_humans=n,
-                                planner=pl.label,
-                                planner_name=pl.name,
-                                planner_kwargs=pl.kwargs,
-                                seed=seed,
-                                yielding=False,
-                                budget_seconds=budget.seconds,
-                                budget_rollouts=budget.rollouts,
-                                budget_t=budget.t,
-                                max_time=self.max_time,
-                                human_k=ks,
-                                human_lambda=lams,
-                            )
-                        )
+                        spec = _spec("belief", sc, n, pl, seed, False, budget, self.max_time)
+                        out.append(replace(spec, human_k=ks, human_lambda=lams))
         return _dedupe(out)
+
+
+def _spec(
+    kind: str,
+    scenario: str,
+    n_humans: int,
+    pl: PlannerEntry,
+    seed: int,
+    yielding: bool,
+    budget: BudgetSpec | None,
+    max_time: float,
+) -> RunSpec:
+    """One run's spec; ``budget`` None = the planner takes no budget."""
+    return RunSpec(
+        kind=kind,
+        scenario_file=scenario,
+        n_humans=n_humans,
+        planner=pl.label,
+        planner_name=pl.name,
+        planner_kwargs=pl.kwargs,
+        seed=seed,
+        yielding=yielding,
+        budget_seconds=None if budget is None else budget.seconds,
+        budget_rollouts=None if budget is None else budget.rollouts,
+        budget_t=None if budget is None else budget.t,
+        max_time=max_time,
+    )
 
 
 def _yielding_values(mode: str, seed: int) -> tuple[bool, ...]:

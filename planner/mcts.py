@@ -11,6 +11,7 @@ what happened becomes the root.
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from dataclasses import dataclass
@@ -183,21 +184,30 @@ class MCTS:
         done = 0
         clock = time.perf_counter
         rollout = self._rollout
-        while True:
-            if max_r is not None and done >= max_r:
-                break
-            if deadline is not None and clock() >= deadline:
-                break
-            rollout(root)
-            done += 1
-        visits = tuple(root.na)
-        values = tuple(root.q[a] if root.na[a] else math.nan for a in range(_N_EGO))
-        best = max(
-            (a for a in range(_N_EGO) if root.na[a]),
-            key=lambda a: root.q[a],
-            default=int(EgoAction.KEEP),
-        )
-        return SearchResult(EgoAction(best), values, visits, done, clock() - t0, reused, root.n)
+        # The tree holds no reference cycles (refcounting frees it), and a cyclic-GC pass
+        # over its nodes mid-search costs tens of ms, so the collector is paused while the
+        # search runs; the deferred pass then happens in the caller, after the budget.
+        gc_was_on = gc.isenabled()
+        gc.disable()
+        try:
+            while True:
+                if max_r is not None and done >= max_r:
+                    break
+                if deadline is not None and clock() >= deadline:
+                    break
+                rollout(root)
+                done += 1
+            visits = tuple(root.na)
+            values = tuple(root.q[a] if root.na[a] else math.nan for a in range(_N_EGO))
+            best = max(
+                (a for a in range(_N_EGO) if root.na[a]),
+                key=lambda a: root.q[a],
+                default=int(EgoAction.KEEP),
+            )
+            return SearchResult(EgoAction(best), values, visits, done, clock() - t0, reused, root.n)
+        finally:
+            if gc_was_on:
+                gc.enable()
 
     def advance(self, ego_action: int, opponent_actions: tuple[int, ...]) -> None:
         """Remember the child reached by a real step; ``search`` reuses it if it matches."""

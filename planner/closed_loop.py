@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.grid import EgoAction, GridState, Human, step_raw
-from planner.policy import quantal
+from planner.policy import pair_policy
 
 
 @dataclass(frozen=True)
@@ -47,10 +47,14 @@ class ClosedLoopResult:
     final_beliefs: dict[str, dict[int, float]]
 
 
-def _true_policy(tables, h_x: int, h_v: int, k: int, lam: float, ego_lat, ego_v, d) -> np.ndarray:
-    """The true ql-k policy of a target-lane human at relative position h_x (m)."""
-    idx = tables.space.index(ego_lat, ego_v, h_x, h_v, d)
-    return quantal(tables.human[k][idx], lam)
+def _visible(humans, hx, hv, ex: int, ev: int, lat: int, d: int, window: int) -> GridState:
+    """The ego-centred grid state: the humans within ``window`` m of the ego."""
+    seen = tuple(
+        Human(h.vid, x - ex, v, 1)
+        for h, x, v in zip(humans, hx, hv, strict=True)
+        if abs(x - ex) <= window
+    )
+    return GridState(ev, lat, d, seen)
 
 
 def run_closed_loop(
@@ -73,16 +77,11 @@ def run_closed_loop(
     outcome = "max_steps"
     w = cfg.window_cells
     for t in range(max_steps):
-        visible = tuple(
-            Human(h.vid, x - ex, v, 1)
-            for h, x, v in zip(humans, hx, hv, strict=True)
-            if abs(x - ex) <= w
-        )
-        state = GridState(ev, lat, d, visible)
+        state = _visible(humans, hx, hv, ex, ev, lat, d, w)
         decision = planner.act(state)
         acts = []
         for h, x, v in zip(humans, hx, hv, strict=True):
-            p = _true_policy(tables, x - ex, v, h.k, h.lam, lat, ev, d)
+            p = pair_policy(tables, h.k, h.lam, lat, ev, x - ex, v, d)
             acts.append(int(rng.choice(3, p=p)))
         a = decision.action
         ex, ev, lat, d, nx, nv, _, collision, merged, failed = step_raw(
@@ -111,11 +110,6 @@ def run_closed_loop(
             outcome = "merged"
             break
     # One last observation so the final human actions enter the beliefs.
-    visible = tuple(
-        Human(h.vid, x - ex, v, 1)
-        for h, x, v in zip(humans, hx, hv, strict=True)
-        if abs(x - ex) <= w
-    )
-    planner.observe_last(GridState(ev, lat, d, visible))
+    planner.observe_last(_visible(humans, hx, hv, ex, ev, lat, d, w))
     final = {h.vid: planner.belief_k(h.vid) for h in humans}
     return ClosedLoopResult(outcome, len(records), tuple(records), final)

@@ -61,15 +61,19 @@ class PolicyTable:
         return self.thetas[theta][0]
 
 
-def human_policy(tables: QTables, state: GridState, vid: str, k: int, lam: float) -> np.ndarray:
-    """pi(ACCEL, DECEL, KEEP) of the ql-k human ``vid`` of ``state`` (target lane).
-
-    A human outside the window (or absent from the state) plays its free-driving policy.
-    """
+def pair_policy(
+    tables: QTables, k: int, lam: float, ego_lat: int, ego_v: int, rel: int | None, hv: int, d: int
+) -> np.ndarray:
+    """pi(ACCEL, DECEL, KEEP) of a level-k human at relative position ``rel`` (m; None or
+    outside the window = absent, its free-driving policy) and speed ``hv`` (m/s)."""
     if not 1 <= k <= tables.k_max:
         raise ValueError(f"level k must be in 1..{tables.k_max}, got {k}")
+    return quantal(tables.human[k][tables.space.index(ego_lat, ego_v, rel, hv, d)], lam)
+
+
+def human_policy(tables: QTables, state: GridState, vid: str, k: int, lam: float) -> np.ndarray:
+    """pi(ACCEL, DECEL, KEEP) of the ql-k human ``vid`` of ``state`` (target lane)."""
     h = state.human(vid)
     if h is None:
         raise KeyError(f"human {vid!r} is not in the state")
-    idx = tables.space.index(state.ego_lat, state.ego_v, h.x, h.v, state.obstacle_d)
-    return quantal(tables.human[k][idx], lam)
+    return pair_policy(tables, k, lam, state.ego_lat, state.ego_v, h.x, h.v, state.obstacle_d)

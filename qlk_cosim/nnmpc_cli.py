@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import argparse
 import csv
-import subprocess
 import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from qlk_cosim.provenance import code_commit
 
 EXIT_USAGE = 2
 #: Episodes with episode % HOLDOUT_MOD == HOLDOUT_MOD - 1 are held out of training.
@@ -70,14 +71,7 @@ def _split(path: str) -> tuple[Any, Any]:
 
 
 def _commit() -> str:
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
-        )
-        dirty = subprocess.run(["git", "status", "--porcelain"], capture_output=True, text=True)
-        return out.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+    return code_commit() or "unknown"
 
 
 def _train(args: argparse.Namespace) -> int:

@@ -144,7 +144,8 @@ class SumoLaneChangePlanner:
 
 
 def _cv_mpc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
-    """Conservative constant-velocity MPC (stand-in for NNMPC); ``kw``: MpcConfig fields.
+    """Conservative constant-velocity MPC (NNMPC without its learned interaction model);
+    ``kw``: MpcConfig fields.
 
     Deterministic, so ``seed`` is ignored.
     """

@@ -20,11 +20,12 @@ from qlk_cosim.runsfile import read_rows
 from qlk_cosim.stats import Estimate, t_interval, wilson
 
 Row = dict[str, str]
-PLANNER_ORDER = ("qlk", "qlk-noig", "cv-mpc", "sumo-lc")
+PLANNER_ORDER = ("qlk", "qlk-noig", "nnmpc", "cv-mpc", "sumo-lc")
 PLANNER_TITLES = {
     "qlk": "ours, info gain (qlk)",
     "qlk-noig": "ours, no info gain (qlk-noig)",
-    "cv-mpc": "CV-MPC (NNMPC stand-in)",
+    "nnmpc": "NNMPC, RNN-guided MPC (nnmpc)",
+    "cv-mpc": "MPC, constant-velocity prediction (cv-mpc)",
     "sumo-lc": "SUMO lane-change model (sumo-lc)",
 }
 METRICS = (

@@ -11,18 +11,17 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
-import subprocess
 import time
 import traceback
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from functools import cache
 from pathlib import Path
 from typing import Any
 
 from qlk_cosim.episode import EpisodeConfig, RunResult, run
 from qlk_cosim.geometry import grid_config_for
 from qlk_cosim.planners import Planner, make_planner
+from qlk_cosim.provenance import code_commit
 from qlk_cosim.qlk_humans import BeliefProbe, qlk_drivers
 from qlk_cosim.scenario import Scenario, load_scenario
 
@@ -109,25 +108,6 @@ def columns(kind: str) -> tuple[str, ...]:
     """The fixed header of a runs CSV holding runs of ``kind``."""
     belief = BELIEF_COLUMNS if kind == "belief" else ()
     return SPEC_COLUMNS + RESULT_COLUMNS + belief + PROVENANCE_COLUMNS
-
-
-@cache
-def code_commit() -> str:
-    """Short commit of the checkout (with ``+dirty`` when tracked files changed)."""
-    root = Path(__file__).resolve().parent.parent
-    try:
-        sha = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=root,
-            capture_output=True,
-            text=True,
-        ).stdout.strip()
-    except OSError:
-        return ""
-    return sha + ("+dirty" if dirty and sha else "")
 
 
 def _fmt(x: Any) -> str:

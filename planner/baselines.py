@@ -219,7 +219,7 @@ def human_collision(
     x0, x1, lat0, lat1, v1 = ego
     rate = lateral_rate(g, lat0, lat1, v1)
     tau_in, tau_out = lane_intervals(g, lat0, lat1, rate)
-    length = g.car_length
+    length = g.contact_length
     for a, b, lane in zip(hx0, hx1, hlane, strict=True):
         t0, t1 = (tau_in, 1.0) if lane == 1 else (0.0, tau_out)
         if overlap_in(a - x0, b - x1, t0, t1, -length, length):

@@ -67,6 +67,11 @@ class GridConfig:
     # brisk low-speed lane change (a car cannot slide sideways at standstill).
     heading_max: float = 0.35
     merge_tol: float = 0.5
+    # Safety margin (m): two bodies in one lane closer than this, bumper to bumper, count
+    # as a collision (issue 9). Positions are rounded to 1 m cells and speeds to 1 m/s,
+    # so a grid gap of 0 m (exact bumper contact, allowed by the open overlap test) was a
+    # contact in SUMO; 0 restores the old test.
+    collision_margin: float = 1.0
     d_fail: float = 10.0
     d_max: int = 30
     # Human desired speed and headway (safe gap = v * headway_time + standstill_gap):
@@ -101,6 +106,7 @@ class GridConfig:
             "lat_speed": self.lat_speed > 0,
             "heading_max": 0 < self.heading_max < math.pi / 2,
             "merge_tol": 0 <= self.merge_tol < self.lane_width,
+            "collision_margin": 0 <= self.collision_margin < self.half_window,
             "d_max": self.d_max >= 1,
             "v_des": 0 <= self.v_des <= self.v_max,
             "gamma": 0 < self.gamma < 1,
@@ -190,6 +196,12 @@ class GridConfig:
     def y_leave_ego(self) -> float:
         """Offset (m) beyond which the ego's body has left the ego lane."""
         return self.lane_width / 2 + self.car_width / 2
+
+    @property
+    def contact_length(self) -> float:
+        """Front-bumper distance (m) below which two cars in one lane collide: a car
+        length plus ``collision_margin``."""
+        return self.car_length + self.collision_margin
 
     def safe_gap(self, v: float) -> float:
         """Desired gap (m) to the vehicle ahead at speed v (m/s)."""
@@ -331,12 +343,13 @@ def step_raw(
 
     Human i at front-bumper position ``hx[i]`` (same frame as ``ego_x``), speed
     ``hv[i]``, lane ``hlane[i]`` takes ``human_actions[i]``. Collisions with humans count
-    in the lane(s) the ego occupies during the step; the obstacle is a static body in the
-    ego lane ``obstacle_d`` m ahead of the ego. Returns (ego_x, ego_v, ego_lat,
+    in the lane(s) the ego occupies during the step, closer than ``contact_length`` (a car
+    length plus the safety margin) front bumper to front bumper; the obstacle is a static
+    body in the ego lane ``obstacle_d`` m ahead of the ego. Returns (ego_x, ego_v, ego_lat,
     obstacle_d, hx, hv, ego_reward, collision, merged, failed) after the step.
     """
     dt = cfg.dt
-    L = cfg.car_length
+    L = cfg.contact_length
     vmax = cfg.v_max
     if ego_lat >= cfg.merge_units:  # a merged ego drives on toward v_des
         dv = (cfg.v_des > ego_v) - (cfg.v_des < ego_v)

@@ -181,7 +181,9 @@ def pair_step(
     rel1 = rel + hmoved - moved
     tau_in, tau_out = _lane_tau(cfg, lat, lat1, ve1)
     hit_obstacle = (~merged0) & _overlap(d, d1, 0.0, tau_out, -np.inf, 0.0)
-    hit_human = (~absent) & _overlap(rel, rel1, tau_in, 1.0, -cfg.car_length, cfg.car_length)
+    hit_human = (~absent) & _overlap(
+        rel, rel1, tau_in, 1.0, -cfg.contact_length, cfg.contact_length
+    )
     collision = hit_obstacle | hit_human
     merged1 = lat1 >= cfg.merge_units
     failed = (~merged1) & (~collision) & (d1 < cfg.d_fail)

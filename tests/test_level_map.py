@@ -49,7 +49,8 @@ def test_levels_command_prints_the_summary_and_writes_the_map(
     out = tmp_path / "levels.png"
     assert main(["levels", "--out", str(out), "--cache-dir", str(qtable_cache)]) == 0
     text = capsys.readouterr().out
-    assert "merge band (36000 states): mean TV 0.146" in text
+    # 0.146 before the grid's 1 m collision margin (issue 9)
+    assert "merge band (36000 states): mean TV 0.133" in text
     assert out.stat().st_size > 10_000
     assert main(["levels", "--out", str(tmp_path / "x.png"), "--lam", "0"]) == 2
     assert "--lam must be > 0" in capsys.readouterr().err

@@ -17,9 +17,10 @@ def _pi(tables, k, lat, ve, rel, hv, d, lam=3.0):
 
 def test_level1_human_yields_to_indicating_ego_more_than_level2(tables) -> None:
     nudge = tables.cfg.nudge_units
-    # The ego nudges toward the target lane at 2 m/s; the human is 6 m behind at 3 m/s.
-    p1 = _pi(tables, 1, nudge, 2, -6, 3, 30)
-    p2 = _pi(tables, 2, nudge, 2, -6, 3, 30)
+    # The ego nudges toward the target lane at 2 m/s; the human is 7 m behind at 3 m/s
+    # (front bumpers; 6 m before the grid's 1 m collision margin).
+    p1 = _pi(tables, 1, nudge, 2, -7, 3, 30)
+    p2 = _pi(tables, 2, nudge, 2, -7, 3, 30)
     assert p1[HumanAction.DECEL] > 0.9
     assert p2[HumanAction.DECEL] < 0.1
     assert p1[HumanAction.DECEL] > p2[HumanAction.DECEL]

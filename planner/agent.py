@@ -158,6 +158,8 @@ class QlkPlanner:
             "opponents": opponents,
             "values": result.values,
             "visits": result.visits,
+            "risks": result.risks,
+            "constrained": result.constrained,
             "beliefs": {vid: self.belief_k(vid) for vid in self.beliefs},
         }
         return Decision(result.action, info)

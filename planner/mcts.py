@@ -11,11 +11,27 @@ counts what decides the merge (who yields), not lambda; it is at most 1 per step
 along any path the discounted gains telescope to at most the root's normalised entropy
 (<= 1), so a rollout's information bonus is at most phi <= PHI_MAX, half the collision
 penalty. After a real step, the child matching what happened becomes the root.
+
+**Chance constraint** (issue 9; ``MctsConfig.delta``): the root action is chosen among
+those whose estimated probability of a collision within the horizon is at most delta.
+The estimate of an action is the probability, under the belief-weighted opponent model
+(each sampled outcome weighted by its exact model probability, over the outcomes the
+search expanded), that a collision follows *whatever the ego does afterwards*: at every
+later node the ego takes its least risky visited action (an RSS-style "proper response
+exists" reading; the ego re-plans every step under the same constraint); an action a
+node has not tried yet counts by the collision probability of its next step alone
+(``step_raw`` over every joint opponent action). Averaging over
+the tree policy instead would charge an action with the exploratory continuations UCT
+tries (a lane change into a human two steps later), so that nearly every action would
+exceed a 1 % limit. Rollouts that end in a collision flag their path (a bit per ego
+action), and the risk pass after the search only descends into flagged subtrees, so it
+costs little. If no action meets the limit, the least risky one is taken.
 """
 
 from __future__ import annotations
 
 import gc
+import itertools
 import math
 import time
 from dataclasses import dataclass
@@ -52,6 +68,10 @@ class MctsConfig:
     # (from rest it needs 6: speed first, then sideways), so every action ties and a
     # standing ego never starts. False: the paper's plain truncation (leaf value 0).
     leaf_value: bool = True
+    # Chance constraint (issue 9): the largest estimated probability of a collision
+    # within the horizon that a chosen root action may have (module docstring); None
+    # switches it off (the paper's unconstrained choice).
+    delta: float | None = 0.01
 
     def __post_init__(self) -> None:
         bad = [
@@ -62,6 +82,7 @@ class MctsConfig:
                 "phi": 0 <= self.phi <= PHI_MAX,
                 "c_uct": self.c_uct >= 0,
                 "likelihood_floor": 0 <= self.likelihood_floor < 1,
+                "delta": self.delta is None or 0 <= self.delta < 1,
             }.items()
             if not ok
         ]
@@ -87,7 +108,9 @@ class Budget:
 
 @dataclass(frozen=True)
 class SearchResult:
-    """What a search returns. values/visits are indexed by EgoAction (nan = unvisited)."""
+    """What a search returns. values/visits/risks are indexed by EgoAction (nan =
+    unvisited); ``risks`` is each root action's estimated collision probability (all nan
+    without the chance constraint); ``constrained``: the constraint changed the choice."""
 
     action: EgoAction
     values: tuple[float, ...]
@@ -96,6 +119,8 @@ class SearchResult:
     seconds: float
     reused: bool
     root_visits: int
+    risks: tuple[float, ...] = (math.nan,) * _N_EGO
+    constrained: bool = False
 
 
 class _Node:
@@ -107,6 +132,8 @@ class _Node:
         "hx",
         "hv",
         "terminal",
+        "coll",
+        "hit",
         "beliefs",
         "ents",
         "r",
@@ -119,7 +146,7 @@ class _Node:
         "cums",
     )
 
-    def __init__(self, ex, ev, elat, d, hx, hv, terminal, beliefs, ents, r):
+    def __init__(self, ex, ev, elat, d, hx, hv, terminal, beliefs, ents, r, coll=False):
         self.ex = ex
         self.ev = ev
         self.elat = elat
@@ -127,6 +154,8 @@ class _Node:
         self.hx = hx
         self.hv = hv
         self.terminal = terminal
+        self.coll = coll  # this node was reached by a collision
+        self.hit = 0  # bit a: a rollout through (this node, ego action a) collided
         self.beliefs = beliefs
         self.ents = ents
         self.r = r
@@ -225,12 +254,26 @@ class MCTS:
                 done += 1
             visits = tuple(root.na)
             values = tuple(root.q[a] if root.na[a] else math.nan for a in range(_N_EGO))
-            best = max(
-                (a for a in range(_N_EGO) if root.na[a]),
-                key=lambda a: root.q[a],
-                default=int(EgoAction.KEEP),
+            tried = [a for a in range(_N_EGO) if root.na[a]]
+            best = max(tried, key=lambda a: root.q[a], default=int(EgoAction.KEEP))
+            risks: tuple[float, ...] = (math.nan,) * _N_EGO
+            chosen = best
+            if self.cfg.delta is not None and tried:
+                risks = tuple(
+                    self._action_risk(root, a, 0) if root.na[a] else math.nan for a in range(_N_EGO)
+                )
+                chosen = self._constrained_choice(tried, root.q, risks, self.cfg.delta)
+            return SearchResult(
+                EgoAction(chosen),
+                values,
+                visits,
+                done,
+                clock() - t0,
+                reused,
+                root.n,
+                risks,
+                chosen != best,
             )
-            return SearchResult(EgoAction(best), values, visits, done, clock() - t0, reused, root.n)
         finally:
             if gc_was_on:
                 gc.enable()
@@ -297,6 +340,83 @@ class MCTS:
         s = self._info_scale
         return tuple(bl.k_entropy(b, g) * s for b in beliefs)
 
+    # ----------------------------------------------------------------- chance constraint
+    @staticmethod
+    def _constrained_choice(
+        tried: list[int], q: list[float], risks: tuple[float, ...], delta: float
+    ) -> int:
+        """The best-valued tried action whose risk is at most ``delta``; if there is none,
+        the least risky one (ties: the better value)."""
+        feasible = [a for a in tried if risks[a] <= delta]
+        if feasible:
+            return max(feasible, key=lambda a: q[a])
+        return min(tried, key=lambda a: (risks[a], -q[a]))
+
+    def _node_risk(self, node: _Node, depth: int) -> float:
+        """Collision probability within the horizon from ``node`` when the ego takes its
+        least risky visited action at every node (0 beyond the horizon or the tree)."""
+        if node.coll:
+            return 1.0
+        if node.terminal or depth >= self.cfg.horizon or not node.hit:
+            return 0.0
+        tried = [a for a in range(_N_EGO) if node.na[a]]
+        if any(not (node.hit >> a) & 1 for a in tried):
+            return 0.0  # an action none of whose rollouts collided
+        best = min((self._action_risk(node, a, depth) for a in tried), default=0.0)
+        for a in node.unsampled:  # untried here: judged by its next step alone
+            if best <= 0.0:
+                break
+            best = min(best, self._step_risk(node, a))
+        return best
+
+    def _step_risk(self, node: _Node, a: int) -> float:
+        """Probability, under the opponents' model at ``node``, that ego action ``a``
+        collides in the next step (every joint opponent action, by ``step_raw``)."""
+        total = 0.0
+        acts = [_KEEP] * len(node.hx)
+        for oa in itertools.product(range(3), repeat=len(self._opp)):
+            p = 1.0
+            for (lo, hi), o in zip(node.cums, oa, strict=True):
+                p *= lo if o == 0 else (hi - lo if o == 1 else 1.0 - hi)
+            if p <= 0.0:
+                continue
+            for i, o in zip(self._opp, oa, strict=True):
+                acts[i] = o
+            out = step_raw(
+                self.grid,
+                node.ex,
+                node.ev,
+                node.elat,
+                node.d,
+                node.hx,
+                node.hv,
+                self._lanes,
+                a,
+                tuple(acts),
+            )
+            if out[7]:
+                total += p
+        return total
+
+    def _action_risk(self, node: _Node, a: int, depth: int) -> float:
+        """Collision probability within the horizon of ego action ``a`` at ``node``: the
+        children's risks weighted by the model probability of the opponents' actions that
+        lead to them, normalised over the expanded children."""
+        if not (node.hit >> a) & 1:
+            return 0.0
+        cums = node.cums
+        num = 0.0
+        den = 0.0
+        for (ca, oa), child in node.children.items():
+            if ca != a:
+                continue
+            p = 1.0
+            for (lo, hi), o in zip(cums, oa, strict=True):
+                p *= lo if o == 0 else (hi - lo if o == 1 else 1.0 - hi)
+            num += p * self._node_risk(child, depth + 1)
+            den += p
+        return num / den if den > 0 else 0.0
+
     # ----------------------------------------------------------------- hot path
     def _opponent_rows(self, node: _Node) -> None:
         idx = self.space.index
@@ -358,6 +478,9 @@ class MCTS:
         ret = 0.0
         if depth == horizon and not node.terminal:
             ret = self._leaf[node.elat][node.ev]
+        elif node.coll:  # flag the path for the chance constraint's risk pass
+            for n, a, _ in path:
+                n.hit |= 1 << a
         for n, a, r in reversed(path):
             ret = r + gamma * ret
             n.n += 1
@@ -380,4 +503,5 @@ class MCTS:
         ents = self._entropies(beliefs)
         gain = sum(node.ents) - sum(ents)
         r = reward + self.cfg.phi * gain
-        return _Node(x1, v1, lat1, d1, hx1, hv1, collision or merged or failed, beliefs, ents, r)
+        terminal = collision or merged or failed
+        return _Node(x1, v1, lat1, d1, hx1, hv1, terminal, beliefs, ents, r, collision)

@@ -71,6 +71,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="search budget per decision in wall-clock s (the default is 1 s; qlk, qlk-noig)",
     )
+    r.add_argument(
+        "--no-safety",
+        action="store_true",
+        help="the planner without issue 9's safety layer, grid margin and chance constraint",
+    )
     r.add_argument("--backend", choices=("libsumo", "traci"), default="libsumo")
     r.add_argument("--gui", action="store_true", help="open sumo-gui (implies traci)")
     r.add_argument(
@@ -160,9 +165,13 @@ def _run(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     try:
-        planner = make_planner(args.planner, args.seed, grid=grid, **budget)
+        extra = {"safety": False} if args.no_safety else {}
+        planner = make_planner(args.planner, args.seed, grid=grid, **budget, **extra)
     except KeyError as exc:
         print(f"qlk-cosim: error: --planner: {exc.args[0]}", file=sys.stderr)
+        return EXIT_USAGE
+    except ValueError as exc:
+        print(f"qlk-cosim: error: --no-safety: {exc}", file=sys.stderr)
         return EXIT_USAGE
     cfg = EpisodeConfig(
         max_time=args.max_time,
@@ -190,7 +199,8 @@ def _run(args: argparse.Namespace) -> int:
     print(
         f"{e.scenario} planner={args.planner} seed={e.seed} yielding={e.yielding}: "
         f"{e.outcome} (merge {ttm}, collision {e.collision_type or 'none'}, "
-        f"min gap {e.min_gap:.2f} m, {e.decisions} decisions, wall {e.wall_time:.2f} s)"
+        f"min gap {e.min_gap:.2f} m, {e.interventions} interventions, {e.decisions} "
+        f"decisions, wall {e.wall_time:.2f} s)"
     )
     if failed:
         print(f"qlk-cosim: error: {failed}; the result is the line above", file=sys.stderr)

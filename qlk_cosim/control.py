@@ -11,8 +11,12 @@ the planner's grid.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import Any
+
+#: A safety filter: (PID acceleration m/s^2, lateral target m) -> the allowed pair.
+Guard = Callable[[float, float], tuple[float, float]]
 
 
 @dataclass(frozen=True)
@@ -115,13 +119,25 @@ def apply(
     limits: Limits,
     lane_width: float,
     step: float,
+    guard: Guard | None = None,
 ) -> PidState:
-    """One controller step: set the acceleration and the lateral move; return the PID state."""
+    """One controller step: set the acceleration and the lateral move; return the PID state.
+
+    ``guard`` (the safety layer, ``qlk_cosim.safety``) may lower the acceleration and
+    change the lateral target; the PID does not integrate while the guard holds it back.
+    """
     speed = conn.vehicle.getSpeed(vid)
-    a, pid = pid_accel(gains, pid, speed, targets.speed, limits, step)
+    a, new_pid = pid_accel(gains, pid, speed, targets.speed, limits, step)
+    lateral = targets.lateral
+    if guard is not None:
+        a_safe, lateral = guard(a, lateral)
+        if a_safe < a:
+            new_pid = replace(new_pid, integral=pid.integral)
+            a = max(a_safe, -speed / step)
+    pid = new_pid
     conn.vehicle.setAcceleration(vid, a, step)
     reach = limits.lateral_step(speed, step)
-    d = lateral_command(lateral_offset(conn, vid, lane_width), targets.lateral, reach)
+    d = lateral_command(lateral_offset(conn, vid, lane_width), lateral, reach)
     if d is not None:
         conn.vehicle.changeSublane(vid, d)  # 0.0 at standstill cancels a pending move
     return pid

@@ -235,3 +235,82 @@ class QlkDriver:
     def on_step(self, conn: Any, obs: Observation) -> None:
         if self.target is not None:
             conn.vehicle.setSpeed(self.vid, self.target)
+
+
+@dataclass(frozen=True)
+class FaultParams:
+    """A fault-injected human (issue 9), once per episode while the ego crosses (its
+    offset in [``crossing_lat``, merged)): ``brake``: a human ahead of the ego (its rear
+    within ``reach`` m ahead of the ego's front) brakes at ``brake`` m/s^2 for
+    ``duration`` s; ``accelerate``: a human behind or beside the ego (its front within
+    ``reach`` m behind the ego's front) stops yielding and speeds up by ``boost`` m/s at
+    its accel, SUMO's own car following still on (it still brakes for bodies in its lane).
+    """
+
+    kind: str
+    brake: float = 6.0  # m/s^2, a human's emergencyDecel
+    boost: float = 3.0  # m/s
+    duration: float = 2.0  # s
+    reach: float = 15.0  # m
+    crossing_lat: float = 0.75  # m, past the nudge (0.5 m): the lane change has begun
+    step: float = 0.1  # s, the SUMO step
+
+
+#: Speed modes during a fault: all checks but the deceleration limit (hard brake), and
+#: SUMO's default (all checks on) while accelerating.
+_BRAKE_SPEED_MODE = 31 & ~4
+_DEFAULT_SPEED_MODE = 31
+
+
+class FaultDriver:
+    """A human driver (``base``) that misbehaves once while the ego crosses (see
+    :class:`FaultParams`); otherwise it is ``base``. ``fired_at``: SUMO time (s) of the
+    fault, None if it never fired."""
+
+    def __init__(self, base: IdmDriver, params: FaultParams, merged_lat: float) -> None:
+        self.base = base
+        self.vid = base.vid
+        self.params = params
+        self.merged_lat = merged_lat
+        self.fired_at: float | None = None
+        self._target: float | None = None
+
+    def setup(self, conn: Any) -> None:
+        self.base.setup(conn)
+
+    def on_decision(self, state: GridState, rng: np.random.Generator) -> None:
+        self.base.on_decision(state, rng)
+
+    def _triggers(self, obs: Observation) -> bool:
+        me = next((h for h in obs.humans if h.vid == self.vid), None)
+        ego = obs.ego
+        p = self.params
+        if me is None or not p.crossing_lat <= ego.lat < self.merged_lat:
+            return False
+        if p.kind == "brake":
+            return 0.0 <= me.s - me.length - ego.s <= p.reach
+        return 0.0 <= ego.s - me.s <= p.reach
+
+    def on_step(self, conn: Any, obs: Observation) -> None:
+        p = self.params
+        if self.fired_at is None and self._triggers(obs):
+            self.fired_at = obs.time
+            speed = conn.vehicle.getSpeed(self.vid)
+            self._target = speed + p.boost
+            if p.kind == "brake":
+                conn.vehicle.setSpeedMode(self.vid, _BRAKE_SPEED_MODE)
+        if self.fired_at is None or obs.time - self.fired_at >= p.duration - 1e-9:
+            if self._target is not None:  # the fault is over: back to the base driver
+                self._target = None
+                conn.vehicle.setSpeedMode(self.vid, _DEFAULT_SPEED_MODE)
+                self.base.commanded = True
+            self.base.on_step(conn, obs)
+            return
+        if not any(h.vid == self.vid for h in obs.humans):
+            return
+        if p.kind == "brake":
+            speed = conn.vehicle.getSpeed(self.vid)
+            conn.vehicle.setSpeed(self.vid, max(speed - p.brake * p.step, 0.0))
+        else:
+            conn.vehicle.setSpeed(self.vid, self._target)
+        self.base.commanded = True

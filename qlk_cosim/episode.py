@@ -6,15 +6,22 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from planner.grid import EgoAction, GridConfig, GridState
-from qlk_cosim import control
-from qlk_cosim.drivers import Driver, HumanParams, IdmDriver, YieldingDriver
+from qlk_cosim import control, safety
+from qlk_cosim.drivers import (
+    Driver,
+    FaultDriver,
+    FaultParams,
+    HumanParams,
+    IdmDriver,
+    YieldingDriver,
+)
 from qlk_cosim.geometry import grid_config_for
 from qlk_cosim.gui_view import GuiOptions, frame_merge_area, sumo_gui_args, take_screenshot
 from qlk_cosim.mapping import Frame, Observation, observe, obstacle_distance, to_grid
@@ -28,7 +35,7 @@ from qlk_cosim.metrics import (
     stopped_time,
     timed_out_near_obstacle,
 )
-from qlk_cosim.planners import Planner, controls_ego, planner_grid
+from qlk_cosim.planners import Planner, controls_ego, planner_grid, safety_on
 from qlk_cosim.randomize import Draw, depart_speeds, draw, platoon_positions
 from qlk_cosim.scenario import Scenario, load_scenario
 from qlk_cosim.session import STEP_LENGTH, TimedConnection, open_session
@@ -52,6 +59,9 @@ class EpisodeConfig:
     grid: GridConfig = field(default_factory=GridConfig)
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
     pid: control.PidGains = field(default_factory=control.PidGains)
+    #: The controller's safety layer (issue 9; ``qlk_cosim.safety``), for planners the
+    #: episode drives whose ``safety`` is on (``planners.safety_on``); None: off for all.
+    safety: safety.SafetyConfig | None = field(default_factory=safety.SafetyConfig)
     yielding: bool | None = None
     trace: bool = False
     #: Simulated time (s) the episode goes on after a merge, for data collection
@@ -67,7 +77,8 @@ class EpisodeResult:
     Times are counted from the ego's first simulation step (SUMO's time after the step
     that inserted it): ``time_to_merge`` for outcome "merge"; ``merged_at`` whenever the
     ego merged, also in the step of a collision (outcome "collision"); ``collision_at``
-    the step of the ego's first contact.
+    the step of the ego's first contact. ``interventions``: how many times the safety
+    layer stepped in (a lane change aborted, or a braking spell begun).
     """
 
     scenario: str
@@ -88,6 +99,7 @@ class EpisodeResult:
     sim_time: float
     steps: int
     wall_time: float
+    interventions: int = 0
     trace: tuple[dict[str, Any], ...] = ()
     #: What a picture of the episode needs besides the per-step trace (see trace_context).
     context: tuple[tuple[str, Any], ...] = ()
@@ -97,19 +109,25 @@ def default_drivers(scenario: Scenario, d: Draw) -> list[Driver]:
     """Aggressive or yielding IDM humans with the drawn target speeds and gaps.
 
     Yielding humans stop yielding once the ego is merged (MERGE_TOL of the target-lane
-    centre of the scenario's lanes).
+    centre of the scenario's lanes). A human with ``qlk.fault`` is wrapped in a
+    :class:`~qlk_cosim.drivers.FaultDriver`.
     """
 
     def params(vid: str) -> HumanParams:
         return HumanParams(target_speed=d.target_speeds[vid], gap=d.gaps[vid] or 7.5)
 
-    if not d.yielding:
-        return [IdmDriver(h.vid, params(h.vid)) for h in scenario.humans]
     merged_lat = scenario.lane_width - MERGE_TOL
-    return [
-        YieldingDriver(h.vid, params(h.vid), merged_lat=merged_lat, ego_length=scenario.ego_length)
-        for h in scenario.humans
-    ]
+    out: list[Driver] = []
+    for h in scenario.humans:
+        base = (
+            YieldingDriver(
+                h.vid, params(h.vid), merged_lat=merged_lat, ego_length=scenario.ego_length
+            )
+            if d.yielding
+            else IdmDriver(h.vid, params(h.vid))
+        )
+        out.append(FaultDriver(base, FaultParams(h.fault), merged_lat) if h.fault else base)
+    return out
 
 
 def insert_all(conn: Any, scenario: Scenario, max_steps: int = 50) -> float:
@@ -202,7 +220,7 @@ def step_outcome(contact: bool, is_merged: bool, timed_out: bool) -> str:
 
 
 def _trace_row(
-    obs: Observation, action: EgoAction | None, info: dict[str, Any] | None
+    obs: Observation, action: EgoAction | None, info: dict[str, Any] | None, events: str = ""
 ) -> dict[str, Any]:
     d = obstacle_distance(obs)
     row: dict[str, Any] = {
@@ -214,6 +232,7 @@ def _trace_row(
         "rollouts": "",
         "planner_time": "",
         "obstacle_rear_x": "" if d is None else round(obs.ego.s + d, 3),
+        "intervention": events,
     }
     if info is not None:
         row["rollouts"] = info.get("rollouts", "")
@@ -248,6 +267,8 @@ def run_episode(
     mcfg = cfg.metrics
     grid = grid_config_for(scenario, cfg.grid)
     planned_on = planner_grid(planner)
+    if planned_on is not None:  # the margin is the planner's choice (safety: false -> 0)
+        planned_on = replace(planned_on, collision_margin=grid.collision_margin)
     if planned_on is not None and planned_on != grid:
         raise ValueError(
             f"{scenario.sumocfg.name}: the planner's grid config differs from the scenario's "
@@ -260,6 +281,7 @@ def run_episode(
     t0 = insert_all(conn, scenario)
     ego = scenario.ego_id
     drives_ego = controls_ego(planner)
+    guard_cfg = cfg.safety if drives_ego and safety_on(planner) else None
     if drives_ego:
         control.take_over(conn, ego)
     else:
@@ -289,11 +311,29 @@ def run_episode(
     merged_at: float | None = None
     trace: list[dict[str, Any]] = []
     end_at = 0.0  # episode time (s) at which a run-on after the merge ends
+    aborted = False  # a lane change was aborted in this decision period
+    retreat = False  # since an abort the ego has not been back at the nudge
+    braking = False  # the following guard held the ego back in the last step
+    interventions = 0
+    events: tuple[str, ...] = ()
+
+    def guard(accel: float, lateral: float) -> tuple[float, float]:
+        nonlocal events
+        assert guard_cfg is not None
+        out = safety.filter_step(obs, accel, lateral, step, grid, guard_cfg, aborted)
+        events = out.events
+        return out.accel, out.lateral
+
     k = 0
     while True:
         info = None
         if k % per_decision == 0:
             state: GridState = to_grid(obs, grid)
+            if retreat and state.ego_lat <= grid.nudge_units:
+                retreat = False
+            if retreat:  # tell the planner: the aborted lane change is not committed
+                state = safety.clamp_state(state, grid)
+            aborted = False
             p0 = time.perf_counter()
             decision = planner.act(state)
             measured = time.perf_counter() - p0
@@ -307,15 +347,23 @@ def run_episode(
             decisions += 1
             rollouts.append(float(info.get("rollouts", 0) or 0))
             ptimes.append(float(info["planner_time"]))
+        events = ()
         if drives_ego:
-            pid = control.apply(conn, ego, targets, pid, cfg.pid, limits, width, step)
+            g = guard if guard_cfg is not None else None
+            pid = control.apply(conn, ego, targets, pid, cfg.pid, limits, width, step, g)
+            if "abort" in events and not aborted:
+                aborted = retreat = True
+                interventions += 1
+            if "brake" in events and not braking:
+                interventions += 1
+            braking = "brake" in events
         for drv in drivers:
             drv.on_step(conn, obs)
         conn.simulationStep()
         k += 1
         obs = observe(conn, scenario, frame)
         if cfg.trace:
-            trace.append(_trace_row(obs, action, info))
+            trace.append(_trace_row(obs, action, info, "+".join(events)))
         contacts = ego_contacts(obs.time, conn.simulation.getCollisions(), ego)
         elapsed = obs.time - t0
         if outcome:  # running on after the merge (cfg.run_on)
@@ -361,6 +409,7 @@ def run_episode(
         sim_time=round(obs.time - t0, 3),
         steps=k,
         wall_time=time.perf_counter() - wall0,
+        interventions=interventions,
         trace=tuple(trace),
         context=trace_context(scenario, cfg, t0),
     )
@@ -393,6 +442,7 @@ class RunResult:
             "collision_with": e.collision_with,
             "timeout": e.timeout,
             "min_gap": round(e.min_gap, 3),
+            "interventions": e.interventions,
             "decisions": e.decisions,
             "mean_rollouts": round(e.mean_rollouts, 3),
             "mean_planner_time": round(e.mean_planner_time, 6),

@@ -7,12 +7,18 @@ A planner whose ``controls_ego`` is False leaves the ego to SUMO's own models an
 Planners are created by name with ``make_planner(name, seed, grid=..., **kw)``; ``grid``
 is the scenario's grid config (``qlk_cosim.geometry.grid_config_for``), and the episode
 refuses a planner whose grid (``planner_grid``) differs from the scenario's.
+
+Every planner the episode drives takes the option ``safety`` (default true, issue 9):
+false switches off the controller's safety layer for its episodes
+(``qlk_cosim.safety``), the grid's collision margin (``GridConfig.collision_margin``
+= 0) and, for the ql-k planners, the search's chance constraint (``MctsConfig.delta``
+= None): the planner as it was before issue 9, for an ablation column.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, ClassVar, Protocol
 
 from planner.agent import Decision
@@ -108,6 +114,12 @@ def planner_grid(planner: object) -> GridConfig | None:
     return grid if isinstance(grid, GridConfig) else None
 
 
+def safety_on(planner: object) -> bool:
+    """Whether the episode runs the controller's safety layer for ``planner`` (its
+    ``safety``, default True; see the module docstring)."""
+    return bool(getattr(planner, "safety", True))
+
+
 def controls_ego(planner: object) -> bool:
     """Whether the episode loop drives the ego for ``planner`` (``controls_ego``, default True)."""
     return bool(getattr(planner, "controls_ego", True))
@@ -194,7 +206,7 @@ def _qlk(phi: float | None) -> Callable[..., Planner]:
 def _qlk_config(phi: float | None, kw: dict[str, Any], grid: GridConfig | None = None) -> Any:
     """The PlannerConfig of a ql-k planner on ``grid`` (default ``GridConfig()``) from
     ``kw`` (MctsConfig and PlannerConfig fields)."""
-    from dataclasses import fields, replace
+    from dataclasses import fields
 
     from planner.agent import PlannerConfig
     from planner.mcts import MctsConfig
@@ -222,6 +234,9 @@ def _factories() -> dict[str, Callable[..., Planner]]:
     }
 
 
+#: Planners that take the option ``safety`` (every one the episode drives).
+SAFETY_PLANNERS = ("qlk", "qlk-noig", "keep-lane", "always-merge", "scripted", "cv-mpc", "nnmpc")
+
 #: Planners that take a search budget (``budget_seconds``/``budget_rollouts``) and hold
 #: beliefs over the humans' levels.
 QLK_PLANNERS = ("qlk", "qlk-noig")
@@ -235,12 +250,25 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
     """Create the planner registered as ``name`` for the grid ``grid`` (default
     ``GridConfig()``, the 3.5 m paper road); scripted planners ignore ``seed``.
 
-    Raises KeyError naming the unknown planner and the known ones.
+    ``safety=False`` (not for ``sumo-lc``, whose safety is SUMO's): the pre-issue-9
+    planner (module docstring). Raises KeyError naming the unknown planner and the known
+    ones.
     """
     factories = _factories()
     if name not in factories:
         raise KeyError(f"planner: unknown name {name!r} (known: {', '.join(planner_names())})")
-    return factories[name](seed=seed, grid=grid or GridConfig(), **kw)
+    grid = grid or GridConfig()
+    safety = kw.pop("safety", True)
+    if not safety:
+        if name not in SAFETY_PLANNERS:
+            raise ValueError(f"planner {name}: option safety is not available")
+        grid = replace(grid, collision_margin=0.0)
+        if name in QLK_PLANNERS:
+            kw["delta"] = None
+    planner = factories[name](seed=seed, grid=grid, **kw)
+    if not safety:
+        planner.safety = False  # type: ignore[attr-defined]
+    return planner
 
 
 def _option_classes(name: str) -> tuple[type, ...]:
@@ -286,6 +314,8 @@ def planner_options(name: str) -> dict[str, Any]:
             out[f.name] = hint
     if name == "qlk-noig":
         out.pop("phi", None)
+    if name in SAFETY_PLANNERS:
+        out["safety"] = bool
     return out
 
 
@@ -319,6 +349,7 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             raise PlannerOptionError("k_max", f"must be >= 1, got {kw['k_max']!r}")
         if any(x <= 0 for x in kw.get("lambdas", ())):
             raise PlannerOptionError("lambdas", f"must be > 0, got {kw['lambdas']!r}")
+    kw = {k: v for k, v in kw.items() if k != "safety"}
     try:
         if name in QLK_PLANNERS:
             _qlk_config(None, kw)

@@ -93,6 +93,7 @@ RESULT_COLUMNS = (
     "collision_with",
     "timeout",
     "min_gap",
+    "interventions",
     "decisions",
     "mean_rollouts",
     "mean_planner_time",

@@ -5,7 +5,9 @@ Human vTypes carry their target-speed range (``qlk.targetSpeedMin``/``Max``, m/s
 gap range (``qlk.gapMin``/``Max``, m); the platoon lead's ``qlk.leadShiftMin``/``Max``
 (m) bound its seeded shift from its departPos, and ``qlk.departSpeed`` (``route`` |
 ``target``) says whether a human starts at the route's departSpeed or at its drawn
-target speed. Relative paths are relative to the .sumocfg.
+target speed. ``qlk.fault`` (``brake`` | ``accelerate``, default none) makes a human a
+fault-injected driver (``qlk_cosim.drivers.FaultDriver``, issue 9). Relative paths are
+relative to the .sumocfg.
 
 The scenario is the one source of the road's geometry: lane width, lane count, ego and
 target lane, vehicle sizes and speed limits are read here from the network and route
@@ -50,6 +52,8 @@ SUMO_DEFAULT_LANE_WIDTH = 3.2
 SUMO_DEFAULT_LANE_SPEED = 13.89
 DEPART_SPEED_KEY = "qlk.departSpeed"
 DEPART_SPEEDS = ("route", "target")
+FAULT_KEY = "qlk.fault"
+FAULTS = ("brake", "accelerate")
 
 
 class ScenarioError(ValueError):
@@ -71,6 +75,7 @@ class HumanSpec:
     shift_min: float = -4.0  # seeded shift of departPos (m); used for the platoon lead
     shift_max: float = 4.0
     depart_at_target: bool = False  # start at the drawn target speed, not departSpeed
+    fault: str = ""  # "" | "brake" | "accelerate" (qlk.fault)
 
 
 @dataclass(frozen=True)
@@ -249,7 +254,12 @@ def _human_spec(
         shift_min=num("qlk.leadShiftMin"),
         shift_max=num("qlk.leadShiftMax"),
         depart_at_target=_depart_at_target(fname, vid, params),
+        fault=params.get(FAULT_KEY, ""),
     )
+    if spec.fault not in ("", *FAULTS):
+        raise ScenarioError(
+            f"{fname}: {vid}: {FAULT_KEY} must be one of {FAULTS}, got {spec.fault!r}"
+        )
     if not 0 <= spec.target_speed_min <= spec.target_speed_max:
         raise ScenarioError(f"{fname}: {vid}: need 0 <= qlk.targetSpeedMin <= qlk.targetSpeedMax")
     if not 0 <= spec.gap_min <= spec.gap_max:

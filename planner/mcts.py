@@ -72,6 +72,12 @@ class MctsConfig:
     # within the horizon that a chosen root action may have (module docstring); None
     # switches it off (the paper's unconstrained choice).
     delta: float | None = 0.01
+    # Lagrangian weight on a collision inside the search (issue 9; CC-POMCP's multiplier,
+    # held fixed): a rollout that ends in a collision returns -lagrangian on top of the
+    # collision reward, so the values of the actions that lead *toward* a constrained
+    # choice already count its risk (a wait beside a gap that stays too risky is worth
+    # less than dropping back to open it). Only with delta set.
+    lagrangian: float = 0.0
 
     def __post_init__(self) -> None:
         bad = [
@@ -83,6 +89,7 @@ class MctsConfig:
                 "c_uct": self.c_uct >= 0,
                 "likelihood_floor": 0 <= self.likelihood_floor < 1,
                 "delta": self.delta is None or 0 <= self.delta < 1,
+                "lagrangian": self.lagrangian >= 0,
             }.items()
             if not ok
         ]
@@ -207,6 +214,7 @@ class MCTS:
         self._pending: _Node | None = None
         self._groups = bl.k_groups(policies.thetas)
         self._info_scale = 1.0  # 1 / number of opponents of the current root
+        self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
         g, step = self.cfg.gamma, grid.ego_step_reward
         #: leaf value per [lat][v]: n steps to merge cost step * (1 + g + ... + g^(n-2))
         self._leaf = tuple(
@@ -479,6 +487,7 @@ class MCTS:
         if depth == horizon and not node.terminal:
             ret = self._leaf[node.elat][node.ev]
         elif node.coll:  # flag the path for the chance constraint's risk pass
+            ret = self._lagrangian
             for n, a, _ in path:
                 n.hit |= 1 << a
         for n, a, r in reversed(path):

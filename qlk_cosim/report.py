@@ -112,6 +112,11 @@ class Cell:
     time_to_merge: Estimate
     collision: Estimate
     timeout: Estimate
+    #: min_gap (m) of every ok run that did not collide, sorted (issue 9).
+    min_gaps: tuple[float, ...] = ()
+    #: Safety-layer interventions per episode (mean over ok runs); None in runs CSVs
+    #: written before the column existed.
+    interventions: float | None = None
 
     def metric(self, key: str) -> Estimate:
         return {
@@ -125,13 +130,40 @@ def cell(rows: Sequence[Row]) -> Cell:
     ok = [r for r in rows if r["status"] == "ok"]
     ttm = [float(r["time_to_merge"]) for r in ok if r["outcome"] == "merge"]
     n = len(ok)
+    gaps = sorted(float(r["min_gap"]) for r in ok if not _true(r["collision"]) and r["min_gap"])
+    iv = [float(r["interventions"]) for r in ok if r.get("interventions", "") != ""]
     return Cell(
         runs=n,
         errors=len(rows) - n,
         time_to_merge=t_interval(ttm, floor=0.0),
         collision=wilson(sum(_true(r["collision"]) for r in ok), n),
         timeout=wilson(sum(_true(r["timeout"]) for r in ok), n),
+        min_gaps=tuple(gaps),
+        interventions=sum(iv) / len(iv) if iv else None,
     )
+
+
+def _quantile(xs: Sequence[float], q: float) -> float:
+    """The q-quantile (0..1) of sorted ``xs`` by linear interpolation (nan if empty)."""
+    if not xs:
+        return math.nan
+    i = q * (len(xs) - 1)
+    lo = int(math.floor(i))
+    hi = min(lo + 1, len(xs) - 1)
+    return xs[lo] + (xs[hi] - xs[lo]) * (i - lo)
+
+
+def safety_summary(c: Cell) -> str:
+    """Minimum gaps (m: min / 10th percentile / median over runs without a collision) and
+    interventions per episode, for the safety table."""
+    g = c.min_gaps
+    if not g:
+        gaps = "-"
+    else:
+        q = [_quantile(g, x) for x in (0.0, 0.1, 0.5)]
+        gaps = " / ".join("inf" if math.isinf(v) else f"{v:.2f}" for v in q)
+    iv = "-" if c.interventions is None else f"{c.interventions:.2f}"
+    return f"{gaps}; {iv}"
 
 
 def _columns(rows: Sequence[Row]) -> dict[str, list[Row]]:
@@ -280,6 +312,15 @@ def table_markdown(t: Table, title: str) -> str:
                 + [_fmt_metric(key, t.cells[(s, c)].metric(key)) for c in t.columns]
             )
     lines = [f"# {title}", ""] + _md_table(header, body) + [""]
+    safety = [[s] + [safety_summary(t.cells[(s, c)]) for c in t.columns] for s in t.scenarios]
+    lines += [
+        "Minimum gap (m; min / 10th percentile / median over the runs without a collision; "
+        "bumper to bumper to any vehicle the ego's body overlaps laterally) and safety-layer "
+        "interventions per episode (mean; - where the runs CSV has no such column):",
+        "",
+        *_md_table(header[:1] + header[2:], safety),
+        "",
+    ]
     runs = ", ".join(
         f"{c}: {sum(t.cells[(s, c)].runs for s in t.scenarios)}"
         + (f" (+{e} failed)" if (e := sum(t.cells[(s, c)].errors for s in t.scenarios)) else "")
@@ -315,9 +356,9 @@ def _plot_bars(t: Table, path: Path, title: str) -> None:
             es = [t.cells[(s, c)].metric(key) for s in t.scenarios]
             scale = 1.0 if key == "time_to_merge_s" else 100.0
             vals = [0.0 if math.isnan(e.value) else scale * e.value for e in es]
-            err = [
-                [0.0 if math.isnan(e.lo) else scale * (e.value - e.lo) for e in es],
-                [0.0 if math.isnan(e.hi) else scale * (e.hi - e.value) for e in es],
+            err = [  # >= 0: a rounding error must not make matplotlib refuse the bars
+                [0.0 if math.isnan(e.lo) else max(0.0, scale * (e.value - e.lo)) for e in es],
+                [0.0 if math.isnan(e.hi) else max(0.0, scale * (e.hi - e.value)) for e in es],
             ]
             xs = [i + (j - (len(t.columns) - 1) / 2) * width for i in range(len(t.scenarios))]
             ax.bar(xs, vals, width, yerr=err, capsize=3, label=c)
@@ -390,9 +431,9 @@ def _plot_curve(t: Table, rows: Sequence[Row], path: Path) -> None:
         for s in t.scenarios:
             es = [t.cells[(s, c)].metric(key) for c in t.columns]
             ys = [scale * e.value for e in es]
-            err = [
-                [0.0 if math.isnan(e.lo) else scale * (e.value - e.lo) for e in es],
-                [0.0 if math.isnan(e.hi) else scale * (e.hi - e.value) for e in es],
+            err = [  # >= 0: a rounding error must not make matplotlib refuse the bars
+                [0.0 if math.isnan(e.lo) else max(0.0, scale * (e.value - e.lo)) for e in es],
+                [0.0 if math.isnan(e.hi) else max(0.0, scale * (e.hi - e.value)) for e in es],
             ]
             ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, label=s)
         ax.set_xscale("log")

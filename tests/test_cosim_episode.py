@@ -54,7 +54,8 @@ def test_ego_merges_into_empty_target_lane_without_collision(tmp_path) -> None:
 
 def test_ego_driven_into_stopped_vehicle_is_a_rear_end_collision(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
-    ecfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0))
+    # The safety layer off (issue 9): it would brake for the stopped car.
+    ecfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), safety=None)
     r = run(cfg, Scripted(EgoAction.KEEP, cruise=8), "crash", 0, ecfg).episode
     assert r.outcome == "collision"
     assert r.collision_with == "stopped"
@@ -67,7 +68,7 @@ def test_cutting_in_beside_a_human_is_a_side_collision(tmp_path) -> None:
     rou = tmp_path / "one.rou.xml"
     # h0 is alongside when the ego reaches 3 m/s and turns in (aggressive: no yielding).
     rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="97.00"'))
-    ecfg = EpisodeConfig(yielding=False)
+    ecfg = EpisodeConfig(yielding=False, safety=None)  # the safety layer would abort it
     r = run(cfg, Scripted(EgoAction.LANE_CHANGE, 3), "lc", 0, ecfg).episode
     assert r.outcome == "collision"
     assert (r.collision_type, r.collision_with) == ("side", "h0")

@@ -70,19 +70,20 @@ def _check_against_sumo(sc: Scenario, r: EpisodeResult, fcd: Path, coll: Path) -
 
 
 @pytest.mark.parametrize(
-    ("name", "planner", "seed"),
+    ("name", "planner", "seed", "safety"),
     [
-        ("narrow_bend", "scripted", 0),
-        ("narrow_bend", "scripted", 2),
-        ("narrow_bend", "always-merge", 1),  # a side collision with the lead beside
-        ("two_vehicles", "scripted", 0),
+        ("narrow_bend", "scripted", 0, True),
+        ("narrow_bend", "scripted", 2, True),
+        # a side collision with the lead beside (the safety layer off: it would abort)
+        ("narrow_bend", "always-merge", 1, False),
+        ("two_vehicles", "scripted", 0, True),
     ],
 )
 def test_merge_and_collision_times_agree_with_sumos_fcd_and_collision_output(
-    name: str, planner: str, seed: int, tmp_path
+    name: str, planner: str, seed: int, safety: bool, tmp_path
 ) -> None:
     sc = load_scenario(SCENARIOS / f"{name}.sumocfg")
-    p = make_planner(planner, seed, grid=grid_config_for(sc))
+    p = make_planner(planner, seed, grid=grid_config_for(sc), safety=safety)
     r, fcd, coll = _episode_with_sumo_output(sc, p, seed, tmp_path)
     assert r.outcome in ("merge", "collision")
     _check_against_sumo(sc, r, fcd, coll)
@@ -90,7 +91,8 @@ def test_merge_and_collision_times_agree_with_sumos_fcd_and_collision_output(
 
 def test_a_rear_end_crash_in_the_bend_is_timed_as_sumo_records_it(tmp_path) -> None:
     sc = load_scenario(copy_scenario(tmp_path, "narrow_bend", drop="h[0-9]"))
-    cfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0))
+    # The safety layer off (issue 9): it would brake for the stopped car.
+    cfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), safety=None)
     r, fcd, coll = _episode_with_sumo_output(sc, Scripted(EgoAction.KEEP, 8), 0, tmp_path, cfg)
     assert (r.outcome, r.collision_with, r.merged_at) == ("collision", "stopped", None)
     _check_against_sumo(sc, r, fcd, coll)

@@ -83,7 +83,7 @@ def test_merge_window_drawn_is_the_one_the_run_used(tmp_path) -> None:
 @pytest.mark.sumo
 def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
-    ecfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), trace=True)
+    ecfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), trace=True, safety=None)
     result = run(cfg, Scripted(EgoAction.KEEP, cruise=8), "crash", 0, ecfg)
     assert result.episode.outcome == "collision"
     tr = trace_from_rows(result.trace_rows())

@@ -1,0 +1,110 @@
+"""The search's chance constraint (issue 9): per-root-action collision risk and the choice."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner import belief as bl
+from planner.agent import PlannerConfig, QlkPlanner
+from planner.grid import EgoAction, GridState, Human, step_raw
+from planner.mcts import MctsConfig
+
+#: Ego nudged at 3 m/s, 14 m before the obstacle (it must go now or fail), a human 8 m
+#: behind at 4 m/s and one 6 m ahead at 3 m/s: the lane change is worth far more than
+#: anything else but collides with a few percent under the uniform belief.
+CONTESTED = GridState(3, 1, 14, (Human("a", -8, 4), Human("b", 6, 3)))
+
+
+def _act(tables, state: GridState, delta: float | None, rollouts: int = 8600, seed: int = 0):
+    cfg = PlannerConfig(mcts=MctsConfig(delta=delta), budget_seconds=None, budget_rollouts=rollouts)
+    return QlkPlanner(cfg, seed=seed, tables=tables).act(state)
+
+
+def _states() -> list[GridState]:
+    """Contested states: a slow ego, nudged or not, near humans of the target lane."""
+    rng = np.random.default_rng(1000)
+    out = [CONTESTED]
+    for _ in range(24):
+        n = int(rng.integers(1, 3))
+        humans = tuple(
+            Human(f"h{i}", int(rng.integers(-12, 10)), int(rng.integers(2, 6))) for i in range(n)
+        )
+        out.append(
+            GridState(
+                int(rng.integers(1, 5)),
+                int(rng.integers(0, 2)),
+                14 + int(rng.integers(0, 30)),
+                humans,
+            )
+        )
+    return out
+
+
+def test_an_action_whose_sampled_collision_probability_exceeds_delta_is_never_chosen(
+    tables,
+) -> None:
+    delta = 0.01
+    bit = 0
+    for state in _states():
+        d = _act(tables, state, delta, rollouts=4000)
+        risks = d.info["risks"]
+        tried = [a for a in EgoAction if d.info["visits"][a]]
+        if any(risks[a] <= delta for a in tried):
+            assert risks[d.action] <= delta, (state, risks, d.action)
+        else:  # nothing meets the limit: the least risky action
+            assert risks[d.action] == min(risks[a] for a in tried)
+        values = d.info["values"]
+        best = max(tried, key=lambda a: values[a])
+        bit += risks[best] > delta  # the unconstrained choice would have broken the limit
+    assert bit >= 1  # the test bites: some state's best-valued action is too risky
+
+
+def test_the_constraint_turns_a_risky_merge_into_a_wait(tables) -> None:
+    free = _act(tables, CONTESTED, None)
+    held = _act(tables, CONTESTED, 0.01)
+    assert free.action == EgoAction.LANE_CHANGE
+    assert all(math.isnan(r) for r in free.info["risks"])  # off: not computed
+    assert held.info["risks"][EgoAction.LANE_CHANGE] > 0.01
+    assert held.action != EgoAction.LANE_CHANGE and held.info["constrained"]
+    assert held.info["risks"][held.action] <= 0.01
+    # The values are the same search's (same seed, same rollouts): only the choice moved.
+    assert free.info["values"] == held.info["values"]
+
+
+def test_a_lane_change_into_a_human_alongside_is_certain_to_collide(tables) -> None:
+    d = _act(tables, GridState(3, 1, 60, (Human("a", 0, 3),)), 0.01, rollouts=3000)
+    assert d.info["risks"][EgoAction.LANE_CHANGE] == 1.0
+    assert d.action != EgoAction.LANE_CHANGE
+
+
+def test_an_action_is_at_least_as_risky_as_its_next_step(tables) -> None:
+    # A committed crossing ego (offset 2 m) at 3 m/s, a human 7 m behind at 3 m/s: after
+    # DECEL the step collides exactly when the human accelerates (front bumpers 7 -> 5 m
+    # apart, below the car length plus the 1 m margin). Whatever comes later, an action's
+    # risk is at least the model probability that its own next step collides.
+    state = GridState(3, 4, 60, (Human("a", -7, 3),))
+    d = _act(tables, state, 0.01, rollouts=6000)
+    p = QlkPlanner(PlannerConfig(budget_seconds=None, budget_rollouts=10), tables=tables)
+    rows = p.policies.rows(p.tables.space.index(4, 3, -7, 3, 60))
+    probs = bl.mixture(bl.uniform(len(rows)), rows)
+    cfg = p.config.grid
+    nexts = {}
+    for a in EgoAction:
+        nexts[a] = sum(
+            float(probs[h])
+            for h in range(3)
+            if step_raw(cfg, 0, 3, 4, 60, (-7,), (3,), (1,), a, (h,))[7]
+        )
+    assert 0.0 < nexts[EgoAction.DECEL] < 1.0
+    assert math.isclose(nexts[EgoAction.DECEL], float(probs[0]))
+    for a in EgoAction:
+        assert d.info["risks"][a] >= nexts[a] - 1e-9
+    assert d.info["risks"][d.action] <= 0.01
+
+
+def test_the_risk_pass_is_deterministic(tables) -> None:
+    a = _act(tables, CONTESTED, 0.01, rollouts=3000, seed=3)
+    b = _act(tables, CONTESTED, 0.01, rollouts=3000, seed=3)
+    assert a.action == b.action and a.info["risks"] == b.info["risks"]

@@ -9,7 +9,7 @@ ROLLOUTS ?= 8600
 WORKERS ?=
 STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: install run test lint format bench precompute network sweep sweep-quick interaction belief belief-full anytime rate clean
+.PHONY: install run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -56,6 +56,9 @@ sweep-quick: $(STAMP)
 
 interaction: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/interaction.yaml $(STUDY_ARGS)
+
+faults: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/faults.yaml $(STUDY_ARGS)
 
 belief: $(STAMP)
 	$(BIN)/qlk-cosim belief configs/belief.yaml $(STUDY_ARGS)

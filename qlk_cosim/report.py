@@ -20,10 +20,12 @@ from qlk_cosim.runsfile import read_rows
 from qlk_cosim.stats import Estimate, t_interval, wilson
 
 Row = dict[str, str]
-PLANNER_ORDER = ("qlk", "qlk-noig", "cv-mpc", "sumo-lc")
+PLANNER_ORDER = ("qlk", "qlk-noig", "qlk-nosafety", "qlk-noig-nosafety", "cv-mpc", "sumo-lc")
 PLANNER_TITLES = {
     "qlk": "ours, info gain (qlk)",
     "qlk-noig": "ours, no info gain (qlk-noig)",
+    "qlk-nosafety": "ours, safety off (qlk-nosafety)",
+    "qlk-noig-nosafety": "ours, no info gain, safety off (qlk-noig-nosafety)",
     "cv-mpc": "CV-MPC (NNMPC stand-in)",
     "sumo-lc": "SUMO lane-change model (sumo-lc)",
 }

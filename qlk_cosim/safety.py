@@ -35,21 +35,23 @@ from qlk_cosim.mapping import Observation, VehicleObs
 @dataclass(frozen=True)
 class SafetyConfig:
     """RSS parameters (s, m/s^2, m), from the scenarios' vTypes: the ego reacts within
-    ``ego_reaction`` (the guard acts every 0.1 s step; one step of delay and one of
-    margin) and brakes at its decel, 5 m/s^2 (the controller never brakes harder); a
-    vehicle ahead brakes at most at a human's emergencyDecel, 6 m/s^2 (what the
-    fault-injected hard brake uses); a human behind is counted on to brake at 4 m/s^2
-    (between its decel 3 and emergencyDecel 6) after 0.5 s. ``margin`` is added to every
-    safe gap; a lane change aborted in a decision period resumes only with ``hysteresis``
-    more."""
+    ``ego_reaction`` (the guard acts every 0.1 s step on the state after the last one and
+    checks the gap after the coming step) and brakes at its decel, 5 m/s^2 (the
+    controller never brakes harder); a vehicle ahead brakes at most at a human's
+    emergencyDecel, 6 m/s^2 (what the fault-injected hard brake uses); a human behind is
+    counted on to brake at 4 m/s^2 (between its decel 3 and emergencyDecel 6) after 0.3 s
+    (SUMO's humans react within their 0.1 s action step; two more steps of margin).
+    ``margin`` is added to every safe gap; a lane change aborted in a decision period
+    resumes only with ``hysteresis`` more. Tuned on seeds 1000-1019 (results/README.md):
+    0.5 s / 0.2 s / 0.5 m aborted so many lane changes that merges took 30 % longer."""
 
-    ego_reaction: float = 0.2
+    ego_reaction: float = 0.1
     ego_brake: float = 5.0
     lead_brake_max: float = 6.0
-    human_reaction: float = 0.5
+    human_reaction: float = 0.3
     human_accel: float = 0.0
     human_brake: float = 4.0
-    margin: float = 0.5
+    margin: float = 0.3
     hysteresis: float = 0.5
 
     def __post_init__(self) -> None:

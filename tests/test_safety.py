@@ -40,13 +40,14 @@ def test_rss_gap_is_the_hand_computed_stopping_distance_difference() -> None:
 def test_following_keeps_the_pid_acceleration_with_room_and_brakes_without() -> None:
     far = _obs(100.0, 4.0, 3.5, _veh("h", 130.0, 4.0, 1))
     assert following_accel(far, 1.5, 0.1, 3.5, CFG) == 1.5
-    # 1 m behind a car at the same speed in its lane: brake at the ego's decel.
-    near = _obs(100.0, 4.0, 3.5, _veh("h", 106.0, 4.0, 1))
+    # 0.5 m behind a car at the same speed in its lane (RSS: 0.4 + 1.6 - 1.33 + 0.3 m):
+    # brake at the ego's decel.
+    near = _obs(100.0, 4.0, 3.5, _veh("h", 105.5, 4.0, 1))
     assert following_accel(near, 1.5, 0.1, 3.5, CFG) == -CFG.ego_brake
 
 
 def test_a_car_in_the_other_lane_is_followed_only_once_the_body_overlaps_its_lane() -> None:
-    h = _veh("h", 106.0, 4.0, 1)
+    h = _veh("h", 105.5, 4.0, 1)
     assert following_accel(_obs(100.0, 4.0, 0.0, h), 1.0, 0.1, 3.5, CFG) == 1.0
     assert following_accel(_obs(100.0, 4.0, 1.0, h), 1.0, 0.1, 3.5, CFG) < 0  # 1.9 m > 1.75
     # A lane change asked for counts the target-lane car ahead already.
@@ -55,10 +56,10 @@ def test_a_car_in_the_other_lane_is_followed_only_once_the_body_overlaps_its_lan
 
 def test_a_lane_change_conflicts_with_a_close_follower_and_with_a_car_alongside() -> None:
     # The human's front 3 m behind the ego's rear at 5 m/s, ego at 3 m/s: RSS needs
-    # 5 * 0.5 + 25/8 - 9/10 + 0.5 = 5.2 m.
+    # 5 * 0.3 + 25/8 - 9/10 + 0.3 = 4.025 m.
     close = _obs(100.0, 3.0, 0.5, _veh("h", 92.0, 5.0, 1))
     assert lane_change_conflict(close, 3.5, CFG).vid == "h"
-    roomy = _obs(100.0, 3.0, 0.5, _veh("h", 89.0, 5.0, 1))  # 6 m
+    roomy = _obs(100.0, 3.0, 0.5, _veh("h", 90.5, 5.0, 1))  # 4.5 m
     assert lane_change_conflict(roomy, 3.5, CFG) is None
     alongside = _obs(100.0, 3.0, 0.5, _veh("h", 101.0, 3.0, 1))
     assert lane_change_conflict(alongside, 3.5, CFG).vid == "h"
@@ -79,8 +80,8 @@ def test_an_aborted_lane_change_returns_to_the_nudge_and_holds_below_it() -> Non
 
 
 def test_an_aborted_lane_change_resumes_only_with_the_hysteresis() -> None:
-    # 5.4 m behind: clear of the 5.2 m RSS gap, not of 5.2 + 0.5 once aborted.
-    h = _veh("h", 89.6, 5.0, 1)
+    # 4.2 m behind: clear of the 4.025 m RSS gap, not of 4.025 + 0.5 once aborted.
+    h = _veh("h", 90.8, 5.0, 1)
     assert not filter_step(_obs(100.0, 3.0, 0.5, h), 0, 3.5, 0.1, GRID, CFG, False).events
     assert "abort" in filter_step(_obs(100.0, 3.0, 0.5, h), 0, 3.5, 0.1, GRID, CFG, True).events
 

@@ -251,8 +251,19 @@ def test_interaction_config_runs_table2s_planners_and_budgets_on_the_new_scenari
     assert inter.seeds == tuple(range(50))
     assert inter.runs_path == Path("results/interaction/runs.csv")
     specs = inter.specs()
-    assert len(specs) == 3 * 5 * 50 == len({s.run_id for s in specs})
+    assert len(specs) == 3 * 7 * 50 == len({s.run_id for s in specs})
     assert {s.yielding for s in specs if s.seed % 2 == 0} == {True}
+
+
+def test_fault_config_has_fifty_runs_per_planner_with_the_safety_ablation(monkeypatch) -> None:
+    root = SCENARIOS.parent
+    monkeypatch.chdir(root)
+    cfg = load_sweep(root / "configs" / "faults.yaml")
+    specs = cfg.specs()
+    per = {p: sum(s.planner == p for s in specs) for p in {s.planner for s in specs}}
+    assert set(per.values()) == {50} and "qlk-nosafety" in per
+    off = next(s for s in specs if s.planner == "qlk-nosafety")
+    assert dict(off.planner_kwargs) == {"safety": False} and off.budget_rollouts == 86000
 
 
 def test_phi_tuning_config_sweeps_phi_on_tuning_seeds_only(monkeypatch) -> None:

@@ -16,16 +16,9 @@ from bench.bench_planner import ONE_OPPONENT, TWO_OPPONENTS
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.grid import GridConfig, GridState, Human
 from planner.levelk import load_or_build
-from planner.mcts import MCTS, MctsConfig
+from planner.mcts import MCTS, MctsConfig, outcome_probability
 
 STATES = (*ONE_OPPONENT, *TWO_OPPONENTS, GridState(3, 1, 14, (Human("a", -8, 4), Human("b", 6, 3))))
-
-
-def _weight(node, oa) -> float:
-    p = 1.0
-    for (lo, hi), o in zip(node.cums, oa, strict=True):
-        p *= lo if o == 0 else (hi - lo if o == 1 else 1.0 - hi)
-    return p
 
 
 def tree_policy_risk(tree: MCTS, node, a: int, depth: int = 0) -> float:
@@ -35,7 +28,7 @@ def tree_policy_risk(tree: MCTS, node, a: int, depth: int = 0) -> float:
     for (ca, oa), child in node.children.items():
         if ca != a:
             continue
-        p = _weight(node, oa)
+        p = outcome_probability(node.cums, oa)
         if child.coll:
             r = 1.0
         elif child.terminal or depth + 1 >= tree.cfg.horizon or not sum(child.na):

@@ -130,6 +130,15 @@ class SearchResult:
     constrained: bool = False
 
 
+def outcome_probability(cums, oa) -> float:
+    """Model probability of the opponents' joint action ``oa`` (ACCEL, DECEL, KEEP as
+    0, 1, 2) at a node whose cumulative opponent probabilities are ``cums``."""
+    p = 1.0
+    for (lo, hi), o in zip(cums, oa, strict=True):
+        p *= lo if o == 0 else (hi - lo if o == 1 else 1.0 - hi)
+    return p
+
+
 class _Node:
     __slots__ = (
         "ex",
@@ -383,9 +392,7 @@ class MCTS:
         total = 0.0
         acts = [_KEEP] * len(node.hx)
         for oa in itertools.product(range(3), repeat=len(self._opp)):
-            p = 1.0
-            for (lo, hi), o in zip(node.cums, oa, strict=True):
-                p *= lo if o == 0 else (hi - lo if o == 1 else 1.0 - hi)
+            p = outcome_probability(node.cums, oa)
             if p <= 0.0:
                 continue
             for i, o in zip(self._opp, oa, strict=True):
@@ -412,15 +419,12 @@ class MCTS:
         lead to them, normalised over the expanded children."""
         if not (node.hit >> a) & 1:
             return 0.0
-        cums = node.cums
         num = 0.0
         den = 0.0
         for (ca, oa), child in node.children.items():
             if ca != a:
                 continue
-            p = 1.0
-            for (lo, hi), o in zip(cums, oa, strict=True):
-                p *= lo if o == 0 else (hi - lo if o == 1 else 1.0 - hi)
+            p = outcome_probability(node.cums, oa)
             num += p * self._node_risk(child, depth + 1)
             den += p
         return num / den if den > 0 else 0.0

@@ -67,7 +67,8 @@ def test_fine_lambda_grid_works(tables) -> None:
     lambdas = tuple(np.linspace(0.2, 8.0, 40))
     pt = PolicyTable(tables, lambdas)
     assert len(pt.thetas) == 2 * 40
-    idx = tables.space.index(1, 2, -6, 3, 30)
+    # A human 7 m behind a nudging ego (the yield band, beyond the 1 m collision margin).
+    idx = tables.space.index(1, 2, -7, 3, 30)
     rows = pt.rows(idx)
     b = bl.uniform(len(rows))
     for _ in range(5):

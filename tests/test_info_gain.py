@@ -6,6 +6,9 @@ information gain on the k-marginal at phi = PHI_MAX = 10: 82.5% of the final bel
 give > 0.5 to the true k, mean belief on it 0.78 after 4 decisions, 3.7 steps to merge
 (90%, 0.81, 4.1 steps before MCTS had a leaf value: the leaf value makes the ego merge
 sooner and learn a little less); phi = 0 learns less still, because it merges sooner.
+With the grid's 1 m collision margin (issue 9): 82.5% against 80% at phi = 0, mean belief
+on the true k after 4 decisions 0.767 against 0.721, 3.65 against 3.48 steps (the
+chance constraint changes none of these).
 Before issue 8 (phi = 20 on the entropy of all (k, lambda), levels that agreed in most
 merge states): 95% against 25%.
 """
@@ -43,7 +46,7 @@ def test_belief_on_the_true_level_exceeds_half_in_most_episodes(with_gain) -> No
 
 @pytest.mark.slow
 def test_belief_rises_faster_with_information_gain(with_gain, without_gain) -> None:
-    assert with_gain.curve[3] > without_gain.curve[3] + 0.05
+    assert with_gain.curve[3] > without_gain.curve[3] + 0.04  # 0.05 before the margin
     assert with_gain.accuracy > without_gain.accuracy
     # It pays for the information with time: probing delays the merge.
     assert with_gain.mean_steps > without_gain.mean_steps

@@ -17,7 +17,7 @@ from planner.grid import GridConfig, GridState
 from planner.levelk import QTables
 from planner.policy import human_policy
 from qlk_cosim.drivers import Driver, QlkDriver
-from qlk_cosim.planners import Decision, Planner, planner_grid
+from qlk_cosim.planners import Decision, Planner, planner_grid, safety_on
 from qlk_cosim.randomize import Draw
 from qlk_cosim.scenario import Scenario
 
@@ -79,6 +79,11 @@ class BeliefProbe:
     def grid(self) -> GridConfig | None:
         """The wrapped planner's grid config."""
         return planner_grid(self.planner)
+
+    @property
+    def safety(self) -> bool:
+        """The wrapped planner's safety switch (``planners.safety_on``)."""
+        return safety_on(self.planner)
 
     def act(self, state: GridState) -> Decision:
         now = {h.vid for h in state.humans if h.lane == 1}

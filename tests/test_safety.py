@@ -7,6 +7,7 @@ import pytest
 from planner.grid import GridConfig, GridState, Human
 from qlk_cosim.mapping import Observation, VehicleObs
 from qlk_cosim.planners import check_planner_kwargs, make_planner, planner_options
+from qlk_cosim.qlk_humans import BeliefProbe
 from qlk_cosim.safety import (
     SafetyConfig,
     clamp_state,
@@ -98,7 +99,7 @@ def test_safety_false_is_an_option_of_the_planners_the_episode_drives() -> None:
         check_planner_kwargs(name, {"safety": False})
     assert "safety" not in planner_options("sumo-lc")
     p = make_planner("qlk", 0, safety=False, budget_rollouts=10, budget_seconds=None)
-    assert p.safety is False
+    assert p.safety is False and BeliefProbe(p).safety is False  # Table I's wrapper too
     assert p.config.mcts.delta is None and p.config.grid.collision_margin == 0.0
     q = make_planner("cv-mpc", 0, safety=False)
     assert q.safety is False and q.config.grid.collision_margin == 0.0

@@ -9,6 +9,7 @@ likelihood of its measured speed change;
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,6 +20,9 @@ from planner.levelk import QTables, load_or_build
 from planner.mcts import MCTS, Budget, MctsConfig
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
+
+#: Values of ``PlannerConfig.observe_until``.
+OBSERVE_UNTIL = ("merged", "overlap")
 
 
 @dataclass(frozen=True)
@@ -36,25 +40,42 @@ class PlannerConfig:
     # Update beliefs from every decision period, not only where the ego could have
     # influenced the human (could_influence): for humans that are ql-k agents themselves.
     observe_all: bool = False
+    # Last moment of an update (could_influence): "merged" (until the ego has merged) or
+    # "overlap" (only while the ego's body has not yet entered the target lane).
+    observe_until: str = "merged"
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
             raise ValueError(f"PlannerConfig: invalid field(s) obs_sigma (got {self.obs_sigma})")
+        if self.observe_until not in OBSERVE_UNTIL:
+            raise ValueError(
+                f"PlannerConfig: invalid field(s) observe_until (got {self.observe_until!r}, "
+                f"want one of {', '.join(OBSERVE_UNTIL)})"
+            )
 
     @property
     def budget(self) -> Budget:
         return Budget(self.budget_seconds, self.budget_rollouts)
 
 
-def could_influence(grid: GridConfig, prev: GridState, now: GridState, human: Human) -> bool:
+def could_influence(
+    grid: GridConfig, prev: GridState, now: GridState, human: Human, until: str = "merged"
+) -> bool:
     """Whether the ego could have influenced ``human`` (as it was in ``prev``) over the
     period from ``prev`` to ``now``: the ego signalled or crossed during it (its offset
     reached the nudge, and it was not merged at the start) and the human was behind or
     alongside it (its front less than a car length ahead of the ego's). Elsewhere
     yielding and aggressive humans drive alike (IDM), so their speed changes say nothing
-    about k and would only feed model error into it."""
+    about k and would only feed model error into it.
+
+    ``until="overlap"`` also requires that the ego's body had not entered the target lane
+    at the start of the period (offset <= ``grid.y_enter_target``): once it is in the
+    human's lane every driver brakes for it as for a leader, whatever its level."""
     signalled = max(prev.ego_lat, now.ego_lat) >= grid.nudge_units
-    return signalled and prev.ego_lat < grid.merge_units and human.x < grid.car_length
+    last = grid.merge_units
+    if until == "overlap":
+        last = min(last, int(math.floor(grid.y_enter_target / grid.lat_unit + 1e-9)) + 1)
+    return signalled and prev.ego_lat < last and human.x < grid.car_length
 
 
 @dataclass(frozen=True)
@@ -115,7 +136,8 @@ class QlkPlanner:
             if p is None or h.lane != 1:
                 continue
             actions[h.vid] = bl.observed_action(p.v, h.v)  # grid speeds, as the tree's
-            if not (self.config.observe_all or could_influence(self.config.grid, prev, now, p)):
+            cfg = self.config
+            if not (cfg.observe_all or could_influence(cfg.grid, prev, now, p, cfg.observe_until)):
                 continue
             rows = self.policies.rows(
                 space.index(prev.ego_lat, prev.ego_v, p.x, p.v, prev.obstacle_d)

@@ -86,6 +86,9 @@ class GridConfig:
     human_speed_weight: float = 2.0
     human_headway_weight: float = 2.0
     human_collision_reward: float = -10.0
+    # The human's comfort cost per m/s of speed change (per step): a driver changes speed
+    # only for a reason, so KEEP is its default where speed tracking gains little.
+    human_comfort_weight: float = 0.0
     gamma: float = 0.9
 
     def __post_init__(self) -> None:

@@ -132,7 +132,7 @@ def free_human_values(cfg: GridConfig, tol: float = 1e-6) -> np.ndarray:
         q = []
         for dv in HUMAN_DV:
             v1 = np.clip(v + dv, 0, cfg.v_max)
-            q.append(_speed_reward(cfg, v1) + cfg.gamma * val[v1])
+            q.append(_speed_reward(cfg, v1) - _comfort_cost(cfg, v, v1) + cfg.gamma * val[v1])
         new = np.max(q, axis=0)
         if np.max(np.abs(new - val)) < tol:
             return new
@@ -141,6 +141,11 @@ def free_human_values(cfg: GridConfig, tol: float = 1e-6) -> np.ndarray:
 
 def _speed_reward(cfg: GridConfig, v1: np.ndarray) -> np.ndarray:
     return -cfg.human_speed_weight * np.abs(v1 - cfg.v_des) / max(cfg.v_des, 1)
+
+
+def _comfort_cost(cfg: GridConfig, v0: np.ndarray, v1: np.ndarray) -> np.ndarray:
+    """The human's comfort cost of a speed change from ``v0`` to ``v1`` (m/s)."""
+    return cfg.human_comfort_weight * np.abs(v1 - v0)
 
 
 def pair_step(
@@ -201,7 +206,7 @@ def pair_step(
     )
     ego_r = np.where(merged0, 0.0, ego_r)
     # Human reward: speed tracking plus the headway penalty behind an ego in its lane.
-    human_r = _speed_reward(cfg, hv1) - cfg.human_headway_weight * pen
+    human_r = _speed_reward(cfg, hv1) - cfg.human_headway_weight * pen - _comfort_cost(cfg, hv, hv1)
     human_r = np.where(hit_human, cfg.human_collision_reward, human_r)
     return {
         "lat1": lat1,

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
+import yaml
+
 from planner.agent import Decision, QlkPlanner
-from planner.grid import GridState
+from planner.grid import GridConfig, GridState
 from qlk_cosim.episode import EpisodeConfig, run
 from qlk_cosim.geometry import grid_config_for
 from qlk_cosim.metrics import MERGE_TOL
@@ -105,29 +107,45 @@ def new_follower(trace: Sequence[dict[str, Any]], merged_lat: float) -> str | No
 
 
 def check_run(
-    scenario: str, seed: int, yielding: bool, rollouts: int, ego: str = "qlk", **planner_kw: Any
+    scenario: str,
+    seed: int,
+    yielding: bool,
+    rollouts: int,
+    ego: str = "qlk",
+    grid: GridConfig | None = None,
+    **planner_kw: Any,
 ) -> list[Interaction]:
     """Run one episode (``ego`` "qlk" or "scripted", see the module docstring) and return
     its interacting humans with the final beliefs on them, the ego's new follower
-    (:func:`new_follower`) first."""
+    (:func:`new_follower`) first. ``grid`` is the base grid of the planner and the
+    episode alike (default ``GridConfig()``; the scenario's geometry replaces its own)."""
     sc = load_scenario(scenario)
+    base = grid or GridConfig()
     qlk = make_planner(
         "qlk",
         seed,
-        grid=grid_config_for(sc),
+        grid=grid_config_for(sc, base),
         budget_rollouts=rollouts,
         budget_seconds=None,
         **planner_kw,
     )
     assert isinstance(qlk, QlkPlanner)
     planner: QlkPlanner | Shadow = qlk if ego == "qlk" else Shadow(qlk)
-    res = run(sc, planner, ego, seed, EpisodeConfig(yielding=yielding, trace=True))
+    res = run(sc, planner, ego, seed, EpisodeConfig(grid=base, yielding=yielding, trace=True))
     merged_lat = sc.lane_width - MERGE_TOL
     vids = interacting_humans(res.episode.trace, merged_lat)
     follower = new_follower(res.episode.trace, merged_lat)
     if follower is not None:
         vids = [follower] + [v for v in vids if v != follower]
     return [Interaction(sc.name, seed, yielding, v, qlk.belief_k(v).get(1, 0.5)) for v in vids]
+
+
+def _assignment(text: str) -> tuple[str, Any]:
+    """``NAME=VALUE`` with VALUE read as YAML (a number, a word, true/false)."""
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"{text!r}: want NAME=VALUE")
+    return name, yaml.safe_load(value)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -142,16 +160,39 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--rollouts", type=int, default=8600)
     ap.add_argument("--phi", type=float, default=None, help="information-gain weight")
     ap.add_argument("--ego", choices=("qlk", "scripted"), default="qlk")
+    ap.add_argument(
+        "--grid",
+        type=_assignment,
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="a GridConfig field of the planner's and the episode's grid (repeatable)",
+    )
+    ap.add_argument(
+        "--option",
+        type=_assignment,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a ql-k planner option, e.g. observe_until=overlap (repeatable)",
+    )
     args = ap.parse_args(argv)
     if args.first_seed < 1000:
         ap.error("--first-seed: tuning seeds start at 1000 (0..999 are for protocols)")
-    kw = {} if args.phi is None else {"phi": args.phi}
+    kw: dict[str, Any] = dict(args.option)
+    if args.phi is not None:
+        kw["phi"] = args.phi
+    try:
+        grid = replace(GridConfig(), **dict(args.grid))
+    except (TypeError, ValueError) as exc:
+        ap.error(f"--grid: {exc}")
+    total: dict[bool, list[int]] = {True: [0, 0], False: [0, 0]}
     for path in args.scenarios:
         for yielding in (True, False):
             got: list[Interaction] = []
             first: list[Interaction] = []
             for seed in range(args.first_seed, args.first_seed + args.seeds):
-                run_got = check_run(path, seed, yielding, args.rollouts, args.ego, **kw)
+                run_got = check_run(path, seed, yielding, args.rollouts, args.ego, grid, **kw)
                 got += run_got
                 first += run_got[:1]
             kind = "yielding" if yielding else "aggressive"
@@ -162,6 +203,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"{sum(i.right for i in first)}/{len(first)} (P(k=1): {ps})",
                 flush=True,
             )
+            total[yielding][0] += sum(i.right for i in got)
+            total[yielding][1] += len(got)
+    (yr, yn), (ar, an) = total[True], total[False]
+    print(
+        f"all: yielding {yr}/{yn} ({100 * yr / max(yn, 1):.0f}%), "
+        f"aggressive {ar}/{an} ({100 * ar / max(an, 1):.0f}%) interacting humans right"
+    )
     return 0
 
 

@@ -9,7 +9,6 @@ likelihood of its measured speed change;
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -68,14 +67,17 @@ def could_influence(
     yielding and aggressive humans drive alike (IDM), so their speed changes say nothing
     about k and would only feed model error into it.
 
-    ``until="overlap"`` also requires that the ego's body had not entered the target lane
-    at the start of the period (offset <= ``grid.y_enter_target``): once it is in the
+    ``until="overlap"`` also requires that the ego's body did not enter the target lane
+    during the period (offset <= ``grid.y_enter_target`` at its end): once it is in the
     human's lane every driver brakes for it as for a leader, whatever its level."""
     signalled = max(prev.ego_lat, now.ego_lat) >= grid.nudge_units
-    last = grid.merge_units
     if until == "overlap":
-        last = min(last, int(math.floor(grid.y_enter_target / grid.lat_unit + 1e-9)) + 1)
-    return signalled and prev.ego_lat < last and human.x < grid.car_length
+        return (
+            signalled
+            and now.ego_lat * grid.lat_unit <= grid.y_enter_target
+            and (human.x < grid.car_length)
+        )
+    return signalled and prev.ego_lat < grid.merge_units and human.x < grid.car_length
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,9 @@ class PlannerConfig:
     # Last moment of an update (could_influence): "merged" (until the ego has merged) or
     # "overlap" (only while the ego's body has not yet entered the target lane).
     observe_until: str = "merged"
+    # Also update for humans alongside the ego (front less than a car length behind the
+    # ego's front), not only for those behind it, in front of whom a cut-in lands.
+    observe_alongside: bool = True
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -58,7 +61,12 @@ class PlannerConfig:
 
 
 def could_influence(
-    grid: GridConfig, prev: GridState, now: GridState, human: Human, until: str = "merged"
+    grid: GridConfig,
+    prev: GridState,
+    now: GridState,
+    human: Human,
+    until: str = "merged",
+    alongside: bool = True,
 ) -> bool:
     """Whether the ego could have influenced ``human`` (as it was in ``prev``) over the
     period from ``prev`` to ``now``: the ego signalled or crossed during it (its offset
@@ -69,15 +77,16 @@ def could_influence(
 
     ``until="overlap"`` also requires that the ego's body did not enter the target lane
     during the period (offset <= ``grid.y_enter_target`` at its end): once it is in the
-    human's lane every driver brakes for it as for a leader, whatever its level."""
+    human's lane every driver brakes for it as for a leader, whatever its level.
+    ``alongside=False`` counts only humans behind the ego (front at or behind the ego's
+    rear), the ones a cut-in lands in front of."""
     signalled = max(prev.ego_lat, now.ego_lat) >= grid.nudge_units
     if until == "overlap":
-        return (
-            signalled
-            and now.ego_lat * grid.lat_unit <= grid.y_enter_target
-            and (human.x < grid.car_length)
-        )
-    return signalled and prev.ego_lat < grid.merge_units and human.x < grid.car_length
+        timely = now.ego_lat * grid.lat_unit <= grid.y_enter_target
+    else:
+        timely = prev.ego_lat < grid.merge_units
+    near = human.x < grid.car_length if alongside else human.x <= -grid.car_length
+    return signalled and timely and near
 
 
 @dataclass(frozen=True)
@@ -139,7 +148,8 @@ class QlkPlanner:
                 continue
             actions[h.vid] = bl.observed_action(p.v, h.v)  # grid speeds, as the tree's
             cfg = self.config
-            if not (cfg.observe_all or could_influence(cfg.grid, prev, now, p, cfg.observe_until)):
+            gate = (cfg.observe_until, cfg.observe_alongside)
+            if not (cfg.observe_all or could_influence(cfg.grid, prev, now, p, *gate)):
                 continue
             rows = self.policies.rows(
                 space.index(prev.ego_lat, prev.ego_v, p.x, p.v, prev.obstacle_d)

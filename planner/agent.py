@@ -45,6 +45,10 @@ class PlannerConfig:
     # Also update for humans alongside the ego (front less than a car length behind the
     # ego's front), not only for those behind it, in front of whom a cut-in lands.
     observe_alongside: bool = True
+    # Also update for humans slower than the ego (grid speeds): the ego pulls away from
+    # them, so the gap opens whatever they do and their speed change shows speed
+    # tracking, not yielding.
+    observe_slower: bool = True
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -67,6 +71,7 @@ def could_influence(
     human: Human,
     until: str = "merged",
     alongside: bool = True,
+    slower: bool = True,
 ) -> bool:
     """Whether the ego could have influenced ``human`` (as it was in ``prev``) over the
     period from ``prev`` to ``now``: the ego signalled or crossed during it (its offset
@@ -79,14 +84,16 @@ def could_influence(
     during the period (offset <= ``grid.y_enter_target`` at its end): once it is in the
     human's lane every driver brakes for it as for a leader, whatever its level.
     ``alongside=False`` counts only humans behind the ego (front at or behind the ego's
-    rear), the ones a cut-in lands in front of."""
+    rear), the ones a cut-in lands in front of. ``slower=False`` skips humans slower than
+    the ego at the start of the period (grid speeds), from which it pulls away."""
     signalled = max(prev.ego_lat, now.ego_lat) >= grid.nudge_units
     if until == "overlap":
         timely = now.ego_lat * grid.lat_unit <= grid.y_enter_target
     else:
         timely = prev.ego_lat < grid.merge_units
     near = human.x < grid.car_length if alongside else human.x <= -grid.car_length
-    return signalled and timely and near
+    closing = slower or human.v >= prev.ego_v
+    return signalled and timely and near and closing
 
 
 @dataclass(frozen=True)
@@ -148,7 +155,7 @@ class QlkPlanner:
                 continue
             actions[h.vid] = bl.observed_action(p.v, h.v)  # grid speeds, as the tree's
             cfg = self.config
-            gate = (cfg.observe_until, cfg.observe_alongside)
+            gate = (cfg.observe_until, cfg.observe_alongside, cfg.observe_slower)
             if not (cfg.observe_all or could_influence(cfg.grid, prev, now, p, *gate)):
                 continue
             rows = self.policies.rows(

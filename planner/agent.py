@@ -47,8 +47,8 @@ class PlannerConfig:
     observe_alongside: bool = True
     # Also update for humans slower than the ego (grid speeds): the ego pulls away from
     # them, so the gap opens whatever they do and their speed change shows speed
-    # tracking, not yielding.
-    observe_slower: bool = True
+    # tracking, not yielding (off: chosen on tuning seeds, results/README.md).
+    observe_slower: bool = False
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:

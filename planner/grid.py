@@ -70,9 +70,10 @@ class GridConfig:
     d_fail: float = 10.0
     d_max: int = 30
     # Human desired speed and headway (safe gap = v * headway_time + standstill_gap):
-    # 2 s, so a level-1 human makes room for a cut-in 8-17 m behind (issue 8).
+    # 1.5 s, so a level-1 human makes room for a cut-in up to ~15 m behind (issue 8;
+    # chosen with the direction check on tuning seeds, results/README.md).
     v_des: int = 5
-    headway_time: float = 2.0
+    headway_time: float = 1.5
     standstill_gap: float = 2.0
     # Rewards.
     ego_step_reward: float = -1.0
@@ -83,12 +84,17 @@ class GridConfig:
     # of a human closer than the human's safe gap, so a level-1 ego does not cut in
     # just ahead of a human that will not brake (the human's view of a careful ego).
     ego_margin_weight: float = 10.0
-    human_speed_weight: float = 2.0
+    # Human reward per step: -human_speed_weight * |v - v_des| / v_des, minus the headway
+    # penalty, minus human_comfort_weight per m/s of speed change. The ego does not know
+    # a human's desired speed (SUMO's humans drive at 3-8 m/s), so speed tracking is
+    # weak: a free human's gain from 1 m/s more (0.25 / 5 per step, 0.5 discounted) just
+    # pays the comfort cost of 0.5, and it keeps its speed or speeds up alike. What
+    # moves a model human is the headway behind a cut-in; level 2 "drives on" at the
+    # speed it has instead of speeding up toward 5 m/s (issue 8, results/README.md).
+    human_speed_weight: float = 0.25
     human_headway_weight: float = 2.0
     human_collision_reward: float = -10.0
-    # The human's comfort cost per m/s of speed change (per step): a driver changes speed
-    # only for a reason, so KEEP is its default where speed tracking gains little.
-    human_comfort_weight: float = 0.0
+    human_comfort_weight: float = 0.5
     gamma: float = 0.9
 
     def __post_init__(self) -> None:

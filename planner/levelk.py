@@ -23,7 +23,7 @@ from planner.grid import EgoAction, GridConfig
 from planner.pairspace import PairSpace, Transitions, build_transitions
 
 #: Bump when the dynamics or the solver change, so old caches are not reused.
-MODEL_VERSION = 5
+MODEL_VERSION = 6
 DEFAULT_CACHE = Path(".cache") / "qtables"
 
 log = logging.getLogger(__name__)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -97,3 +99,44 @@ def test_a_measured_brake_favours_decel_and_a_large_one_more_so() -> None:
         small[HumanAction.DECEL] / small[HumanAction.KEEP]
     )
     assert bl.action_likelihoods(0.1)[HumanAction.KEEP] == 1.0
+
+
+def test_observe_skips_a_human_slower_than_the_ego_which_pulls_away_from_it(planner) -> None:
+    # The ego nudges at 4 m/s; "slow" (3 m/s) falls back whatever it does, "fast" (5 m/s)
+    # must choose whether to make room.
+    prev = GridState(4, 1, 40, (Human("slow", -8, 3), Human("fast", -14, 5)))
+    now = GridState(4, 1, 36, (Human("slow", -9, 3), Human("fast", -13, 5)))
+    planner.observe(prev, now)
+    assert set(planner.beliefs) == {"fast"}
+    every = QlkPlanner(replace(planner.config, observe_slower=True), tables=planner.tables)
+    every.observe(prev, now)
+    assert set(every.beliefs) == {"slow", "fast"}
+
+
+@pytest.mark.parametrize(
+    ("lat_now", "until", "read"),
+    [(1, "overlap", True), (6, "overlap", False), (6, "merged", True)],
+)
+def test_observe_until_overlap_skips_the_period_in_which_the_ego_enters_the_lane(
+    tables, lat_now, until, read
+) -> None:
+    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=50, observe_until=until)
+    planner = QlkPlanner(cfg, tables=tables)
+    prev = GridState(4, 1, 40, (Human("h", -12, 5),))
+    now = GridState(4, lat_now, 36, (Human("h", -11, 4),))
+    planner.observe(prev, now)
+    assert ("h" in planner.beliefs) is read
+
+
+def test_observe_alongside_false_reads_only_humans_behind_the_ego(tables) -> None:
+    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=50, observe_alongside=False)
+    planner = QlkPlanner(cfg, tables=tables)
+    prev = GridState(4, 1, 40, (Human("beside", -2, 5), Human("behind", -9, 5)))
+    now = GridState(4, 1, 36, (Human("beside", -1, 5), Human("behind", -8, 5)))
+    planner.observe(prev, now)
+    assert set(planner.beliefs) == {"behind"}
+
+
+def test_planner_config_rejects_an_unknown_observe_until() -> None:
+    with pytest.raises(ValueError, match="observe_until"):
+        PlannerConfig(observe_until="never")

@@ -14,8 +14,9 @@ def _pi(tables, k, lat, ve, rel, hv, d=30, lam=3.0):
 
 
 def test_levels_disagree_in_the_merge_band(tables) -> None:
-    # Measured: mean TV 0.146 over the band, 0.379 over its signalling states (the model
-    # before issue 8: 0.054 and 0.168).
+    # Measured: mean TV 0.124 over the band, 0.330 over its signalling states (MODEL_VERSION
+    # 5, 2 s headway and a strong pull toward 5 m/s: 0.146 / 0.379; before issue 8: 0.054 and
+    # 0.168).
     s = merge_band_summary(tables)
     assert s.states == 36000
     assert s.mean_tv > 0.12
@@ -24,11 +25,12 @@ def test_levels_disagree_in_the_merge_band(tables) -> None:
 
 def test_level1_makes_room_and_level2_drives_on_behind_a_signalling_ego(tables) -> None:
     # The ego nudges at 2 m/s; the human 12 m behind at 4 m/s (outside the old 1 s headway).
+    # Level 2 drives on: it keeps its speed or speeds up, it does not brake.
     nudge = tables.cfg.nudge_units
     p1 = _pi(tables, 1, nudge, 2, -12, 4)
     p2 = _pi(tables, 2, nudge, 2, -12, 4)
     assert p1[HumanAction.DECEL] > 0.7
-    assert p2[HumanAction.DECEL] < 0.1 and p2[HumanAction.ACCEL] > 0.5
+    assert p2[HumanAction.DECEL] < 0.1
 
 
 def test_total_variation_is_near_zero_far_ahead_and_bounded_everywhere(tables) -> None:
@@ -49,7 +51,7 @@ def test_levels_command_prints_the_summary_and_writes_the_map(
     out = tmp_path / "levels.png"
     assert main(["levels", "--out", str(out), "--cache-dir", str(qtable_cache)]) == 0
     text = capsys.readouterr().out
-    assert "merge band (36000 states): mean TV 0.146" in text
+    assert "merge band (36000 states): mean TV 0.124" in text
     assert out.stat().st_size > 10_000
     assert main(["levels", "--out", str(tmp_path / "x.png"), "--lam", "0"]) == 2
     assert "--lam must be > 0" in capsys.readouterr().err

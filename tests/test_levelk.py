@@ -31,19 +31,29 @@ def test_levels_agree_when_the_ego_is_far_ahead(tables) -> None:
     assert np.allclose(p1, p2, atol=1e-6)
 
 
-def test_free_human_accelerates_toward_its_desired_speed(tables) -> None:
+def test_free_human_below_its_desired_speed_keeps_or_speeds_up_alike_and_never_brakes(
+    tables,
+) -> None:
+    # 1 m/s more is worth 0.25 / 5 per step, 0.5 discounted: exactly the comfort cost.
+    cfg = tables.cfg
+    gain = cfg.human_speed_weight / cfg.v_des / (1 - cfg.gamma)
+    assert gain == pytest.approx(cfg.human_comfort_weight)
     p = _pi(tables, 1, 0, 3, None, 2, 30)
-    assert p[HumanAction.ACCEL] == p.max()
+    assert abs(p[HumanAction.ACCEL] - p[HumanAction.KEEP]) < 0.01
+    assert p[HumanAction.DECEL] < 0.05
 
 
 def test_level0_human_ahead_of_a_static_ego_keeps_its_desired_speed(tables) -> None:
-    # Hand-worked: at v_des = 5 m/s nothing is ahead of it; KEEP earns 0 forever, ACCEL or
-    # DECEL cost -2 * |6 - 5| / 5 = -0.4 once (the next step returns to 5 m/s at no cost).
+    # Hand-worked: at v_des = 5 m/s nothing is ahead of it; KEEP earns 0 forever. ACCEL or
+    # DECEL cost 0.25 * |6 - 5| / 5 = 0.05 of speed and 0.5 of comfort, then the best is
+    # to change back (0.5 of comfort; staying off by 1 m/s costs 0.05 / (1 - 0.9) = 0.5
+    # too): -0.55 + 0.9 * -0.5 = -1.0.
     cfg = tables.cfg
-    assert cfg.v_des == 5 and cfg.human_speed_weight == 2.0
+    assert cfg.v_des == 5 and cfg.human_speed_weight == 0.25
+    assert cfg.human_comfort_weight == 0.5
     for rel in (10, None):  # 10 m ahead of the ego, or outside the window
         q = tables.human[0][tables.space.index(0, 0, rel, 5, 30)]
-        np.testing.assert_allclose(q, [-0.4, -0.4, 0.0], atol=1e-5)
+        np.testing.assert_allclose(q, [-1.0, -1.0, 0.0], atol=1e-3)
 
 
 def test_level0_human_that_cannot_stop_before_a_crossing_ego_collides_whatever_it_does(

@@ -1,17 +1,22 @@
 """Direction check on real SUMO: beliefs tell yielding from aggressive IDM humans.
 
 The ego is the scripted gap-merge planner (it signals as soon as it moves) with a ql-k
-planner observing it (``qlk_cosim.direction.Shadow``): the qlk ego itself waits for
-the platoon to pass on these seeds and interacts with nobody. Tuning seeds 1000 and
-1001 on dense_stream; the human checked is the one the ego merged in front of (h7).
+planner observing it (``qlk_cosim.direction.Shadow``), so the level and observation
+models are checked whatever the search decides. Tuning seeds 1000 and 1001 on
+dense_stream; the human checked is the one the ego merged in front of (h7).
 
-The model does not achieve it yet (measured, 100-rollout shadow planner; the ego's
-search plays no part): P(k = 1) of that yielder ends at 0.10 (seed 1000) and 0.003
-(1001), of the aggressive one at 0.67 (1000) and < 0.5 (1001, passes). The yielder
-brakes hard beside the slow ego (where both levels predict the same), then, as the ego
-pulls away, drives below the ego's speed and re-accelerates: the level-1 model, which
-wants a 2 s headway behind a cut-in, predicts DECEL there (0.8-0.9), so the yielder
-reads as level 2. Those cases are strict xfails: they fail the suite once they pass.
+Measured on MODEL_VERSION 6 (100-rollout shadow planner; the ego's search plays no part):
+P(k = 1) of that yielder ends at 0.49 (seed 1000) and 0.12 (1001), of the aggressive
+one at 0.52 (1000) and < 0.01 (1001, passes). Over all interacting humans of the
+three scenarios and 20 seeds the model reaches the 80% target (80% of yielders, 82% of
+aggressors, results/README.md), but not for h7 here: while the slow ego signals, h7 is just
+behind its rear or alongside it (its front 1-8 m behind the ego's), where both levels
+predict the same, so the yielder's hard brake there and the aggressor's steady speed
+teach nothing (0.49, 0.52); at seed
+1001 the first period, as the ego starts to signal with h7 3 m behind its rear at 4 m/s,
+level 1 predicts a pass (ACCEL 1.00) and the yielder keeps its speed, which reads as
+level 2 (0.5 -> 0.07). Those cases are strict xfails: they fail the suite once they pass.
+(MODEL_VERSION 5: 0.10, 0.003, 0.67 and < 0.5.)
 """
 
 from __future__ import annotations
@@ -24,16 +29,21 @@ from qlk_cosim.direction import check_run, interacting_humans, new_follower
 DENSE = str(SCENARIOS / "dense_stream.sumocfg")
 
 
-MISSED = "issue 8: a yielder re-accelerating below the ego's speed reads as level 2"
+ALONGSIDE = "issue 8: h7 is beside the ego's rear, where both levels agree (P(k=1) {})"
+PASS_PREDICTED = "issue 8: level 1 predicts a pass where the yielder keeps its speed (0.12)"
 
 
 @pytest.mark.sumo
 @pytest.mark.parametrize(
     ("seed", "yielding"),
     [
-        pytest.param(1000, True, marks=pytest.mark.xfail(strict=True, reason=MISSED)),
-        pytest.param(1001, True, marks=pytest.mark.xfail(strict=True, reason=MISSED)),
-        pytest.param(1000, False, marks=pytest.mark.xfail(strict=True, reason="P(k=1) 0.67")),
+        pytest.param(
+            1000, True, marks=pytest.mark.xfail(strict=True, reason=ALONGSIDE.format(0.49))
+        ),
+        pytest.param(1001, True, marks=pytest.mark.xfail(strict=True, reason=PASS_PREDICTED)),
+        pytest.param(
+            1000, False, marks=pytest.mark.xfail(strict=True, reason=ALONGSIDE.format(0.52))
+        ),
         (1001, False),
     ],
 )

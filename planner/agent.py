@@ -40,8 +40,9 @@ class PlannerConfig:
     # influenced the human (could_influence): for humans that are ql-k agents themselves.
     observe_all: bool = False
     # Last moment of an update (could_influence): "merged" (until the ego has merged) or
-    # "overlap" (only while the ego's body has not yet entered the target lane).
-    observe_until: str = "merged"
+    # "overlap" (no period in which the ego's body entered the target lane: from then on
+    # every driver brakes for it as for a leader; chosen on tuning seeds, results/README).
+    observe_until: str = "overlap"
     # Also update for humans alongside the ego (front less than a car length behind the
     # ego's front), not only for those behind it, in front of whom a cut-in lands.
     observe_alongside: bool = True

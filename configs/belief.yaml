@@ -12,7 +12,12 @@ runs_file: runs_belief.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg
   - sumo_scenarios/two_vehicles.sumocfg
-planners: [qlk, qlk-noig]
+# The humans are ql-k agents (they act on the planner's own tables), so every decision
+# period tells about k: observe_all (the default reads only periods in which the ego could
+# have influenced a human, before its body enters the lane, humans no slower than the ego).
+planners:
+  - {name: qlk, kwargs: {observe_all: true}}
+  - {name: qlk-noig, kwargs: {observe_all: true}}
 budgets:
   - {rollouts: 43000, equivalent_seconds: 0.5}
   - {rollouts: 86000, equivalent_seconds: 1.0}

@@ -1,13 +1,14 @@
 """Active learning on the grid: beliefs over k against ql-k humans of known (k, lambda).
 
 Measured with 500 rollouts per decision, 20 trials per k (lambda drawn from {1, 3, 5}),
-a human 8-14 m behind an ego that is already moving (the start of StudyStart below):
-information gain on the k-marginal at phi = PHI_MAX = 10: 82.5% of the final beliefs
-give > 0.5 to the true k, mean belief on it 0.78 after 4 decisions, 3.7 steps to merge
-(90%, 0.81, 4.1 steps before MCTS had a leaf value: the leaf value makes the ego merge
-sooner and learn a little less); phi = 0 learns less still, because it merges sooner.
-Before issue 8 (phi = 20 on the entropy of all (k, lambda), levels that agreed in most
-merge states): 95% against 25%.
+a human 8-14 m behind an ego that is already moving (the start of StudyStart below),
+beliefs updated every period (``observe_all``: these humans are ql-k agents, as in
+Table I). MODEL_VERSION 6: information gain on the k-marginal at phi = PHI_MAX = 10:
+85% of the final beliefs give > 0.5 to the true k, mean belief on it 0.80 after 4
+decisions, 4.45 steps to merge; phi = 0: 75%, 0.66, 3.5 steps (it learns less, because
+it merges sooner). MODEL_VERSION 5 (with the gated updates, which the levels' model then
+used by default): 82.5% at phi = 10. Before issue 8 (phi = 20 on the entropy of all
+(k, lambda), levels that agreed in most merge states): 95% against 25%.
 """
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ START = StudyStart(human_x=(-14, -8), human_v=(3, 5), ego_v=(2, 4), obstacle_d=6
 
 
 def _study(tables, phi: float, trials: int = 20):
-    cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget_seconds=None, budget_rollouts=500)
+    cfg = PlannerConfig(
+        mcts=MctsConfig(phi=phi), budget_seconds=None, budget_rollouts=500, observe_all=True
+    )
     return belief_study(QlkPlanner(cfg, tables=tables), trials, seed=1, start=START)
 
 

@@ -126,8 +126,10 @@ def test_plot_subcommand_draws_a_written_trace_and_rejects_a_bad_one(tmp_path, c
 def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path) -> None:
     def once(tag: str) -> tuple[dict[str, str], list[dict[str, str]]]:
         trace, runs = tmp_path / f"{tag}.csv", tmp_path / f"runs_{tag}.csv"
-        # Two humans: h1 is behind the ego while it changes lane, so its belief moves.
-        args = ["run", "--scenario", TWO, "--planner", "qlk", "--seed", "0", "--rollouts", "300"]
+        # Six humans: h0 and h1 are behind the signalling ego before it crosses and no
+        # slower than it, so their beliefs move (on two_vehicles the ego cuts in at once).
+        six = str(SCENARIOS / "six_vehicles.sumocfg")
+        args = ["run", "--scenario", six, "--planner", "qlk", "--seed", "0", "--rollouts", "300"]
         assert main([*args, "--csv", str(runs), "--trace", str(trace), "--max-time", "20"]) == 0
         (row,) = _rows(runs)
         steps = [{k: v for k, v in r.items() if k != "planner_time"} for r in _rows(trace)]
@@ -139,7 +141,7 @@ def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path) -> 
     assert trace_a == trace_b
     assert float(row_a["mean_rollouts"]) == 300
     assert {r["budget"] for r in trace_a} == {"300 rollouts"}
-    assert any(r["belief_h1_k1"] not in ("", "0.5") for r in trace_a)  # beliefs were traced
+    assert any(r["belief_h0_k1"] not in ("", "0.5") for r in trace_a)  # beliefs were traced
 
 
 @pytest.mark.parametrize(

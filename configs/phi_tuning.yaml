@@ -1,6 +1,6 @@
 # phi tuning (issue 8): the information-gain weight on tuning seeds 1000..1019, disjoint
 # from every reported protocol (seeds 0..49 / 0..99). qlk-noig (phi = 0) and qlk at
-# phi = 1, 2, 5 (the default), 10 (PHI_MAX, half the collision penalty) on the paper's
+# phi = 1 (the default it chose), 2, 5, 10 (PHI_MAX, half the collision penalty) on the paper's
 # 2- and 6-vehicle scenarios and the interaction scenarios; yielding humans on even
 # seeds. Budget 8,600 rollouts (T = 0.1 s, make run's; the anytime curve is flat from
 # 8,000 to 160,000): 4 scenarios x 5 planners x 20 seeds = 400 runs.

@@ -43,7 +43,9 @@ class MctsConfig:
 
     horizon: int = 4
     gamma: float = 0.9
-    phi: float = 5.0
+    # Information-gain weight: 1, chosen by configs/phi_tuning.yaml on tuning seeds (the
+    # only phi > 0 with no more collisions and timeouts than phi = 0; results/README.md).
+    phi: float = 1.0
     c_uct: float = 10.0
     likelihood_floor: float = 0.05
     # Value of an unmerged leaf at depth H: the discounted step costs of the fewest steps

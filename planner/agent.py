@@ -20,6 +20,9 @@ from planner.mcts import MCTS, Budget, MctsConfig
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
 
+#: Values of ``PlannerConfig.observe_until``.
+OBSERVE_UNTIL = ("merged", "overlap")
+
 
 @dataclass(frozen=True)
 class PlannerConfig:
@@ -36,25 +39,62 @@ class PlannerConfig:
     # Update beliefs from every decision period, not only where the ego could have
     # influenced the human (could_influence): for humans that are ql-k agents themselves.
     observe_all: bool = False
+    # Last moment of an update (could_influence): "merged" (until the ego has merged) or
+    # "overlap" (no period in which the ego's body entered the target lane: from then on
+    # every driver brakes for it as for a leader; chosen on tuning seeds, results/README).
+    observe_until: str = "overlap"
+    # Also update for humans alongside the ego (front less than a car length behind the
+    # ego's front), not only for those behind it, in front of whom a cut-in lands.
+    observe_alongside: bool = True
+    # Also update for humans slower than the ego (grid speeds): the ego pulls away from
+    # them, so the gap opens whatever they do and their speed change shows speed
+    # tracking, not yielding (off: chosen on tuning seeds, results/README.md).
+    observe_slower: bool = False
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
             raise ValueError(f"PlannerConfig: invalid field(s) obs_sigma (got {self.obs_sigma})")
+        if self.observe_until not in OBSERVE_UNTIL:
+            raise ValueError(
+                f"PlannerConfig: invalid field(s) observe_until (got {self.observe_until!r}, "
+                f"want one of {', '.join(OBSERVE_UNTIL)})"
+            )
 
     @property
     def budget(self) -> Budget:
         return Budget(self.budget_seconds, self.budget_rollouts)
 
 
-def could_influence(grid: GridConfig, prev: GridState, now: GridState, human: Human) -> bool:
+def could_influence(
+    grid: GridConfig,
+    prev: GridState,
+    now: GridState,
+    human: Human,
+    until: str = "merged",
+    alongside: bool = True,
+    slower: bool = True,
+) -> bool:
     """Whether the ego could have influenced ``human`` (as it was in ``prev``) over the
     period from ``prev`` to ``now``: the ego signalled or crossed during it (its offset
     reached the nudge, and it was not merged at the start) and the human was behind or
     alongside it (its front less than a car length ahead of the ego's). Elsewhere
     yielding and aggressive humans drive alike (IDM), so their speed changes say nothing
-    about k and would only feed model error into it."""
+    about k and would only feed model error into it.
+
+    ``until="overlap"`` also requires that the ego's body did not enter the target lane
+    during the period (offset <= ``grid.y_enter_target`` at its end): once it is in the
+    human's lane every driver brakes for it as for a leader, whatever its level.
+    ``alongside=False`` counts only humans behind the ego (front at or behind the ego's
+    rear), the ones a cut-in lands in front of. ``slower=False`` skips humans slower than
+    the ego at the start of the period (grid speeds), from which it pulls away."""
     signalled = max(prev.ego_lat, now.ego_lat) >= grid.nudge_units
-    return signalled and prev.ego_lat < grid.merge_units and human.x < grid.car_length
+    if until == "overlap":
+        timely = now.ego_lat * grid.lat_unit <= grid.y_enter_target
+    else:
+        timely = prev.ego_lat < grid.merge_units
+    near = human.x < grid.car_length if alongside else human.x <= -grid.car_length
+    closing = slower or human.v >= prev.ego_v
+    return signalled and timely and near and closing
 
 
 @dataclass(frozen=True)
@@ -115,7 +155,9 @@ class QlkPlanner:
             if p is None or h.lane != 1:
                 continue
             actions[h.vid] = bl.observed_action(p.v, h.v)  # grid speeds, as the tree's
-            if not (self.config.observe_all or could_influence(self.config.grid, prev, now, p)):
+            cfg = self.config
+            gate = (cfg.observe_until, cfg.observe_alongside, cfg.observe_slower)
+            if not (cfg.observe_all or could_influence(cfg.grid, prev, now, p, *gate)):
                 continue
             rows = self.policies.rows(
                 space.index(prev.ego_lat, prev.ego_v, p.x, p.v, prev.obstacle_d)

@@ -1,16 +1,15 @@
 """Active learning on the grid: beliefs over k against ql-k humans of known (k, lambda).
 
 Measured with 500 rollouts per decision, 20 trials per k (lambda drawn from {1, 3, 5}),
-a human 8-14 m behind an ego that is already moving (the start of StudyStart below):
-information gain on the k-marginal at phi = PHI_MAX = 10: 82.5% of the final beliefs
-give > 0.5 to the true k, mean belief on it 0.78 after 4 decisions, 3.7 steps to merge
-(90%, 0.81, 4.1 steps before MCTS had a leaf value: the leaf value makes the ego merge
-sooner and learn a little less); phi = 0 learns less still, because it merges sooner.
-With the grid's 1 m collision margin (issue 9): 82.5% against 80% at phi = 0, mean belief
-on the true k after 4 decisions 0.767 against 0.721, 3.65 against 3.48 steps (the
-chance constraint changes none of these).
-Before issue 8 (phi = 20 on the entropy of all (k, lambda), levels that agreed in most
-merge states): 95% against 25%.
+a human 8-14 m behind an ego that is already moving (the start of StudyStart below),
+beliefs updated every period (``observe_all``: these humans are ql-k agents, as in
+Table I). MODEL_VERSION 7 (issue 8's levels, issue 9's 1 m collision margin): information
+gain on the k-marginal at phi = PHI_MAX = 10: 87.5% of the final beliefs give > 0.5 to
+the true k, mean belief on it 0.82 after 4 decisions, 4.9 steps to merge; phi = 0: 72.5%,
+0.65, 3.5 steps (it learns less, because it merges sooner). MODEL_VERSION 6 without the
+margin: 85% against 75%; MODEL_VERSION 5 (gated updates): 82.5% at phi = 10. Before
+issue 8 (phi = 20 on the entropy of all (k, lambda), levels that agreed in most merge
+states): 95% against 25%.
 """
 
 from __future__ import annotations
@@ -25,7 +24,9 @@ START = StudyStart(human_x=(-14, -8), human_v=(3, 5), ego_v=(2, 4), obstacle_d=6
 
 
 def _study(tables, phi: float, trials: int = 20):
-    cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget_seconds=None, budget_rollouts=500)
+    cfg = PlannerConfig(
+        mcts=MctsConfig(phi=phi), budget_seconds=None, budget_rollouts=500, observe_all=True
+    )
     return belief_study(QlkPlanner(cfg, tables=tables), trials, seed=1, start=START)
 
 

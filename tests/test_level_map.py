@@ -14,21 +14,24 @@ def _pi(tables, k, lat, ve, rel, hv, d=30, lam=3.0):
 
 
 def test_levels_disagree_in_the_merge_band(tables) -> None:
-    # Measured: mean TV 0.146 over the band, 0.379 over its signalling states (the model
+    # Measured: mean TV 0.110 over the band, 0.292 over its signalling states (MODEL_VERSION
+    # 7: issue 8's levels with issue 9's 1 m collision margin; the levels alone 0.124 /
+    # 0.330; MODEL_VERSION 5, 2 s headway and a strong pull toward 5 m/s: 0.146 / 0.379;
     # before issue 8: 0.054 and 0.168).
     s = merge_band_summary(tables)
     assert s.states == 36000
-    assert s.mean_tv > 0.12
-    assert s.signal_mean_tv > 0.3
+    assert s.mean_tv > 0.10
+    assert s.signal_mean_tv > 0.27
 
 
 def test_level1_makes_room_and_level2_drives_on_behind_a_signalling_ego(tables) -> None:
     # The ego nudges at 2 m/s; the human 12 m behind at 4 m/s (outside the old 1 s headway).
+    # Level 2 drives on: it keeps its speed or speeds up, it does not brake.
     nudge = tables.cfg.nudge_units
     p1 = _pi(tables, 1, nudge, 2, -12, 4)
     p2 = _pi(tables, 2, nudge, 2, -12, 4)
     assert p1[HumanAction.DECEL] > 0.7
-    assert p2[HumanAction.DECEL] < 0.1 and p2[HumanAction.ACCEL] > 0.5
+    assert p2[HumanAction.DECEL] < 0.1
 
 
 def test_total_variation_is_near_zero_far_ahead_and_bounded_everywhere(tables) -> None:
@@ -49,8 +52,8 @@ def test_levels_command_prints_the_summary_and_writes_the_map(
     out = tmp_path / "levels.png"
     assert main(["levels", "--out", str(out), "--cache-dir", str(qtable_cache)]) == 0
     text = capsys.readouterr().out
-    # 0.146 before the grid's 1 m collision margin (issue 9)
-    assert "merge band (36000 states): mean TV 0.133" in text
+    # 0.146 (v5), 0.133 (v5 + 1 m collision margin), 0.124 (issue 8 levels, no margin), 0.110 (both)
+    assert "merge band (36000 states): mean TV 0.110" in text
     assert out.stat().st_size > 10_000
     assert main(["levels", "--out", str(tmp_path / "x.png"), "--lam", "0"]) == 2
     assert "--lam must be > 0" in capsys.readouterr().err

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from enum import IntEnum
 from functools import cached_property
 
+from planner.fields import check_fields
+
 
 class EgoAction(IntEnum):
     """Ego actions: speed ±1 m/s, keep, nudge 0.5 m toward the target lane, lane change."""
@@ -120,9 +122,7 @@ class GridConfig:
             "v_des": 0 <= self.v_des <= self.v_max,
             "gamma": 0 < self.gamma < 1,
         }
-        bad = [name for name, ok in checks.items() if not ok]
-        if bad:
-            raise ValueError(f"GridConfig: invalid field(s) {', '.join(bad)}")
+        check_fields("GridConfig", checks)
 
     @property
     def window_cells(self) -> int:

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner import belief as bl
+from planner.fields import check_fields
 from planner.grid import EGO_ACTIONS, EgoAction, GridConfig, GridState, HumanAction, step_raw
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
@@ -82,9 +83,9 @@ class MctsConfig:
     lagrangian: float = 0.0
 
     def __post_init__(self) -> None:
-        bad = [
-            name
-            for name, ok in {
+        check_fields(
+            "MctsConfig",
+            {
                 "horizon": self.horizon >= 1,
                 "gamma": 0 < self.gamma <= 1,
                 "phi": 0 <= self.phi <= PHI_MAX,
@@ -92,11 +93,8 @@ class MctsConfig:
                 "likelihood_floor": 0 <= self.likelihood_floor < 1,
                 "delta": self.delta is None or 0 <= self.delta < 1,
                 "lagrangian": self.lagrangian >= 0,
-            }.items()
-            if not ok
-        ]
-        if bad:
-            raise ValueError(f"MctsConfig: invalid field(s) {', '.join(bad)}")
+            },
+        )
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from planner.fields import check_fields
 from planner.grid import GridConfig, GridState
 from qlk_cosim.mapping import Observation, VehicleObs
 
@@ -55,9 +56,9 @@ class SafetyConfig:
     hysteresis: float = 0.5
 
     def __post_init__(self) -> None:
-        bad = [
-            name
-            for name, ok in {
+        check_fields(
+            "SafetyConfig",
+            {
                 "ego_reaction": self.ego_reaction >= 0,
                 "ego_brake": self.ego_brake > 0,
                 "lead_brake_max": self.lead_brake_max > 0,
@@ -66,11 +67,8 @@ class SafetyConfig:
                 "human_brake": self.human_brake > 0,
                 "margin": self.margin >= 0,
                 "hysteresis": self.hysteresis >= 0,
-            }.items()
-            if not ok
-        ]
-        if bad:
-            raise ValueError(f"SafetyConfig: invalid field(s) {', '.join(bad)}")
+            },
+        )
 
 
 def rss_gap(

@@ -3,15 +3,24 @@
 from __future__ import annotations
 
 import csv
+import logging
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
+
+from qlk_cosim.runsfile import backup_path, csv_text, header_change, parse_rows
+
+log = logging.getLogger(__name__)
 
 
 def append_row(path: str | Path, row: Mapping[str, Any]) -> None:
     """Append ``row`` to the CSV at ``path`` (header written when the file is new).
 
-    An existing file keeps its column order; new columns are rejected with ValueError.
+    An existing file keeps its column order. A file written by an older version (its
+    header lacks columns of ``row`` but has no column ``row`` lacks) is first rewritten
+    under ``row``'s columns, the original kept as ``<name>.pre-migration-<n>``; any other
+    header without all of ``row``'s columns is a ValueError naming the file.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -19,7 +28,9 @@ def append_row(path: str | Path, row: Mapping[str, Any]) -> None:
         with path.open(newline="") as f:
             header = next(csv.reader(f))
         extra = set(row) - set(header)
-        if extra:
+        if extra and set(header) <= set(row):
+            header = _widen(path, header, list(row))
+        elif extra:
             raise ValueError(f"{path}: columns {sorted(extra)} not in the existing header")
         with path.open("a", newline="") as f:
             csv.DictWriter(f, fieldnames=header).writerow(row)
@@ -28,6 +39,27 @@ def append_row(path: str | Path, row: Mapping[str, Any]) -> None:
         w = csv.DictWriter(f, fieldnames=list(row))
         w.writeheader()
         w.writerow(row)
+
+
+def _widen(path: Path, old: list[str], header: list[str]) -> list[str]:
+    """Rewrite the CSV at ``path`` under ``header`` (old rows, new cells empty), keeping
+    the original as a backup; returns ``header``."""
+    text = path.read_bytes().decode("utf-8")
+    missing = header_change(path, old, header)
+    rows = parse_rows(path, text)[1]
+    backup = backup_path(path)
+    backup.write_text(text, encoding="utf-8", newline="")
+    tmp = path.with_name(f".{path.name}.widening")
+    tmp.write_text(csv_text(header, rows), encoding="utf-8", newline="")
+    os.replace(tmp, path)
+    log.warning(
+        "%s: written by an older version (no column %s); added the column(s) empty and "
+        "kept the original as %s",
+        path,
+        ", ".join(missing),
+        backup,
+    )
+    return header
 
 
 def write_rows(path: str | Path, rows: Sequence[Mapping[str, Any]]) -> None:

@@ -10,6 +10,10 @@
   full disk during an older append), is moved to ``<name>.torn-<n>`` with a warning; the
   run is missing again and the next sweep does it. A bad line elsewhere is an error that
   names the line.
+- Older files: a header that lacks only columns this version writes (a runs CSV of an
+  older version) is widened under the lock: the original is kept as
+  ``<name>.pre-migration-<n>``, the rows are rewritten with the new columns empty and
+  still count as done. A header with a column this version does not write is an error.
 """
 
 from __future__ import annotations
@@ -29,6 +33,41 @@ log = logging.getLogger(__name__)
 
 class RunsFileError(ValueError):
     """The runs CSV is locked, has another header, or a bad row; the message names the file."""
+
+
+def header_change(path: Path, old: Sequence[str], new: Sequence[str]) -> list[str]:
+    """Columns of ``new`` missing from the file header ``old`` (empty: same header).
+
+    Raises RunsFileError naming ``path`` unless ``old`` is ``new`` with columns left out
+    (an older version's file): a column ``new`` lacks, or a repeated one.
+    """
+    if list(old) == list(new):
+        return []
+    extra = [c for c in old if c not in new]
+    if extra or len(set(old)) != len(old):
+        what = f"columns {extra}" if extra else "repeated columns"
+        raise RunsFileError(
+            f"{path}: header has {what} this version does not write (written by other "
+            "code?); use another --out or move the file"
+        )
+    return [c for c in new if c not in old]
+
+
+def csv_text(header: Sequence[str], rows: Sequence[Mapping[str, Any]]) -> str:
+    """``rows`` as CSV text under ``header`` (header line first; absent cells empty)."""
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=list(header), restval="")
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def backup_path(path: Path) -> Path:
+    """``<name>.pre-migration-<n>`` next to ``path``, the first ``n`` not taken."""
+    n = 1
+    while (q := path.with_name(f"{path.name}.pre-migration-{n}")).exists():
+        n += 1
+    return q
 
 
 def _records(text: str) -> list[tuple[int, int, list[str]]]:
@@ -144,15 +183,37 @@ class RunsFile:
         if not text:
             return []
         first = next(csv.reader(io.StringIO(text, newline="")), [])
-        if first != self.header:
-            raise RunsFileError(
-                f"{self.path}: header differs from this version's runs "
-                "(written by other code?); use another --out or move the file"
-            )
-        torn = torn_tail(text, len(self.header))
+        missing = header_change(self.path, first, self.header)
+        torn = torn_tail(text, len(first))
         if torn is not None:
             text = self._quarantine(text, *torn)
-        return parse_rows(self.path, text)[1]
+        rows = parse_rows(self.path, text)[1]
+        if missing:
+            self._widen(text, rows, missing)
+        return [{c: r.get(c, "") for c in self.header} for r in rows]
+
+    def _widen(self, text: str, rows: list[dict[str, str]], missing: list[str]) -> None:
+        """Rewrite the file under this version's header, the original kept as a backup."""
+        backup = backup_path(self.path)
+        with backup.open("w", encoding="utf-8", newline="") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        data = csv_text(self.header, rows).encode("utf-8")
+        os.ftruncate(self._fd, 0)
+        view = memoryview(data)
+        while view:
+            view = view[os.write(self._fd, view) :]
+        os.fsync(self._fd)
+        log.warning(
+            "%s: written by an older version (no column %s); added the column(s) empty and "
+            "kept the original as %s. Its %d rows count as done; move the file to run "
+            "them again",
+            self.path,
+            ", ".join(missing),
+            backup,
+            len(rows),
+        )
 
     def _quarantine(self, text: str, line: int, cut: int) -> str:
         keep = text[:cut].encode("utf-8")

@@ -87,3 +87,63 @@ def test_a_short_write_leaves_no_partial_row(tmp_path) -> None:
         assert runs.read_bytes() == before
         f.append(fake_ok(specs[1]))
     assert [r["run_id"] for r in read_rows(runs)] == [specs[0].run_id, specs[1].run_id]
+
+
+def _drop_column(path: Path, name: str) -> bytes:
+    """Rewrite the CSV at ``path`` without column ``name`` (an older version's file)."""
+    import csv
+
+    with path.open(newline="") as f:
+        rows = list(csv.reader(f))
+    i = rows[0].index(name)
+    with path.open("w", newline="") as f:
+        csv.writer(f).writerows([r[:i] + r[i + 1 :] for r in rows])
+    return path.read_bytes()
+
+
+def test_runs_file_of_an_older_version_is_widened_and_its_runs_count_as_done(
+    tmp_path, caplog
+) -> None:
+    specs = load_sweep(_cfg(tmp_path)).specs()
+    runs = tmp_path / "out" / "runs.csv"
+    run_specs(specs[:3], runs, 1, progress=False, runner=fake_ok)
+    old = _drop_column(runs, "interventions")
+    with caplog.at_level(logging.WARNING):
+        again = run_specs(specs, runs, 1, progress=False, runner=fake_ok)
+    assert (again.skipped, again.done) == (3, 1)
+    assert "no column interventions" in caplog.text and "pre-migration-1" in caplog.text
+    assert (tmp_path / "out" / "runs.csv.pre-migration-1").read_bytes() == old
+    with runs.open(newline="") as f:
+        assert next(__import__("csv").reader(f)) == list(columns("lane-change"))
+    rows = read_rows(runs)
+    assert [r["run_id"] for r in rows] == [s.run_id for s in specs]
+    assert [r["interventions"] for r in rows[:3]] == ["", "", ""]
+
+
+def test_runs_file_with_a_column_this_version_does_not_write_is_refused(tmp_path, capsys) -> None:
+    cfg = _cfg(tmp_path)
+    runs = tmp_path / "out" / "runs.csv"
+    runs.parent.mkdir(parents=True)
+    runs.write_text(",".join([*columns("lane-change"), "lane_offset"]) + "\n")
+    assert main(["sweep", str(cfg), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert f"{runs}: header has columns ['lane_offset']" in err
+    assert runs.read_text().count("\n") == 1
+
+
+def test_run_csv_of_an_older_version_gets_the_new_columns(tmp_path, caplog) -> None:
+    from qlk_cosim.records import append_row
+
+    path = tmp_path / "runs_cli.csv"
+    append_row(path, {"scenario": "a", "time_to_merge": 5.0})
+    old = path.read_bytes()
+    with caplog.at_level(logging.WARNING):
+        append_row(path, {"scenario": "b", "time_to_merge": 6.0, "interventions": 2})
+    assert "no column interventions" in caplog.text
+    assert (tmp_path / "runs_cli.csv.pre-migration-1").read_bytes() == old
+    assert read_rows(path) == [
+        {"scenario": "a", "time_to_merge": "5.0", "interventions": ""},
+        {"scenario": "b", "time_to_merge": "6.0", "interventions": "2"},
+    ]
+    with pytest.raises(ValueError, match="not in the existing header"):
+        append_row(path, {"scenario": "c", "other": 1})

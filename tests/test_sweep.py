@@ -278,3 +278,15 @@ def test_phi_tuning_config_sweeps_phi_on_tuning_seeds_only(monkeypatch) -> None:
     phis = {dict(s.planner_kwargs).get("phi") for s in specs if s.planner != "qlk-noig"}
     assert phis == {1.0, 2.0, 5.0, 10.0} and max(phis) <= PHI_MAX
     assert any(s.planner == "qlk-noig" for s in specs)
+
+
+def test_delta_tuning_config_sweeps_delta_on_tuning_seeds_only(monkeypatch) -> None:
+    root = SCENARIOS.parent
+    monkeypatch.chdir(root)
+    cfg = load_sweep(root / "configs" / "delta_tuning.yaml")
+    specs = cfg.specs()
+    assert len(specs) == 4 * 5 * 20 == len({s.run_id for s in specs})
+    assert min(cfg.seeds) >= 1000  # disjoint from every reported protocol's seeds
+    kws = {dict(s.planner_kwargs).get("delta", "-") for s in specs if s.planner != "qlk-nosafety"}
+    assert kws == {None, 0.05, 0.01, 0.002}
+    assert {s.budget_rollouts for s in specs} == {86000}

@@ -32,6 +32,14 @@ def copy_scenario(tmp: Path, name: str = "one_vehicle", drop: str = "") -> Path:
     return tmp / cfg.name
 
 
+def edit_file(path: Path, old: str, new: str, count: int = -1) -> None:
+    """Replace ``old`` by ``new`` in the text file at ``path`` (``count`` times, -1 all);
+    AssertionError if ``old`` is not there (so a test cannot silently edit nothing)."""
+    text = path.read_text()
+    assert old in text, f"{path.name}: {old!r} not found"
+    path.write_text(text.replace(old, new, count))
+
+
 @dataclass
 class Scripted:
     """A planner that plays a fixed action until the ego speed reaches ``cruise``."""

@@ -4,7 +4,7 @@ to SUMO."""
 from __future__ import annotations
 
 import pytest
-from cosim_helpers import SCENARIOS, copy_scenario
+from cosim_helpers import SCENARIOS, copy_scenario, edit_file
 
 from qlk_cosim.episode import EpisodeConfig, run
 from qlk_cosim.planners import make_planner
@@ -41,6 +41,6 @@ def test_sumo_lc_ego_is_driven_by_sumo_not_by_our_controller(tmp_path) -> None:
 def test_sumo_lc_does_not_collide_with_a_human_starting_alongside(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="100.00"'))
+    edit_file(rou, 'departPos="92.00"', 'departPos="100.00"')
     r = run(cfg, make_planner("sumo-lc", 0), "sumo-lc", 0, EpisodeConfig(yielding=False))
     assert r.episode.outcome != "collision"

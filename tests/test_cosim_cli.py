@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 
 import pytest
-from cosim_helpers import SCENARIOS, copy_scenario
+from cosim_helpers import SCENARIOS, copy_scenario, edit_file
 
 from qlk_cosim.cli import main
 
@@ -84,11 +84,10 @@ def test_verbose_lines_show_each_decision_with_beliefs() -> None:
 def test_network_of_unequal_lanes_exits_2_naming_the_net_file(tmp_path, capsys) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     net = tmp_path / "road.net.xml"
-    net.write_text(
-        net.read_text().replace(
-            'index="1" speed="13.89" length="420.00" width="3.50"',
-            'index="1" speed="13.89" length="420.00" width="3.00"',
-        )
+    edit_file(
+        net,
+        'index="1" speed="13.89" length="420.00" width="3.50"',
+        'index="1" speed="13.89" length="420.00" width="3.00"',
     )
     code = main(
         ["run", "--scenario", str(cfg), "--planner", "scripted", "--csv", str(tmp_path / "x.csv")]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from cosim_helpers import SCENARIOS, Scripted, copy_scenario
+from cosim_helpers import SCENARIOS, Scripted, copy_scenario, edit_file
 
 from planner.grid import EgoAction, GridState, HumanAction
 from qlk_cosim import control
@@ -70,7 +70,7 @@ def test_standing_ego_cannot_nudge_so_a_yielding_human_alongside_drives_on(tmp_p
     # yielding human beside it does not stop (stopping there would block both).
     cfg_path = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="99.00"'))
+    edit_file(rou, 'departPos="92.00"', 'departPos="99.00"')
     cfg = EpisodeConfig(trace=True, max_time=8.0, yielding=True)
     r = run(cfg_path, Scripted(EgoAction.INDICATE, 0), "n", 0, cfg)
     assert max(abs(row["ego_lat"]) for row in r.episode.trace) < 0.05
@@ -86,7 +86,7 @@ def test_yielding_human_drops_back_alongside_a_moving_nudging_ego(tmp_path, yiel
     # (its front bumper 0-3 m behind the ego's): the yielder drops back, the aggressive passes.
     cfg_path = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="97.00"'))
+    edit_file(rou, 'departPos="92.00"', 'departPos="97.00"')
     cfg = EpisodeConfig(trace=True, max_time=8.0, yielding=yielding)
     r = run(cfg_path, Scripted(EgoAction.INDICATE, 3), "n", 0, cfg)
     nudging = [row for row in r.episode.trace if row["ego_lat"] >= 0.4]
@@ -108,7 +108,7 @@ def _ego_held_beside_lane_while_h0_approaches(
     comes from 30 m behind on lane 1. Per step: (ego front, ego lat, h0 front, h0 speed)."""
     cfg_path = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="70.00"'))
+    edit_file(rou, 'departPos="92.00"', 'departPos="70.00"')
     sc = load_scenario(cfg_path)
     rows = []
     with open_session(sc.sumocfg, 0) as session:

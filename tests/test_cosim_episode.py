@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
-from cosim_helpers import CONFIGS, SCENARIOS, Scripted, copy_scenario
+from cosim_helpers import CONFIGS, SCENARIOS, Scripted, copy_scenario, edit_file
 
 from planner.grid import EgoAction
 from qlk_cosim.episode import EpisodeConfig, run
@@ -67,7 +67,7 @@ def test_cutting_in_beside_a_human_is_a_side_collision(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
     # h0 is alongside when the ego reaches 3 m/s and turns in (aggressive: no yielding).
-    rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="97.00"'))
+    edit_file(rou, 'departPos="92.00"', 'departPos="97.00"')
     ecfg = EpisodeConfig(yielding=False, safety=None)  # the safety layer would abort it
     r = run(cfg, Scripted(EgoAction.LANE_CHANGE, 3), "lc", 0, ecfg).episode
     assert r.outcome == "collision"

@@ -6,7 +6,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
-from cosim_helpers import SCENARIOS, Scripted, copy_scenario
+from cosim_helpers import SCENARIOS, Scripted, copy_scenario, edit_file
 
 from planner.grid import EgoAction
 from qlk_cosim.drivers import FaultDriver
@@ -83,7 +83,7 @@ def test_a_lane_change_beside_a_human_is_aborted_instead_of_colliding(tmp_path) 
     # The setup of test_cutting_in_beside_a_human_is_a_side_collision, safety layer on.
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    rou.write_text(rou.read_text().replace('departPos="92.00"', 'departPos="97.00"'))
+    edit_file(rou, 'departPos="92.00"', 'departPos="97.00"')
     ecfg = EpisodeConfig(yielding=False, trace=True)
     r = run(cfg, Scripted(EgoAction.LANE_CHANGE, 3), "lc", 0, ecfg).episode
     assert not r.collision and r.outcome == "merge"
@@ -110,6 +110,6 @@ def test_interventions_are_a_column_of_the_runs_csv() -> None:
 def test_an_unknown_fault_names_the_file_and_the_param(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "faults_accel")
     rou = tmp_path / "faults_accel.rou.xml"
-    rou.write_text(rou.read_text().replace('value="accelerate"', 'value="swerve"'))
+    edit_file(rou, 'value="accelerate"', 'value="swerve"')
     with pytest.raises(ScenarioError, match=r"faults_accel\.rou\.xml: h0: qlk\.fault"):
         load_scenario(cfg)

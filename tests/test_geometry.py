@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from cosim_helpers import SCENARIOS, copy_scenario
+from cosim_helpers import SCENARIOS, copy_scenario, edit_file
 
 from planner.grid import GridConfig
 from planner.levelk import cache_key
@@ -89,11 +89,10 @@ def test_lanes_of_different_widths_are_rejected(tmp_path) -> None:
 def test_an_ego_whose_target_lane_is_to_its_right_is_rejected(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    rou.write_text(
-        rou.read_text().replace(
-            'id="ego" type="ego_type" route="r" depart="0" departLane="0"',
-            'id="ego" type="ego_type" route="r" depart="0" departLane="1"',
-        )
+    edit_file(
+        rou,
+        'id="ego" type="ego_type" route="r" depart="0" departLane="0"',
+        'id="ego" type="ego_type" route="r" depart="0" departLane="1"',
     )
     with pytest.raises(
         ScenarioError, match=r"one\.rou\.xml: vehicle ego: departLane: .*to the right"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import subprocess
 
 import pytest
-from cosim_helpers import CONFIGS, SCENARIOS, copy_scenario
+from cosim_helpers import CONFIGS, SCENARIOS, copy_scenario, edit_file
 
 from qlk_cosim.episode import insert_all, place_humans
 from qlk_cosim.randomize import depart_speeds, draw, platoon_positions
@@ -55,9 +55,7 @@ def test_missing_and_unparsable_files_are_named(tmp_path) -> None:
 def test_bad_human_param_is_named(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    rou.write_text(
-        rou.read_text().replace('key="qlk.gapMax" value="10.0"', 'key="qlk.gapMax" value="x"')
-    )
+    edit_file(rou, 'key="qlk.gapMax" value="10.0"', 'key="qlk.gapMax" value="x"')
     with pytest.raises(ScenarioError, match=r"one\.rou\.xml: h0 qlk\.gapMax: not a number"):
         load_scenario(cfg)
 
@@ -152,9 +150,7 @@ def test_dense_stream_spans_60_m_behind_to_60_m_ahead_of_the_ego_every_seed() ->
 def test_platoon_that_may_not_fit_on_the_lane_names_file_and_vehicle(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "dense_stream")
     rou = tmp_path / "dense.rou.xml"
-    rou.write_text(
-        rou.read_text().replace('key="qlk.gapMax" value="7.0"', 'key="qlk.gapMax" value="9.0"')
-    )
+    edit_file(rou, 'key="qlk.gapMax" value="7.0"', 'key="qlk.gapMax" value="9.0"')
     with pytest.raises(ScenarioError, match=r"dense\.rou\.xml: h1\d: the platoon does not fit"):
         draw(load_scenario(cfg), 0)
 
@@ -162,7 +158,7 @@ def test_platoon_that_may_not_fit_on_the_lane_names_file_and_vehicle(tmp_path) -
 def test_bad_depart_speed_param_is_named(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "platoon_beside")
     rou = tmp_path / "platoon.rou.xml"
-    rou.write_text(rou.read_text().replace('value="target"', 'value="fast"'))
+    edit_file(rou, 'value="target"', 'value="fast"')
     with pytest.raises(ScenarioError, match=r"platoon\.rou\.xml: h0 qlk\.departSpeed: 'fast'"):
         load_scenario(cfg)
 

@@ -6,7 +6,7 @@ import csv
 from pathlib import Path
 
 import pytest
-from cosim_helpers import SCENARIOS, copy_scenario
+from cosim_helpers import SCENARIOS, copy_scenario, edit_file
 
 from qlk_cosim import sweep as sweep_mod
 from qlk_cosim.cli import main
@@ -86,11 +86,10 @@ def _never_inserted_scenario(tmp_path: Path) -> Path:
     bad_dir.mkdir()
     bad = copy_scenario(bad_dir, "one_vehicle")
     rou = bad_dir / "one.rou.xml"
-    rou.write_text(
-        rou.read_text().replace(
-            'id="ego" type="ego_type" route="r" depart="0"',
-            'id="ego" type="ego_type" route="r" depart="1000"',
-        )
+    edit_file(
+        rou,
+        'id="ego" type="ego_type" route="r" depart="0"',
+        'id="ego" type="ego_type" route="r" depart="1000"',
     )
     return bad
 

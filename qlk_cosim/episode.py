@@ -258,7 +258,8 @@ def run_episode(
 
     A planner with ``controls_ego = False`` (SUMO's own models drive the ego) is set up
     with ``planner.setup(conn, ego)`` instead of the take-over; the loop still calls
-    ``act`` every decision but sends no controller commands and traces no action.
+    ``act`` every decision but sends no controller commands and traces no action; it
+    calls ``planner.before_step(conn, ego, speed)`` before every simulation step.
     """
     cfg = cfg or EpisodeConfig()
     wall0 = time.perf_counter()
@@ -357,6 +358,8 @@ def run_episode(
             if "brake" in events and not braking:
                 interventions += 1
             braking = "brake" in events
+        else:
+            planner.before_step(conn, ego, obs.ego.speed)  # type: ignore[attr-defined]
         for drv in drivers:
             drv.on_step(conn, obs)
         conn.simulationStep()

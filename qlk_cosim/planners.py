@@ -3,7 +3,8 @@
 A planner has ``reset()`` and ``act(state: GridState) -> Decision``; ``Decision.info``
 may carry ``rollouts`` (int), ``planner_time`` (s) and ``beliefs`` ({human id: {k: p}}).
 A planner whose ``controls_ego`` is False leaves the ego to SUMO's own models and has
-``setup(conn, ego)`` (see :class:`SumoLaneChangePlanner`).
+``setup(conn, ego)`` and ``before_step(conn, ego, speed)`` (see
+:class:`SumoLaneChangePlanner`).
 Planners are created by name with ``make_planner(name, seed, grid=..., **kw)``; ``grid``
 is the scenario's grid config (``qlk_cosim.geometry.grid_config_for``), and the episode
 refuses a planner whose grid (``planner_grid``) differs from the scenario's.
@@ -17,8 +18,9 @@ false switches off the controller's safety layer for its episodes
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar, Protocol
 
 from planner.agent import Decision
@@ -136,10 +138,20 @@ class SumoLaneChangePlanner:
     ``max_speed`` m/s (``make_planner`` passes the grid's v_max, as fast as our planners may
     go; None keeps the vType's). SUMO leaves lane 0 for the stopped vehicle by itself
     (speed gain), so no changeLane request is needed.
+
+    ``heading_max`` (rad; ``make_planner`` passes the grid's): the kinematic rule our
+    controller obeys, |v_lat| <= v * tan(heading_max), held for SUMO's SL2015 too by
+    ``before_step``, which sets the ego's maxSpeedLat to min(vType's, v * tan(heading_max))
+    before every simulation step. Without it SL2015 moves the ego sideways at up to 0.84
+    of its forward speed on the 50 m bend (checked from fcd). SUMO's
+    ``lcMaxSpeedLatFactor`` set at run time had no measurable effect. None: SUMO's own
+    lateral speeds.
     """
 
     max_speed: float | None = None
+    heading_max: float | None = None
     controls_ego: ClassVar[bool] = False
+    _max_speed_lat: float = field(default=0.0, init=False, repr=False)
 
     def reset(self) -> None:
         pass
@@ -150,6 +162,13 @@ class SumoLaneChangePlanner:
         conn.vehicle.setLaneChangeMode(ego, SUMO_DEFAULT_LANE_CHANGE_MODE)
         if self.max_speed is not None:
             conn.vehicle.setMaxSpeed(ego, self.max_speed)
+        self._max_speed_lat = conn.vehicle.getMaxSpeedLat(ego)
+
+    def before_step(self, conn: Any, ego: str, speed: float) -> None:
+        """Bound the ego's lateral speed (m/s) by its forward ``speed`` m/s (class doc)."""
+        if self.heading_max is not None:
+            lat = min(self._max_speed_lat, max(speed, 0.0) * math.tan(self.heading_max))
+            conn.vehicle.setMaxSpeedLat(ego, max(lat, 1e-3))
 
     def act(self, state: GridState) -> Decision:
         return Decision(EgoAction.KEEP, {"rollouts": 0})
@@ -184,8 +203,10 @@ def _scripted(cls: type) -> Callable[..., Planner]:
 
 
 def _sumo_lc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
-    """SUMO's own models; the ego's speed capped at the grid's v_max unless ``max_speed``."""
+    """SUMO's own models; the ego's speed capped at the grid's v_max unless ``max_speed``,
+    its lateral speed by the grid's heading limit unless ``heading_max``."""
     kw.setdefault("max_speed", float(grid.v_max))
+    kw.setdefault("heading_max", float(grid.heading_max))
     return SumoLaneChangePlanner(**kw)
 
 

@@ -82,13 +82,27 @@ def test_standing_ego_told_to_change_lanes_stays_in_its_lane(tmp_path) -> None:
     assert max(abs(y) for _, _, y in track) < 0.01
 
 
-def test_lateral_speed_in_sumo_never_exceeds_the_heading_limit(tmp_path) -> None:
-    tan = math.tan(GridConfig().heading_max)
-    result, track = run_with_fcd(tmp_path, "one_vehicle", make_planner("always-merge", 0), 1, None)
-    assert result.outcome == "merge"
-    moved = 0.0
+def too_fast_sideways(track: list[tuple[float, float, float]], tan: float) -> list[tuple]:
+    """Steps in which the ego moved sideways faster than its forward speed times ``tan``."""
+    bad = []
     for (t0, v0, y0), (t1, v1, y1) in zip(track, track[1:], strict=False):
-        dy = abs(y1 - y0)
-        moved += dy
-        assert dy <= max(v0, v1) * tan * (t1 - t0) + 2e-3, (t0, v0, v1, dy)
-    assert moved > 3.0  # it did cross
+        if abs(y1 - y0) > max(v0, v1) * tan * (t1 - t0) + 2e-3:
+            bad.append((t0, v0, v1, round(y1 - y0, 3)))
+    return bad
+
+
+# sumo-lc: SUMO's SL2015 drives the ego; on the 50 m bend (seed 0) it moved sideways at
+# 0.84 of its forward speed until the planner bounded its maxSpeedLat every step.
+@pytest.mark.parametrize(
+    ("name", "scenario", "seed"),
+    [("always-merge", "one_vehicle", 1), ("sumo-lc", "narrow_bend", 0)],
+)
+def test_lateral_speed_in_sumo_never_exceeds_the_heading_limit(
+    tmp_path, name, scenario, seed
+) -> None:
+    tan = math.tan(GridConfig().heading_max)
+    result, track = run_with_fcd(tmp_path, scenario, PLANNERS[name](), seed, None)
+    assert result.outcome == "merge"
+    assert too_fast_sideways(track, tan) == []
+    moved = sum(abs(b[2] - a[2]) for a, b in zip(track, track[1:], strict=False))
+    assert moved > 2.5  # it did cross (merged: within 0.5 m of the target-lane centre)

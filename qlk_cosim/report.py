@@ -12,9 +12,10 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from qlk_cosim.paired import Paired, fmt_paired, paired, pairs
 from qlk_cosim.records import write_rows
 from qlk_cosim.runsfile import read_rows
 from qlk_cosim.stats import Estimate, t_interval, wilson
@@ -200,6 +201,8 @@ class Table:
     hosts: tuple[str, ...]
     budgets: dict[str, str]
     speed: dict[str, tuple[float, float]]  # column -> (rollouts/s, mean s per decision)
+    #: Paired time-to-merge comparisons by (scenario, column) (``qlk_cosim.paired``).
+    paired: dict[tuple[str, str], Paired] = field(default_factory=dict)
 
 
 def planner_speed(rows: Iterable[Row]) -> tuple[float, float]:
@@ -215,8 +218,12 @@ def planner_speed(rows: Iterable[Row]) -> tuple[float, float]:
     return (r / t if t > 0 else math.nan, t / n if n > 0 else math.nan)
 
 
-def lane_change_table(rows: Sequence[Row]) -> Table:
-    """Table II: group by scenario (ordered by number of humans) and planner column."""
+def lane_change_table(rows: Sequence[Row], reference: str | None = None) -> Table:
+    """Table II: group by scenario (ordered by number of humans) and planner column.
+
+    Paired comparisons (``qlk_cosim.paired.pairs``): every column against ``reference``
+    if given, else each column against its ``-nosafety`` ablation where there is one.
+    """
     rows = [r for r in rows if r.get("kind", "lane-change") == "lane-change"]
     if not rows:
         raise ValueError("no lane-change runs in the CSV")
@@ -237,14 +244,56 @@ def lane_change_table(rows: Sequence[Row]) -> Table:
 
     columns = tuple(sorted(cols, key=col_key))
     cells = {}
+    groups: dict[tuple[str, str], list[Row]] = {}
     for c in columns:
         ids = {r["run_id"] for r in cols[c]}
         for s in scenarios:
-            cells[(s, c)] = cell([r for r in by_sc[s] if r["run_id"] in ids])
+            groups[(s, c)] = [r for r in by_sc[s] if r["run_id"] in ids]
+            cells[(s, c)] = cell(groups[(s, c)])
+    pair_cells = {
+        (s, c): paired(c, ref, groups[(s, c)], groups[(s, ref)])
+        for c, ref in pairs(columns, reference)
+        for s in scenarios
+    }
     budgets = {c: budget_label(cols[c][0]) for c in columns}
     speed = {c: planner_speed(cols[c]) for c in columns}
     commits, hosts = _distinct(rows, "commit"), _distinct(rows, "host")
-    return Table(scenarios, columns, cells, commits, hosts, budgets, speed)
+    return Table(scenarios, columns, cells, commits, hosts, budgets, speed, pair_cells)
+
+
+def paired_markdown(t: Table) -> list[str]:
+    """The paired comparisons as a Markdown section ([] when there are none)."""
+    cols = list(dict.fromkeys(c for _, c in t.paired))
+    if not cols:
+        return []
+    refs = {c: t.paired[(t.scenarios[0], c)].reference for c in cols}
+    header = ["Scenario", *[f"{PLANNER_TITLES.get(c, c)} vs {refs[c]}" for c in cols]]
+    body = [[s] + [fmt_paired(t.paired[(s, c)]) for c in cols] for s in t.scenarios]
+    return [
+        "Paired time to merge (the seeds on which both columns merged: ratio of the mean "
+        "times, column / reference, and the mean difference in s with its 95% "
+        "t-interval):",
+        "",
+        *_md_table(header, body),
+        "",
+    ]
+
+
+def paired_csv_rows(t: Table) -> list[dict[str, str]]:
+    """One row per scenario x paired column: reference, seeds, ratio, diff, lo, hi."""
+    return [
+        {
+            "scenario": s,
+            "column": c,
+            "reference": p.reference,
+            "seeds": str(p.seeds),
+            "ratio": _num(p.ratio),
+            "diff_s": _num(p.diff.value),
+            "diff_lo": _num(p.diff.lo),
+            "diff_hi": _num(p.diff.hi),
+        }
+        for (s, c), p in t.paired.items()
+    ]
 
 
 def _speed_line(t: Table) -> str:
@@ -331,6 +380,7 @@ def table_markdown(t: Table, title: str) -> str:
         "",
         *_md_table(header[:1] + header[2:], safety),
         "",
+        *paired_markdown(t),
     ]
     runs = ", ".join(
         f"{c}: {sum(t.cells[(s, c)].runs for s in t.scenarios)}"
@@ -383,15 +433,22 @@ def _plot_bars(t: Table, path: Path, title: str) -> None:
     plt.close(fig)
 
 
-def write_table2(rows: Sequence[Row], out: str | Path, stem: str = "table2") -> list[Path]:
-    """Write ``stem``.csv/.md/.png (Table II layout) into ``out``; returns the paths."""
+def write_table2(
+    rows: Sequence[Row], out: str | Path, stem: str = "table2", reference: str | None = None
+) -> list[Path]:
+    """Write ``stem``.csv/.md/.png (Table II layout) into ``out``, and
+    ``stem``_paired.csv when there are paired comparisons (``lane_change_table``);
+    returns the paths."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    t = lane_change_table(rows)
+    t = lane_change_table(rows, reference)
     paths = [out / f"{stem}.csv", out / f"{stem}.md", out / f"{stem}.png"]
     write_rows(paths[0], table_csv_rows(t))
     paths[1].write_text(table_markdown(t, "Table II: lane-changing performance"))
     _plot_bars(t, paths[2], "Lane-changing performance")
+    if t.paired:
+        paths.append(out / f"{stem}_paired.csv")
+        write_rows(paths[-1], paired_csv_rows(t))
     return paths
 
 
@@ -600,12 +657,15 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> 
     return paths
 
 
-def write_report(rows: Sequence[Row], out: str | Path, kind: str = "auto") -> list[Path]:
-    """Dispatch: ``table1`` for belief runs, ``anytime`` or ``table2`` for lane-change runs."""
+def write_report(
+    rows: Sequence[Row], out: str | Path, kind: str = "auto", reference: str | None = None
+) -> list[Path]:
+    """Dispatch: ``table1`` for belief runs, ``anytime`` or ``table2`` for lane-change runs
+    (``reference``: the column Table II pairs every other with, ``lane_change_table``)."""
     if kind == "auto":
         kind = "table1" if any(r.get("kind") == "belief" for r in rows) else "table2"
     if kind == "table1":
         return write_table1(rows, out)
     if kind == "anytime":
         return write_anytime(rows, out)
-    return write_table2(rows, out)
+    return write_table2(rows, out, reference=reference)

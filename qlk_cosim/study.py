@@ -103,6 +103,13 @@ def add_study_parsers(sub: Any) -> None:
         default="auto",
         help="which table (auto: table1 for belief runs, else table2)",
     )
+    r.add_argument(
+        "--paired",
+        metavar="COLUMN",
+        default=None,
+        help="Table II: compare every column's time to merge with COLUMN's on the seeds "
+        "both merged (default: each X with its X-nosafety ablation, where there is one)",
+    )
     r.set_defaults(handler=_report)
 
 
@@ -214,7 +221,7 @@ def _report(args: argparse.Namespace) -> int:
     try:
         check_dir(out, "--out")
         rows = read_runs(path)
-        paths = write_report(rows, out, args.kind)
+        paths = write_report(rows, out, args.kind, args.paired)
     except OutputError as exc:
         _err(str(exc))
         return EXIT_USAGE

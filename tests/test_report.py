@@ -263,3 +263,48 @@ def test_table1_keeps_two_scenarios_with_the_same_number_of_humans_apart(tmp_pat
     assert acc == {"1 (a)": "1", "1 (b)": "0"}
     md = paths[1].read_text()
     assert "| One (a) | 1 | 100% [" in md and "| One (b) | 1 | 0% [" in md
+
+
+def _ablation_runs() -> list[dict[str, str]]:
+    """1 human, seeds 0..4: qlk merges in 6, 7, 8, 9 s and collides on seed 4; qlk-nosafety
+    merges in 5, 5, 6 s on seeds 0..2, times out on seed 3 and merges on seed 4."""
+    rows = [_row("qlk", s, time_to_merge=6.0 + s) for s in range(4)]
+    rows.append(_row("qlk", 4, outcome="collision", time_to_merge="", collision=True))
+    rows += [_row("qlk-nosafety", s, time_to_merge=t) for s, t in enumerate((5.0, 5.0, 6.0))]
+    rows.append(_row("qlk-nosafety", 3, outcome="timeout", time_to_merge="", timeout=True))
+    rows.append(_row("qlk-nosafety", 4, time_to_merge=4.0))
+    return [{k: str(v) for k, v in r.items()} for r in rows]
+
+
+def test_safety_cost_is_paired_on_the_seeds_both_columns_merged(tmp_path) -> None:
+    t = lane_change_table(_ablation_runs())
+    p = t.paired[("1 other vehicle", "qlk")]
+    assert (p.reference, p.seeds) == ("qlk-nosafety", 3)  # seeds 0, 1, 2
+    assert p.ratio == pytest.approx(21.0 / 16.0)
+    assert p.diff.value == pytest.approx(5.0 / 3) and p.diff.lo < p.diff.value < p.diff.hi
+    assert set(t.paired) == {("1 other vehicle", "qlk")}
+    write_rows(tmp_path / "runs.csv", _ablation_runs())
+    paths = write_table2(read_runs(tmp_path / "runs.csv"), tmp_path)
+    assert "1.312 x, +1.67 s [" in paths[1].read_text()
+    (row,) = read_runs_plain(tmp_path / "table2_paired.csv")
+    assert (row["column"], row["seeds"], row["ratio"]) == ("qlk", "3", "1.3125")
+
+
+def test_report_pairs_every_column_with_the_one_named_and_refuses_an_unknown_one(
+    tmp_path, capsys
+) -> None:
+    from qlk_cosim.cli import main
+
+    t = lane_change_table(_ablation_runs(), reference="qlk")
+    assert set(t.paired) == {("1 other vehicle", "qlk-nosafety")}
+    assert t.paired[("1 other vehicle", "qlk-nosafety")].ratio == pytest.approx(16.0 / 21.0)
+    write_rows(tmp_path / "runs.csv", _ablation_runs())
+    assert main(["report", str(tmp_path / "runs.csv"), "--paired", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert "--paired: no column 'nope'" in err and str(tmp_path / "runs.csv") in err
+
+
+def test_a_table_without_ablation_columns_has_no_paired_section(tmp_path) -> None:
+    write_rows(tmp_path / "runs.csv", _counted_runs())
+    paths = write_table2(read_runs(tmp_path / "runs.csv"), tmp_path)
+    assert len(paths) == 3 and "Paired" not in paths[1].read_text()

@@ -169,9 +169,12 @@ def crossing(obs: Observation, target_lat: float, grid: GridConfig) -> bool:
 
 
 def retreat_target(obs: Observation, grid: GridConfig) -> float:
-    """Lateral target (m) of an aborted lane change: the nudge offset, or the ego's own
-    offset if it is not past the nudge yet (hold)."""
-    return min(obs.ego.lat, grid.nudge)
+    """Lateral target (m) of an aborted lane change: the nudge offset, from either side.
+    An ego not yet at the nudge goes on to it (the nudge stays in its own lane): like a
+    driver who keeps signalling at the lane edge, it shows its intention, which a
+    yielding human answers by opening a gap; holding the offset instead left an ego that
+    was aborted at once standing at 0 m, unseen, while the planner asked again."""
+    return grid.nudge
 
 
 def clamp_state(state: GridState, grid: GridConfig) -> GridState:

@@ -66,12 +66,13 @@ def test_a_lane_change_conflicts_with_a_close_follower_and_with_a_car_alongside(
     assert lane_change_conflict(alongside, 3.5, CFG).vid == "h"
 
 
-def test_an_aborted_lane_change_returns_to_the_nudge_and_holds_below_it() -> None:
+def test_an_aborted_lane_change_goes_to_the_nudge_from_either_side() -> None:
     h = _veh("h", 92.0, 5.0, 1)
     out = filter_step(_obs(100.0, 3.0, 1.5, h), 0.5, 3.5, 0.1, GRID, CFG, aborted=False)
     assert out.lateral == GRID.nudge and "abort" in out.events
+    # not yet at the nudge: it goes on to it (and signals there), it does not hold
     out = filter_step(_obs(100.0, 3.0, 0.2, h), 0.5, 3.5, 0.1, GRID, CFG, aborted=False)
-    assert out.lateral == 0.2
+    assert out.lateral == GRID.nudge and "abort" in out.events
     # Past the ego lane (body fully in the target lane): finished, not aborted.
     out = filter_step(_obs(100.0, 3.0, 2.7, h), 0.5, 3.5, 0.1, GRID, CFG, aborted=False)
     assert out.lateral == 3.5 and "abort" not in out.events

@@ -152,6 +152,7 @@ class SumoLaneChangePlanner:
     heading_max: float | None = None
     controls_ego: ClassVar[bool] = False
     _max_speed_lat: float = field(default=0.0, init=False, repr=False)
+    _tan_heading: float | None = field(default=None, init=False, repr=False)
 
     def reset(self) -> None:
         pass
@@ -163,11 +164,12 @@ class SumoLaneChangePlanner:
         if self.max_speed is not None:
             conn.vehicle.setMaxSpeed(ego, self.max_speed)
         self._max_speed_lat = conn.vehicle.getMaxSpeedLat(ego)
+        self._tan_heading = None if self.heading_max is None else math.tan(self.heading_max)
 
     def before_step(self, conn: Any, ego: str, speed: float) -> None:
         """Bound the ego's lateral speed (m/s) by its forward ``speed`` m/s (class doc)."""
-        if self.heading_max is not None:
-            lat = min(self._max_speed_lat, max(speed, 0.0) * math.tan(self.heading_max))
+        if self._tan_heading is not None:
+            lat = min(self._max_speed_lat, max(speed, 0.0) * self._tan_heading)
             conn.vehicle.setMaxSpeedLat(ego, max(lat, 1e-3))
 
     def act(self, state: GridState) -> Decision:

@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import csv
-import logging
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from qlk_cosim.runsfile import backup_path, csv_text, header_change, parse_rows
-
-log = logging.getLogger(__name__)
+from qlk_cosim.runsfile import (
+    csv_text,
+    header_change,
+    keep_original,
+    parse_rows,
+    read_text,
+    warn_widened,
+)
 
 
 def append_row(path: str | Path, row: Mapping[str, Any]) -> None:
@@ -44,21 +48,14 @@ def append_row(path: str | Path, row: Mapping[str, Any]) -> None:
 def _widen(path: Path, old: list[str], header: list[str]) -> list[str]:
     """Rewrite the CSV at ``path`` under ``header`` (old rows, new cells empty), keeping
     the original as a backup; returns ``header``."""
-    text = path.read_bytes().decode("utf-8")
+    text = read_text(path)
     missing = header_change(path, old, header)
     rows = parse_rows(path, text)[1]
-    backup = backup_path(path)
-    backup.write_text(text, encoding="utf-8", newline="")
+    backup = keep_original(path, text)
     tmp = path.with_name(f".{path.name}.widening")
     tmp.write_text(csv_text(header, rows), encoding="utf-8", newline="")
     os.replace(tmp, path)
-    log.warning(
-        "%s: written by an older version (no column %s); added the column(s) empty and "
-        "kept the original as %s",
-        path,
-        ", ".join(missing),
-        backup,
-    )
+    warn_widened(path, missing, backup)
     return header
 
 

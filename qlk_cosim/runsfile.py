@@ -62,12 +62,29 @@ def csv_text(header: Sequence[str], rows: Sequence[Mapping[str, Any]]) -> str:
     return buf.getvalue()
 
 
-def backup_path(path: Path) -> Path:
-    """``<name>.pre-migration-<n>`` next to ``path``, the first ``n`` not taken."""
+def keep_original(path: Path, text: str) -> Path:
+    """Write ``text`` (a file's content before it is widened) to
+    ``<name>.pre-migration-<n>``, the first ``n`` not taken, fsynced; returns that path."""
     n = 1
-    while (q := path.with_name(f"{path.name}.pre-migration-{n}")).exists():
+    while (backup := path.with_name(f"{path.name}.pre-migration-{n}")).exists():
         n += 1
-    return q
+    with backup.open("w", encoding="utf-8", newline="") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    return backup
+
+
+def warn_widened(path: Path, missing: Sequence[str], backup: Path, note: str = "") -> None:
+    """Log that ``path`` got the empty columns ``missing``, its original kept at ``backup``."""
+    log.warning(
+        "%s: written by an older version (no column %s); added the column(s) empty and "
+        "kept the original as %s%s",
+        path,
+        ", ".join(missing),
+        backup,
+        note,
+    )
 
 
 def _records(text: str) -> list[tuple[int, int, list[str]]]:
@@ -117,10 +134,11 @@ def parse_rows(path: Path, text: str) -> tuple[list[str], list[dict[str, str]]]:
 def read_rows(path: str | Path) -> list[dict[str, str]]:
     """Every row of the CSV at ``path`` (RunsFileError naming a bad line)."""
     p = Path(path)
-    return parse_rows(p, _read_text(p))[1]
+    return parse_rows(p, read_text(p))[1]
 
 
-def _read_text(path: Path) -> str:
+def read_text(path: Path) -> str:
+    """The UTF-8 text of ``path`` (RunsFileError naming the byte that is not)."""
     try:
         return path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -179,7 +197,7 @@ class RunsFile:
             ) from None
 
     def _load(self) -> list[dict[str, str]]:
-        text = _read_text(self.path)
+        text = read_text(self.path)
         if not text:
             return []
         first = next(csv.reader(io.StringIO(text, newline="")), [])
@@ -194,26 +212,15 @@ class RunsFile:
 
     def _widen(self, text: str, rows: list[dict[str, str]], missing: list[str]) -> None:
         """Rewrite the file under this version's header, the original kept as a backup."""
-        backup = backup_path(self.path)
-        with backup.open("w", encoding="utf-8", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
+        backup = keep_original(self.path, text)
         data = csv_text(self.header, rows).encode("utf-8")
         os.ftruncate(self._fd, 0)
         view = memoryview(data)
         while view:
             view = view[os.write(self._fd, view) :]
         os.fsync(self._fd)
-        log.warning(
-            "%s: written by an older version (no column %s); added the column(s) empty and "
-            "kept the original as %s. Its %d rows count as done; move the file to run "
-            "them again",
-            self.path,
-            ", ".join(missing),
-            backup,
-            len(rows),
-        )
+        note = f". Its {len(rows)} rows count as done; move the file to run them again"
+        warn_widened(self.path, missing, backup, note)
 
     def _quarantine(self, text: str, line: int, cut: int) -> str:
         keep = text[:cut].encode("utf-8")

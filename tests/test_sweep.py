@@ -265,27 +265,28 @@ def test_fault_config_has_fifty_runs_per_planner_with_the_safety_ablation(monkey
     assert dict(off.planner_kwargs) == {"safety": False} and off.budget_rollouts == 86000
 
 
+def _tuning_specs(monkeypatch, name: str, runs: int) -> list:
+    """The specs of configs/``name``, checked: ``runs`` distinct runs on tuning seeds."""
+    root = SCENARIOS.parent
+    monkeypatch.chdir(root)
+    cfg = load_sweep(root / "configs" / name)
+    specs = cfg.specs()
+    assert len(specs) == runs == len({s.run_id for s in specs})
+    assert min(cfg.seeds) >= 1000  # disjoint from every reported protocol's seeds
+    return specs
+
+
 def test_phi_tuning_config_sweeps_phi_on_tuning_seeds_only(monkeypatch) -> None:
     from planner.mcts import PHI_MAX
 
-    root = SCENARIOS.parent
-    monkeypatch.chdir(root)
-    cfg = load_sweep(root / "configs" / "phi_tuning.yaml")
-    specs = cfg.specs()
-    assert len(specs) == 4 * 5 * 20 == len({s.run_id for s in specs})
-    assert min(cfg.seeds) >= 1000  # disjoint from every reported protocol's seeds
+    specs = _tuning_specs(monkeypatch, "phi_tuning.yaml", 4 * 5 * 20)
     phis = {dict(s.planner_kwargs).get("phi") for s in specs if s.planner != "qlk-noig"}
     assert phis == {1.0, 2.0, 5.0, 10.0} and max(phis) <= PHI_MAX
     assert any(s.planner == "qlk-noig" for s in specs)
 
 
 def test_delta_tuning_config_sweeps_delta_on_tuning_seeds_only(monkeypatch) -> None:
-    root = SCENARIOS.parent
-    monkeypatch.chdir(root)
-    cfg = load_sweep(root / "configs" / "delta_tuning.yaml")
-    specs = cfg.specs()
-    assert len(specs) == 4 * 5 * 20 == len({s.run_id for s in specs})
-    assert min(cfg.seeds) >= 1000  # disjoint from every reported protocol's seeds
+    specs = _tuning_specs(monkeypatch, "delta_tuning.yaml", 4 * 5 * 20)
     kws = {dict(s.planner_kwargs).get("delta", "-") for s in specs if s.planner != "qlk-nosafety"}
     assert kws == {None, 0.05, 0.01, 0.002}
     assert {s.budget_rollouts for s in specs} == {86000}

@@ -9,6 +9,8 @@ from pathlib import Path
 #: Paths whose changes do not make a checkout dirty: the outputs a sweep writes itself
 #: (a resumed sweep rewrites results/runs.csv while it runs).
 OUTPUT_PATHS = ("results",)
+#: The checkout this package runs from.
+CODE_ROOT = Path(__file__).resolve().parent.parent
 
 
 def commit_of(root: Path) -> str:
@@ -33,4 +35,4 @@ def commit_of(root: Path) -> str:
 @cache
 def code_commit() -> str:
     """Short commit of this package's checkout (see ``commit_of``)."""
-    return commit_of(Path(__file__).resolve().parent.parent)
+    return commit_of(CODE_ROOT)

@@ -14,6 +14,8 @@
   older version) is widened under the lock: the original is kept as
   ``<name>.pre-migration-<n>``, the rows are rewritten with the new columns empty and
   still count as done. A header with a column this version does not write is an error.
+- Superseded rows (``sweep --rerun-before``): moved to ``<name>.superseded-<n>`` under the
+  lock, so their runs are done again.
 """
 
 from __future__ import annotations
@@ -213,14 +215,36 @@ class RunsFile:
     def _widen(self, text: str, rows: list[dict[str, str]], missing: list[str]) -> None:
         """Rewrite the file under this version's header, the original kept as a backup."""
         backup = keep_original(self.path, text)
+        self._rewrite(rows)
+        note = f". Its {len(rows)} rows count as done; move the file to run them again"
+        warn_widened(self.path, missing, backup, note)
+
+    def _rewrite(self, rows: Sequence[Mapping[str, Any]]) -> None:
+        """Replace the file's content by ``rows`` under this version's header, fsynced."""
         data = csv_text(self.header, rows).encode("utf-8")
         os.ftruncate(self._fd, 0)
         view = memoryview(data)
         while view:
             view = view[os.write(self._fd, view) :]
         os.fsync(self._fd)
-        note = f". Its {len(rows)} rows count as done; move the file to run them again"
-        warn_widened(self.path, missing, backup, note)
+
+    def supersede(self, ids: set[str]) -> Path | None:
+        """Move the rows whose run id is in ``ids`` to ``<name>.superseded-<n>`` (the first
+        ``n`` not taken, written and fsynced first), so they count as not done; returns
+        that path, or None when no row matched."""
+        old = [r for r in self._rows if r["run_id"] in ids]
+        if not old:
+            return None
+        n = 1
+        while (kept := self.path.with_name(f"{self.path.name}.superseded-{n}")).exists():
+            n += 1
+        with kept.open("w", encoding="utf-8", newline="") as f:
+            f.write(csv_text(self.header, old))
+            f.flush()
+            os.fsync(f.fileno())
+        self._rows = [r for r in self._rows if r["run_id"] not in ids]
+        self._rewrite(self._rows)
+        return kept
 
     def _quarantine(self, text: str, line: int, cut: int) -> str:
         keep = text[:cut].encode("utf-8")

@@ -17,6 +17,7 @@ from typing import Any
 from qlk_cosim.outputs import OutputError, check_dir, check_file
 from qlk_cosim.report import read_runs, write_report
 from qlk_cosim.runs import RunSpec, execute
+from qlk_cosim.supersede import CommitError, Stale, resolve, stale_since
 from qlk_cosim.sweep import RUN_TIMEOUT, Runner, SweepOutcome, run_specs
 from qlk_cosim.sweep_config import ConfigError, load_belief, load_sweep
 
@@ -47,6 +48,21 @@ def _common(p: argparse.ArgumentParser) -> None:
         default=RUN_TIMEOUT,
         help=f"wall-clock limit per run (s, default {RUN_TIMEOUT:g}; 0 = none): "
         "a longer run is stopped and recorded as an error",
+    )
+    p.add_argument(
+        "--planners",
+        metavar="LABEL[,LABEL...]",
+        default=None,
+        help="run only these planner columns of the config (the same run ids; the tables "
+        "still cover every column)",
+    )
+    p.add_argument(
+        "--rerun-before",
+        metavar="COMMIT",
+        default=None,
+        help="run again the rows of this config made by code older than COMMIT (their "
+        "commit is not COMMIT or a descendant of it, or is unknown or +dirty); they are "
+        "kept in <runs file>.superseded-<n>",
     )
 
 
@@ -128,11 +144,26 @@ def warm_cache(specs: list[RunSpec]) -> None:
 
 
 def _summary(o: SweepOutcome, runs: Path) -> str:
+    old = f", {o.superseded} rows of older code kept in {o.superseded_to}" if o.superseded else ""
     return (
         f"{o.total} runs: {o.skipped} already done, {o.done} run now ({o.errors} errors, "
-        f"{o.crashed} of them crashed workers)"
+        f"{o.crashed} of them crashed workers){old}"
         f"; rows in {runs}"
     )
+
+
+def only_planners(specs: list[RunSpec], labels: str, path: Path) -> list[RunSpec]:
+    """The specs of the planner columns ``labels`` (comma-separated); ConfigError naming
+    ``path`` for a label the config does not have."""
+    want = [x.strip() for x in labels.split(",") if x.strip()]
+    have = list(dict.fromkeys(s.planner for s in specs))
+    unknown = [x for x in want if x not in have]
+    if unknown or not want:
+        raise ConfigError(
+            f"--planners: {', '.join(map(repr, unknown)) or 'no label'} not a planner of "
+            f"{path} ({', '.join(have)})"
+        )
+    return [s for s in specs if s.planner in want]
 
 
 def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
@@ -152,8 +183,12 @@ def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
 def _sweep(args: argparse.Namespace) -> int:
     try:
         cfg = args.loader(args.config)
-        specs = cfg.specs()
-    except ConfigError as exc:
+        every = cfg.specs()
+        specs = only_planners(every, args.planners, cfg.path) if args.planners else every
+        stale: Stale | None = None
+        if args.rerun_before:
+            stale = stale_since(resolve(args.rerun_before), {s.run_id for s in specs})
+    except (ConfigError, CommitError) as exc:
         _err(str(exc))
         return EXIT_USAGE
     if args.workers is not None and args.workers < 1:
@@ -189,6 +224,7 @@ def _sweep(args: argparse.Namespace) -> int:
             desc=cfg.name,
             runner=runner,
             run_timeout=args.run_timeout or None,
+            stale=stale,
         )
     except ValueError as exc:
         _err(str(exc))
@@ -200,7 +236,7 @@ def _sweep(args: argparse.Namespace) -> int:
     if outcome.interrupted:
         _err("interrupted; finished runs are kept, run the same command again to resume")
         return EXIT_INTERRUPTED
-    ids = {s.run_id for s in specs}
+    ids = {s.run_id for s in every}
     rows = [r for r in read_runs(runs) if r["run_id"] in ids]
     try:
         paths = write_report(rows, out, args.report_kind)

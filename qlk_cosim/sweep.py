@@ -30,7 +30,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures import TimeoutError as FuturesTimeout
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -39,6 +39,7 @@ from tqdm import tqdm
 
 from qlk_cosim.runs import RunSpec, columns, error_row, execute
 from qlk_cosim.runsfile import RunsFile
+from qlk_cosim.supersede import Stale
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,8 @@ class SweepOutcome:
     errors: int  # of those, status=error
     interrupted: bool = False
     crashed: int = 0  # runs whose worker process died (recorded as error rows)
+    superseded: int = 0  # rows of older code moved out to be run again (``stale``)
+    superseded_to: Path | None = None  # where those rows were kept
 
 
 #: How often a worker checks that its parent is alive (s).
@@ -209,6 +212,7 @@ def run_specs(
     runner: Runner = execute,
     run_timeout: float | None = RUN_TIMEOUT,
     kill_grace: float = KILL_GRACE,
+    stale: Stale | None = None,
 ) -> SweepOutcome:
     """Run the specs missing from ``runs_path`` on ``workers`` processes (see module doc).
 
@@ -216,6 +220,8 @@ def run_specs(
     longer than ``run_timeout`` s (None: no limit) is stopped in its worker and recorded
     as an error row; if its worker does not stop within ``kill_grace`` s more, the pool
     is killed, the run recorded as an error and the other runs in flight done again.
+    ``stale`` picks, from the file's rows, run ids to move out and run again
+    (:meth:`RunsFile.supersede`).
     """
     if not specs:
         return SweepOutcome(0, 0, 0, 0)
@@ -226,7 +232,10 @@ def run_specs(
         if run_timeout is not None:
             runner = partial(_limited, runner, run_timeout)
         hard = None if run_timeout is None else run_timeout + kill_grace
-        return _run_locked(specs, runs, workers, retry_errors, progress, desc, runner, hard)
+        old = stale(runs.rows()) if stale is not None else set()
+        kept = runs.supersede(old)
+        out = _run_locked(specs, runs, workers, retry_errors, progress, desc, runner, hard)
+        return replace(out, superseded=len(old) if kept else 0, superseded_to=kept)
 
 
 def _run_locked(

@@ -14,14 +14,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner import belief as bl
+from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human
 from planner.levelk import QTables, load_or_build
 from planner.mcts import MCTS, Budget, MctsConfig
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
-
-#: Values of ``PlannerConfig.observe_until``.
-OBSERVE_UNTIL = ("merged", "overlap")
 
 
 @dataclass(frozen=True)
@@ -50,6 +48,10 @@ class PlannerConfig:
     # them, so the gap opens whatever they do and their speed change shows speed
     # tracking, not yielding (off: chosen on tuning seeds, results/README.md).
     observe_slower: bool = False
+    # The search's in-tree belief updates follow the same gate (planner.gates), so the
+    # information bonus rewards only what the real beliefs will learn; False: every
+    # simulated step updates them (the planner before this option).
+    gate_in_tree: bool = True
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -63,6 +65,13 @@ class PlannerConfig:
     @property
     def budget(self) -> Budget:
         return Budget(self.budget_seconds, self.budget_rollouts)
+
+    @property
+    def gate(self) -> Gate | None:
+        """The belief-update gate (None: every period updates, ``observe_all``)."""
+        if self.observe_all:
+            return None
+        return Gate(self.observe_until, self.observe_alongside, self.observe_slower)
 
 
 def could_influence(
@@ -86,15 +95,12 @@ def could_influence(
     human's lane every driver brakes for it as for a leader, whatever its level.
     ``alongside=False`` counts only humans behind the ego (front at or behind the ego's
     rear), the ones a cut-in lands in front of. ``slower=False`` skips humans slower than
-    the ego at the start of the period (grid speeds), from which it pulls away."""
-    signalled = max(prev.ego_lat, now.ego_lat) >= grid.nudge_units
-    if until == "overlap":
-        timely = now.ego_lat * grid.lat_unit <= grid.y_enter_target
-    else:
-        timely = prev.ego_lat < grid.merge_units
-    near = human.x < grid.car_length if alongside else human.x <= -grid.car_length
-    closing = slower or human.v >= prev.ego_v
-    return signalled and timely and near and closing
+    the ego at the start of the period (grid speeds), from which it pulls away.
+    The rule is ``planner.gates``' (the search's in-tree updates use it too)."""
+    gate = Gate(until, alongside, slower)
+    return ego_can_influence(grid, gate, prev.ego_lat, now.ego_lat) and (
+        human_can_be_influenced(grid, gate, human.x, human.v, prev.ego_v)
+    )
 
 
 @dataclass(frozen=True)
@@ -126,7 +132,9 @@ class QlkPlanner:
     def reset(self) -> None:
         """Forget beliefs and the tree; restart the random stream from the seed."""
         self.rng = np.random.default_rng(self.seed)
-        self.tree = MCTS(self.config.grid, self.policies, self.config.mcts, self.rng)
+        cfg = self.config
+        gate = cfg.gate if cfg.gate_in_tree else None
+        self.tree = MCTS(cfg.grid, self.policies, cfg.mcts, self.rng, gate)
         self.beliefs: dict[str, bl.Belief] = {}
         self._prev: GridState | None = None
         self._prev_action: EgoAction | None = None
@@ -150,14 +158,17 @@ class QlkPlanner:
         actions: dict[str, int] = {}
         floor = self.config.mcts.likelihood_floor
         sigma = self.config.obs_sigma
+        grid = self.config.grid
         for h in now.humans:
             p = before.get(h.vid)
             if p is None or h.lane != 1:
                 continue
             actions[h.vid] = bl.observed_action(p.v, h.v)  # grid speeds, as the tree's
-            cfg = self.config
-            gate = (cfg.observe_until, cfg.observe_alongside, cfg.observe_slower)
-            if not (cfg.observe_all or could_influence(cfg.grid, prev, now, p, *gate)):
+            gate = self.config.gate
+            if gate is not None and not (
+                ego_can_influence(grid, gate, prev.ego_lat, now.ego_lat)
+                and human_can_be_influenced(grid, gate, p.x, p.v, prev.ego_v)
+            ):
                 continue
             rows = self.policies.rows(
                 space.index(prev.ego_lat, prev.ego_v, p.x, p.v, prev.obstacle_d)

@@ -40,6 +40,7 @@ import numpy as np
 
 from planner import belief as bl
 from planner.fields import check_fields
+from planner.gates import Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EGO_ACTIONS, EgoAction, GridConfig, GridState, HumanAction, step_raw
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
@@ -209,8 +210,12 @@ class MCTS:
         policies: PolicyTable,
         config: MctsConfig | None = None,
         rng: np.random.Generator | None = None,
+        gate: Gate | None = None,
     ):
         self.grid = grid
+        #: in-tree belief updates only where the real observer updates (planner.gates);
+        #: None: at every simulated step
+        self.gate = gate
         self.cfg = config or MctsConfig()
         self.policies = policies
         self.space: PairSpace = policies.tables.space
@@ -509,10 +514,22 @@ class MCTS:
             self.grid, node.ex, node.ev, node.elat, node.d, node.hx, node.hv, self._lanes, a, acts
         )
         floor = self.cfg.likelihood_floor
-        beliefs = tuple(
-            bl.update(b, rows, ai, floor)
-            for b, rows, ai in zip(node.beliefs, node.rows, oa, strict=True)
-        )
+        gate = self.gate
+        if gate is None:
+            beliefs = tuple(
+                bl.update(b, rows, ai, floor)
+                for b, rows, ai in zip(node.beliefs, node.rows, oa, strict=True)
+            )
+        elif not ego_can_influence(self.grid, gate, node.elat, lat1):
+            beliefs = node.beliefs
+        else:
+            grid, ex, ev = self.grid, node.ex, node.ev
+            beliefs = tuple(
+                bl.update(b, rows, ai, floor)
+                if human_can_be_influenced(grid, gate, node.hx[i] - ex, node.hv[i], ev)
+                else b
+                for i, b, rows, ai in zip(self._opp, node.beliefs, node.rows, oa, strict=True)
+            )
         ents = self._entropies(beliefs)
         gain = sum(node.ents) - sum(ents)
         r = reward + self.cfg.phi * gain

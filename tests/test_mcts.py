@@ -11,6 +11,7 @@ import planner.mcts as mcts_mod
 from planner import belief as bl
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.closed_loop import TrueHuman, run_closed_loop
+from planner.gates import Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, step_raw
 from planner.mcts import MCTS, PHI_MAX, Budget, MctsConfig
 from planner.opponents import select_opponents
@@ -229,3 +230,36 @@ def test_standing_nudged_ego_starts_moving_only_with_the_leaf_value(tables, leaf
         assert d.action == EgoAction.ACCEL and gap > 0.5
     else:
         assert abs(gap) < 0.5
+
+
+def _belief_moves(tree: MCTS) -> list[tuple[bool, bool, bool]]:
+    """(ego part of the gate, human part, belief changed) for every edge of the tree."""
+    grid = tree.grid
+    gate = Gate("overlap", True, False)
+    out = []
+
+    def walk(node):
+        for child in node.children.values():
+            ego = ego_can_influence(grid, gate, node.elat, child.elat)
+            human = human_can_be_influenced(grid, gate, node.hx[0] - node.ex, node.hv[0], node.ev)
+            out.append((ego, human, child.beliefs[0] != node.beliefs[0]))
+            walk(child)
+
+    walk(tree._root)
+    return out
+
+
+@pytest.mark.parametrize("gated", [True, False])
+def test_in_tree_beliefs_move_only_where_the_real_observer_would_update(tables, gated) -> None:
+    pt = PolicyTable(tables, (1.0, 3.0, 5.0))
+    gate = Gate("overlap", True, False) if gated else None
+    tree = MCTS(tables.cfg, pt, MctsConfig(phi=1.0), np.random.default_rng(0), gate)
+    state = GridState(3, 0, 40, (Human("a", -7, 3),))
+    tree.search(state, ("a",), {"a": bl.uniform(6)}, Budget(rollouts=3000))
+    moves = _belief_moves(tree)
+    assert len(moves) > 100
+    outside = [changed for ego, human, changed in moves if not (ego and human)]
+    inside = [changed for ego, human, changed in moves if ego and human]
+    assert outside and inside and any(inside)
+    # gated: never outside the gate; ungated: mostly outside it (KEEP at lat 0 too)
+    assert not any(outside) if gated else sum(outside) > len(outside) / 2

@@ -29,9 +29,12 @@ TWO_OPPONENTS = (
 )
 
 
-def rollouts_per_second(tables, states, rollouts: int, repeats: int = 3) -> list[float]:
-    """Best-of-``repeats`` rollouts/s from a fresh tree in each state."""
-    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=rollouts)
+def rollouts_per_second(
+    tables, states, rollouts: int, repeats: int = 3, **options: Any
+) -> list[float]:
+    """Best-of-``repeats`` rollouts/s from a fresh tree in each state; ``options``:
+    PlannerConfig fields."""
+    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=rollouts, **options)
     out = []
     for s in states:
         best = 0.0
@@ -84,9 +87,20 @@ def main(argv=None) -> int:
     )
     tables = load_or_build(GridConfig(), 2)
     for name, states in (("1 opponent", ONE_OPPONENT), ("2 opponents", TWO_OPPONENTS)):
-        rates = rollouts_per_second(tables, states, args.rollouts)
-        shown = ", ".join(f"{r:,.0f}" for r in rates)
-        print(f"rollouts/s, H=4, {name}: min {min(rates):,.0f} (per state: {shown})")
+        # side by side: the in-tree belief gate on (the default) and off, interleaved
+        rates = {True: [], False: []}
+        for s in states:
+            for gated in (True, False):
+                rates[gated] += rollouts_per_second(tables, (s,), args.rollouts, gate_in_tree=gated)
+        for gated in (True, False):
+            shown = ", ".join(f"{r:,.0f}" for r in rates[gated])
+            label = "in-tree gate on " if gated else "in-tree gate off"
+            print(
+                f"rollouts/s, H=4, {name}, {label}: min {min(rates[gated]):,.0f} "
+                f"(per state: {shown})"
+            )
+        ratio = [a / b for a, b in zip(rates[True], rates[False], strict=True)]
+        print(f"  on/off per state: {', '.join(f'{r:.2f}' for r in ratio)}")
     lat = decision_latency(tables)
     print(
         f"decision latency at T={lat['budget_s']} s: mean {lat['mean_s'] * 1000:.1f} ms, "

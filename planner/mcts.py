@@ -61,9 +61,13 @@ class MctsConfig:
 
     horizon: int = 4
     gamma: float = 0.9
-    # Information-gain weight: 1, chosen by configs/phi_tuning.yaml on tuning seeds (the
-    # only phi > 0 with no more collisions and timeouts than phi = 0; results/README.md).
-    phi: float = 1.0
+    # Information-gain weight: PHI_MAX = 10, chosen with the in-tree belief gate
+    # (PlannerConfig.gate_in_tree) on tuning seeds: of phi = 1, 5, 10 the one whose ql-k
+    # ego's beliefs point the right way most often (direction check, min of yielders and
+    # aggressors: 43 / 78 / 81%), among those with no more collisions and timeouts than
+    # phi = 0 and a paired time to merge no longer (configs/gate_phi_tuning.yaml;
+    # results/README.md, "phi with the in-tree gate"). Ungated at phi = 1 before.
+    phi: float = 10.0
     c_uct: float = 10.0
     likelihood_floor: float = 0.05
     # Value of an unmerged leaf at depth H: the discounted step costs of the fewest steps

@@ -64,3 +64,21 @@ def test_interaction_and_new_follower_are_read_from_the_trace() -> None:
     ]
     assert interacting_humans(rows, merged_lat=3.0) == ["h0"]  # h1 was 17 m behind
     assert new_follower(rows, merged_lat=3.0) == "h1"  # h0 is ahead at the merge
+
+
+PLATOON = str(SCENARIOS / "platoon_beside.sumocfg")
+
+
+@pytest.mark.sumo
+@pytest.mark.parametrize("yielding", [True, False])
+def test_probing_qlk_ego_learns_the_kind_of_the_human_it_merges_ahead_of(yielding) -> None:
+    # The ql-k ego itself at its defaults (in-tree gate, phi = 10), 8,600 rollouts, tuning
+    # seed 1000 beside the platoon: it signals and waits at the nudge, so the human it
+    # merges ahead of shows its kind (measured P(k = 1): 0.90 yielding, 0.02 aggressive).
+    # At phi = 1 without the gate (the planner before) nobody interacted in this run: the
+    # ego stood until the platoon had passed, and learned nothing.
+    follower = check_run(PLATOON, 1000, yielding, rollouts=8600, ego="qlk")[0]
+    if yielding:
+        assert follower.p_k1 > 0.8, follower
+    else:
+        assert follower.p_k1 < 0.2, follower

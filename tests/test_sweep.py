@@ -290,3 +290,9 @@ def test_delta_tuning_config_sweeps_delta_on_tuning_seeds_only(monkeypatch) -> N
     kws = {dict(s.planner_kwargs).get("delta", "-") for s in specs if s.planner != "qlk-nosafety"}
     assert kws == {None, 0.05, 0.01, 0.002}
     assert {s.budget_rollouts for s in specs} == {86000}
+
+
+def test_gate_phi_tuning_config_sweeps_phi_with_the_gate_on_tuning_seeds_only(monkeypatch) -> None:
+    specs = _tuning_specs(monkeypatch, "gate_phi_tuning.yaml", 4 * 2 * 20)
+    assert {dict(s.planner_kwargs)["phi"] for s in specs} == {5.0, 10.0}
+    assert all("gate_in_tree" not in dict(s.planner_kwargs) for s in specs)  # the default: on

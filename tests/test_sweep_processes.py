@@ -119,8 +119,11 @@ def test_a_worker_deaf_to_the_time_limit_is_killed_and_its_run_recorded(tmp_path
         2,
         progress=False,
         runner=hang_deaf_on_seed_one,
-        run_timeout=1,
-        kill_grace=1,
+        # The hard limit (run_timeout + kill_grace) counts from submission, so a fresh
+        # worker's start-up counts too: 1 + 1 s made the quick runs time out on a loaded
+        # machine (3 errors instead of 1 while two sweeps shared its 2 cores).
+        run_timeout=2,
+        kill_grace=4,
     )
     rows = _by_seed(runs)
     assert (out.done, out.errors) == (3, 1)

@@ -64,17 +64,28 @@ def csv_text(header: Sequence[str], rows: Sequence[Mapping[str, Any]]) -> str:
     return buf.getvalue()
 
 
-def keep_original(path: Path, text: str) -> Path:
-    """Write ``text`` (a file's content before it is widened) to
-    ``<name>.pre-migration-<n>``, the first ``n`` not taken, fsynced; returns that path."""
+def free_name(path: Path, kind: str) -> Path:
+    """``<name>.<kind>-<n>`` next to ``path``, the first ``n`` not taken."""
     n = 1
-    while (backup := path.with_name(f"{path.name}.pre-migration-{n}")).exists():
+    while (out := path.with_name(f"{path.name}.{kind}-{n}")).exists():
         n += 1
-    with backup.open("w", encoding="utf-8", newline="") as f:
+    return out
+
+
+def keep_aside(path: Path, kind: str, text: str) -> Path:
+    """Write ``text`` to ``free_name(path, kind)``, fsynced; returns that path."""
+    out = free_name(path, kind)
+    with out.open("w", encoding="utf-8", newline="") as f:
         f.write(text)
         f.flush()
         os.fsync(f.fileno())
-    return backup
+    return out
+
+
+def keep_original(path: Path, text: str) -> Path:
+    """Keep ``text`` (a file's content before it is widened) as
+    ``<name>.pre-migration-<n>`` (:func:`keep_aside`)."""
+    return keep_aside(path, "pre-migration", text)
 
 
 def warn_widened(path: Path, missing: Sequence[str], backup: Path, note: str = "") -> None:
@@ -165,13 +176,6 @@ def _cell(x: Any) -> str:
     return "" if x is None else str(x)
 
 
-def _quarantine_path(path: Path) -> Path:
-    n = 1
-    while (q := path.with_name(f"{path.name}.torn-{n}")).exists():
-        n += 1
-    return q
-
-
 class RunsFile:
     """An open, exclusively locked runs CSV with a fixed header (use as a context manager)."""
 
@@ -235,20 +239,14 @@ class RunsFile:
         old = [r for r in self._rows if r["run_id"] in ids]
         if not old:
             return None
-        n = 1
-        while (kept := self.path.with_name(f"{self.path.name}.superseded-{n}")).exists():
-            n += 1
-        with kept.open("w", encoding="utf-8", newline="") as f:
-            f.write(csv_text(self.header, old))
-            f.flush()
-            os.fsync(f.fileno())
+        kept = keep_aside(self.path, "superseded", csv_text(self.header, old))
         self._rows = [r for r in self._rows if r["run_id"] not in ids]
         self._rewrite(self._rows)
         return kept
 
     def _quarantine(self, text: str, line: int, cut: int) -> str:
         keep = text[:cut].encode("utf-8")
-        q = _quarantine_path(self.path)
+        q = free_name(self.path, "torn")
         q.write_text(text[cut:], encoding="utf-8", newline="")
         os.ftruncate(self._fd, len(keep))
         os.fsync(self._fd)

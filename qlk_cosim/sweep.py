@@ -235,7 +235,7 @@ def run_specs(
         old = stale(runs.rows()) if stale is not None else set()
         kept = runs.supersede(old)
         out = _run_locked(specs, runs, workers, retry_errors, progress, desc, runner, hard)
-        return replace(out, superseded=len(old) if kept else 0, superseded_to=kept)
+        return replace(out, superseded=len(old), superseded_to=kept)
 
 
 def _run_locked(

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import subprocess
 from pathlib import Path
 
@@ -11,7 +10,8 @@ from cosim_helpers import SCENARIOS
 
 from qlk_cosim.cli import main
 from qlk_cosim.provenance import CODE_ROOT
-from qlk_cosim.runsfile import RunsFile
+from qlk_cosim.runsfile import RunsFile, csv_text
+from qlk_cosim.runsfile import read_rows as _rows
 from qlk_cosim.supersede import CommitError, resolve, stale_since
 
 HEADER = ["run_id", "status", "commit"]
@@ -37,11 +37,6 @@ def _commit(root: Path, msg: str) -> str:
         msg,
     )
     return _git(root, "rev-parse", "--short", "HEAD")
-
-
-def _rows(path: Path) -> list[dict[str, str]]:
-    with path.open(newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def test_only_rows_of_the_base_commit_or_later_count_as_current(tmp_path) -> None:
@@ -103,10 +98,7 @@ def test_rerun_before_runs_again_only_the_older_rows_of_the_chosen_columns(
     head = resolve("HEAD")[:7]
     for r in rows:  # seed 0 made by unknown code, seed 1 by HEAD
         r["commit"] = "" if r["seed"] == "0" else head
-    with runs.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    runs.write_text(csv_text(list(rows[0]), rows), newline="")
     capsys.readouterr()
     args = ["sweep", str(cfg), "--no-progress", "--rerun-before", "HEAD"]
     assert main([*args, "--planners", "scripted"]) == 0

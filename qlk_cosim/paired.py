@@ -5,6 +5,11 @@ cost of a feature (the safety layer: ``qlk`` against ``qlk-nosafety``) is measur
 the seeds where both merged: the ratio of the mean times (column / reference) and the
 mean paired difference (s) with its 95% t-interval. Runs that collided or timed out in
 either column are left out of the pair (their counts are in the main table).
+
+Leaving timeouts out favours the column that times out more: its hardest seeds drop
+out of the pair. ``timeouts_at_limit=True`` keeps them, a timed-out run counting as the
+episode limit (its ``max_time``, s), so that a seed one column merged and the other gave
+up on weighs against the one that gave up; runs that collided are still left out.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ class Paired:
     seeds: int
     ratio: float  # mean time to merge of column / of reference (nan without seeds)
     diff: Estimate  # mean paired difference (s), column minus reference
+    timeouts_at_limit: bool = False  # timed-out runs counted as max_time, not left out
 
 
 def pairs(columns: Sequence[str], reference: str | None = None) -> list[tuple[str, str]]:
@@ -41,23 +47,35 @@ def pairs(columns: Sequence[str], reference: str | None = None) -> list[tuple[st
     return [(c, c + ABLATION_SUFFIX) for c in columns if c + ABLATION_SUFFIX in columns]
 
 
-def _merge_times(rows: Sequence[Row]) -> dict[tuple[str, str], float]:
-    return {
-        (r["seed"], r.get("yielding", "")): float(r["time_to_merge"])
-        for r in rows
-        if r["status"] == "ok" and r["outcome"] == "merge"
-    }
+def _merge_times(rows: Sequence[Row], timeouts_at_limit: bool) -> dict[tuple[str, str], float]:
+    times = {}
+    for r in rows:
+        if r["status"] != "ok":
+            continue
+        if r["outcome"] == "merge":
+            times[(r["seed"], r.get("yielding", ""))] = float(r["time_to_merge"])
+        elif timeouts_at_limit and r["outcome"] == "timeout":
+            times[(r["seed"], r.get("yielding", ""))] = float(r["max_time"])
+    return times
 
 
-def paired(column: str, reference: str, rows: Sequence[Row], ref_rows: Sequence[Row]) -> Paired:
-    """Compare the runs ``rows`` of ``column`` with ``ref_rows`` of ``reference``."""
-    a, b = _merge_times(rows), _merge_times(ref_rows)
+def paired(
+    column: str,
+    reference: str,
+    rows: Sequence[Row],
+    ref_rows: Sequence[Row],
+    timeouts_at_limit: bool = False,
+) -> Paired:
+    """Compare the runs ``rows`` of ``column`` with ``ref_rows`` of ``reference``; with
+    ``timeouts_at_limit`` a timed-out run counts as its episode limit (s)."""
+    a = _merge_times(rows, timeouts_at_limit)
+    b = _merge_times(ref_rows, timeouts_at_limit)
     common = sorted(set(a) & set(b))
     ta = [a[k] for k in common]
     tb = [b[k] for k in common]
     ratio = sum(ta) / sum(tb) if common and sum(tb) > 0 else float("nan")
     diff = t_interval([x - y for x, y in zip(ta, tb, strict=True)])
-    return Paired(column, reference, len(common), ratio, diff)
+    return Paired(column, reference, len(common), ratio, diff, timeouts_at_limit)
 
 
 def fmt_paired(p: Paired) -> str:

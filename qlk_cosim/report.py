@@ -203,6 +203,8 @@ class Table:
     speed: dict[str, tuple[float, float]]  # column -> (rollouts/s, mean s per decision)
     #: Paired time-to-merge comparisons by (scenario, column) (``qlk_cosim.paired``).
     paired: dict[tuple[str, str], Paired] = field(default_factory=dict)
+    #: The same pairs with timed-out runs counted as the episode limit.
+    paired_at_limit: dict[tuple[str, str], Paired] = field(default_factory=dict)
 
 
 def planner_speed(rows: Iterable[Row]) -> tuple[float, float]:
@@ -250,15 +252,18 @@ def lane_change_table(rows: Sequence[Row], reference: str | None = None) -> Tabl
         for s in scenarios:
             groups[(s, c)] = [r for r in by_sc[s] if r["run_id"] in ids]
             cells[(s, c)] = cell(groups[(s, c)])
-    pair_cells = {
-        (s, c): paired(c, ref, groups[(s, c)], groups[(s, ref)])
-        for c, ref in pairs(columns, reference)
-        for s in scenarios
-    }
+    pair_cells, at_limit = (
+        {
+            (s, c): paired(c, ref, groups[(s, c)], groups[(s, ref)], timeouts_at_limit=lim)
+            for c, ref in pairs(columns, reference)
+            for s in scenarios
+        }
+        for lim in (False, True)
+    )
     budgets = {c: budget_label(cols[c][0]) for c in columns}
     speed = {c: planner_speed(cols[c]) for c in columns}
     commits, hosts = _distinct(rows, "commit"), _distinct(rows, "host")
-    return Table(scenarios, columns, cells, commits, hosts, budgets, speed, pair_cells)
+    return Table(scenarios, columns, cells, commits, hosts, budgets, speed, pair_cells, at_limit)
 
 
 def paired_markdown(t: Table) -> list[str]:
@@ -268,31 +273,43 @@ def paired_markdown(t: Table) -> list[str]:
         return []
     refs = {c: t.paired[(t.scenarios[0], c)].reference for c in cols}
     header = ["Scenario", *[f"{PLANNER_TITLES.get(c, c)} vs {refs[c]}" for c in cols]]
-    body = [[s] + [fmt_paired(t.paired[(s, c)]) for c in cols] for s in t.scenarios]
+
+    def body(group: dict[tuple[str, str], Paired]) -> list[list[str]]:
+        return [[s] + [fmt_paired(group[(s, c)]) for c in cols] for s in t.scenarios]
+
     return [
         "Paired time to merge (the seeds on which both columns merged: ratio of the mean "
         "times, column / reference, and the mean difference in s with its 95% "
         "t-interval):",
         "",
-        *_md_table(header, body),
+        *_md_table(header, body(t.paired)),
+        "",
+        "The same pairs with a timed-out run counted as the episode limit instead of left "
+        "out (so a seed that one column merged and the other gave up on counts against the "
+        "one that gave up; runs that collided are still left out):",
+        "",
+        *_md_table(header, body(t.paired_at_limit)),
         "",
     ]
 
 
 def paired_csv_rows(t: Table) -> list[dict[str, str]]:
-    """One row per scenario x paired column: reference, seeds, ratio, diff, lo, hi."""
+    """One row per scenario x paired column x timeout treatment (``timeouts``: left_out
+    or at_limit): reference, seeds, ratio, diff, lo, hi."""
     return [
         {
             "scenario": s,
             "column": c,
             "reference": p.reference,
+            "timeouts": "at_limit" if p.timeouts_at_limit else "left_out",
             "seeds": str(p.seeds),
             "ratio": _num(p.ratio),
             "diff_s": _num(p.diff.value),
             "diff_lo": _num(p.diff.lo),
             "diff_hi": _num(p.diff.hi),
         }
-        for (s, c), p in t.paired.items()
+        for group in (t.paired, t.paired_at_limit)
+        for (s, c), p in group.items()
     ]
 
 

@@ -124,7 +124,8 @@ def add_study_parsers(sub: Any) -> None:
         metavar="COLUMN",
         default=None,
         help="Table II: compare every column's time to merge with COLUMN's on the seeds "
-        "both merged (default: each X with its X-nosafety ablation, where there is one)",
+        "both merged, and again with timeouts counted as the episode limit (default: each "
+        "X with its X-nosafety ablation, where there is one)",
     )
     r.set_defaults(handler=_report)
 

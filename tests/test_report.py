@@ -271,7 +271,9 @@ def _ablation_runs() -> list[dict[str, str]]:
     rows = [_row("qlk", s, time_to_merge=6.0 + s) for s in range(4)]
     rows.append(_row("qlk", 4, outcome="collision", time_to_merge="", collision=True))
     rows += [_row("qlk-nosafety", s, time_to_merge=t) for s, t in enumerate((5.0, 5.0, 6.0))]
-    rows.append(_row("qlk-nosafety", 3, outcome="timeout", time_to_merge="", timeout=True))
+    rows.append(
+        _row("qlk-nosafety", 3, outcome="timeout", time_to_merge="", timeout=True, max_time=60.0)
+    )
     rows.append(_row("qlk-nosafety", 4, time_to_merge=4.0))
     return [{k: str(v) for k, v in r.items()} for r in rows]
 
@@ -286,8 +288,23 @@ def test_safety_cost_is_paired_on_the_seeds_both_columns_merged(tmp_path) -> Non
     write_rows(tmp_path / "runs.csv", _ablation_runs())
     paths = write_table2(read_runs(tmp_path / "runs.csv"), tmp_path)
     assert "1.312 x, +1.67 s [" in paths[1].read_text()
-    (row,) = read_runs_plain(tmp_path / "table2_paired.csv")
+    row, _ = read_runs_plain(tmp_path / "table2_paired.csv")
     assert (row["column"], row["seeds"], row["ratio"]) == ("qlk", "3", "1.3125")
+    assert row["timeouts"] == "left_out"
+
+
+def test_a_timeout_counts_as_the_episode_limit_in_the_at_limit_pairs(tmp_path) -> None:
+    t = lane_change_table(_ablation_runs())
+    p = t.paired_at_limit[("1 other vehicle", "qlk")]
+    # seed 3 now pairs qlk's 9 s with the 60 s limit; seed 4 (qlk collided) stays out
+    assert (p.seeds, p.timeouts_at_limit) == (4, True)
+    assert p.ratio == pytest.approx(30.0 / 76.0)
+    assert p.diff.value == pytest.approx((1 + 2 + 2 - 51) / 4)
+    write_rows(tmp_path / "runs.csv", _ablation_runs())
+    paths = write_table2(read_runs(tmp_path / "runs.csv"), tmp_path)
+    assert "0.395 x, -11.50 s [" in paths[1].read_text()
+    _, row = read_runs_plain(tmp_path / "table2_paired.csv")
+    assert (row["timeouts"], row["seeds"]) == ("at_limit", "4")
 
 
 def test_report_pairs_every_column_with_the_one_named_and_refuses_an_unknown_one(

@@ -1,11 +1,11 @@
 # delta trade-off (issue 9): the chance constraint's bound on tuning seeds 1000..1019,
-# disjoint from every reported protocol (seeds 0..49 / 0..99). qlk (phi = 1) with the
-# controller's safety layer and the grid's 1 m collision margin on, and the root chance
-# constraint off (delta: null), at delta = 0.05, 0.01 (the default) and 0.002; and
-# qlk-nosafety (layer, margin and constraint all off: the planner before issue 9). The
-# Table II budget (T = 1 s = 86,000 rollouts), the paper's three scenarios and
-# platoon_beside; yielding humans on even seeds: 4 scenarios x 5 planners x 20 seeds =
-# 400 runs.
+# disjoint from every reported protocol (seeds 0..49 / 0..99). qlk (the default phi = 10
+# with the in-tree belief gate) with the controller's safety layer and the grid's 1 m
+# collision margin on, and the root chance constraint off (delta: null), at delta = 0.05,
+# 0.01 (the default) and 0.002; and qlk-nosafety (layer, margin and constraint all off:
+# the planner before issue 9). The Table II budget (T = 1 s = 86,000 rollouts), the
+# paper's three scenarios and platoon_beside; yielding humans on even seeds:
+# 4 scenarios x 5 planners x 20 seeds = 400 runs.
 name: delta_tuning
 out: results/delta_tuning
 runs_file: runs.csv

@@ -9,11 +9,14 @@
 name: delta_tuning
 out: results/delta_tuning
 runs_file: runs.csv
+# Runs go scenario by scenario in this order (run ids do not depend on it; the report
+# orders by humans): the interaction scenario and the 2-vehicle cell, where the layer's
+# cost is largest, first, so that a sweep stopped early has measured those.
 scenarios:
-  - sumo_scenarios/one_vehicle.sumocfg
+  - sumo_scenarios/platoon_beside.sumocfg
   - sumo_scenarios/two_vehicles.sumocfg
   - sumo_scenarios/six_vehicles.sumocfg
-  - sumo_scenarios/platoon_beside.sumocfg
+  - sumo_scenarios/one_vehicle.sumocfg
 planners:
   - {name: qlk, label: qlk-nodelta, kwargs: {delta: null}}
   - {name: qlk, label: qlk-delta0.05, kwargs: {delta: 0.05}}

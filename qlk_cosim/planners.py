@@ -13,7 +13,9 @@ Every planner the episode drives takes the option ``safety`` (default true, issu
 false switches off the controller's safety layer for its episodes
 (``qlk_cosim.safety``), the grid's collision margin (``GridConfig.collision_margin``
 = 0) and, for the ql-k planners, the search's chance constraint (``MctsConfig.delta``
-= None): the planner as it was before issue 9, for an ablation column.
+= None): the planner as it was before issue 9, for an ablation column. The same planners
+take ``collision_margin`` (m, default the grid's 1 m): the grid's margin alone, with the
+layer and the chance constraint left as they are, to measure what each part costs.
 """
 
 from __future__ import annotations
@@ -283,9 +285,15 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
         raise KeyError(f"planner: unknown name {name!r} (known: {', '.join(planner_names())})")
     grid = grid or GridConfig()
     safety = kw.pop("safety", True)
+    margin = kw.pop("collision_margin", None)
+    if (not safety or margin is not None) and name not in SAFETY_PLANNERS:
+        option = "safety" if not safety else "collision_margin"
+        raise ValueError(f"planner {name}: option {option} is not available")
+    if margin is not None:
+        if not safety:
+            raise ValueError(f"planner {name}: collision_margin with safety false (which sets 0)")
+        grid = replace(grid, collision_margin=float(margin))
     if not safety:
-        if name not in SAFETY_PLANNERS:
-            raise ValueError(f"planner {name}: option safety is not available")
         grid = replace(grid, collision_margin=0.0)
         if name in QLK_PLANNERS:
             kw["delta"] = None
@@ -323,7 +331,8 @@ def planner_options(name: str) -> dict[str, Any]:
     """Options of planner ``name`` settable from a config: field name -> type hint.
 
     Nested configs (``grid``, ``mcts``) and the budget (set by ``budget``) are not options;
-    ``phi`` is fixed at 0 for ``qlk-noig``.
+    ``phi`` is fixed at 0 for ``qlk-noig``. The planners the episode drives also take
+    ``safety`` and ``collision_margin`` (the grid's, m; ``make_planner``).
     """
     import typing
     from dataclasses import fields, is_dataclass
@@ -340,6 +349,7 @@ def planner_options(name: str) -> dict[str, Any]:
         out.pop("phi", None)
     if name in SAFETY_PLANNERS:
         out["safety"] = bool
+        out["collision_margin"] = float
     return out
 
 
@@ -373,7 +383,14 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             raise PlannerOptionError("k_max", f"must be >= 1, got {kw['k_max']!r}")
         if any(x <= 0 for x in kw.get("lambdas", ())):
             raise PlannerOptionError("lambdas", f"must be > 0, got {kw['lambdas']!r}")
-    kw = {k: v for k, v in kw.items() if k != "safety"}
+    if "collision_margin" in kw:
+        if kw.get("safety", True) is False:
+            raise PlannerOptionError("collision_margin", "not with safety false (which sets 0)")
+        try:
+            GridConfig(collision_margin=float(kw["collision_margin"]))
+        except ValueError as exc:
+            raise PlannerOptionError("collision_margin", str(exc)) from exc
+    kw = {k: v for k, v in kw.items() if k not in ("safety", "collision_margin")}
     try:
         if name in QLK_PLANNERS:
             _qlk_config(None, kw)

@@ -5,8 +5,14 @@ from __future__ import annotations
 import pytest
 
 from planner.grid import GridConfig, GridState, Human
+from planner.mcts import MctsConfig
 from qlk_cosim.mapping import Observation, VehicleObs
-from qlk_cosim.planners import check_planner_kwargs, make_planner, planner_options
+from qlk_cosim.planners import (
+    PlannerOptionError,
+    check_planner_kwargs,
+    make_planner,
+    planner_options,
+)
 from qlk_cosim.qlk_humans import BeliefProbe
 from qlk_cosim.safety import (
     SafetyConfig,
@@ -106,6 +112,22 @@ def test_safety_false_is_an_option_of_the_planners_the_episode_drives() -> None:
     assert q.safety is False and q.config.grid.collision_margin == 0.0
     with pytest.raises(ValueError, match="safety"):
         make_planner("sumo-lc", 0, safety=False)
+
+
+def test_collision_margin_alone_changes_the_grid_margin_and_nothing_else_of_safety() -> None:
+    p = make_planner("qlk", 0, collision_margin=0.0, budget_rollouts=10, budget_seconds=None)
+    assert p.config.grid.collision_margin == 0.0 and p.config.mcts.delta == MctsConfig().delta
+    assert getattr(p, "safety", True) is True  # the controller layer stays on
+    assert make_planner("cv-mpc", 0, collision_margin=0.5).config.grid.collision_margin == 0.5
+    check_planner_kwargs("qlk", {"collision_margin": 0.5})
+    for bad, field_ in (
+        ({"collision_margin": -1.0}, "collision_margin"),
+        ({"collision_margin": 0.5, "safety": False}, "collision_margin"),
+    ):
+        with pytest.raises(PlannerOptionError, match=field_):
+            check_planner_kwargs("qlk", bad)
+    with pytest.raises(ValueError, match="collision_margin"):
+        make_planner("sumo-lc", 0, collision_margin=0.5)
 
 
 def test_bad_safety_config_names_the_field() -> None:

@@ -296,3 +296,16 @@ def test_gate_phi_tuning_config_sweeps_phi_with_the_gate_on_tuning_seeds_only(mo
     specs = _tuning_specs(monkeypatch, "gate_phi_tuning.yaml", 4 * 2 * 20)
     assert {dict(s.planner_kwargs)["phi"] for s in specs} == {5.0, 10.0}
     assert all("gate_in_tree" not in dict(s.planner_kwargs) for s in specs)  # the default: on
+
+
+def test_safety_parts_config_switches_one_part_per_column_on_tuning_seeds_only(
+    monkeypatch,
+) -> None:
+    specs = _tuning_specs(monkeypatch, "safety_parts.yaml", 3 * 4 * 20)
+    kws = {s.planner: dict(s.planner_kwargs) for s in specs}
+    assert kws == {
+        "qlk": {},
+        "qlk-margin0": {"collision_margin": 0.0},
+        "qlk-nodelta": {"delta": None},
+        "qlk-nosafety": {"safety": False},
+    }

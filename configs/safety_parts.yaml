@@ -6,7 +6,7 @@
 # qlk-margin0 (the grid's collision margin 0, the layer and the chance constraint on);
 # qlk-nodelta (no chance constraint, the margin and the layer on); qlk-nosafety (all off).
 # The Table II budget, the three interaction scenarios, yielding humans on even seeds:
-# 3 scenarios x 4 planners x 20 seeds = 240 runs (about 40 min on 2 cores). Not run yet.
+# 3 scenarios x 4 planners x 20 seeds = 240 runs (40 min on 2 cores; results/safety_parts/).
 name: safety_parts
 out: results/safety_parts
 runs_file: runs.csv

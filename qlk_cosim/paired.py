@@ -48,15 +48,12 @@ def pairs(columns: Sequence[str], reference: str | None = None) -> list[tuple[st
 
 
 def _merge_times(rows: Sequence[Row], timeouts_at_limit: bool) -> dict[tuple[str, str], float]:
-    times = {}
-    for r in rows:
-        if r["status"] != "ok":
-            continue
-        if r["outcome"] == "merge":
-            times[(r["seed"], r.get("yielding", ""))] = float(r["time_to_merge"])
-        elif timeouts_at_limit and r["outcome"] == "timeout":
-            times[(r["seed"], r.get("yielding", ""))] = float(r["max_time"])
-    return times
+    field = {"merge": "time_to_merge"} | ({"timeout": "max_time"} if timeouts_at_limit else {})
+    return {
+        (r["seed"], r.get("yielding", "")): float(r[field[r["outcome"]]])
+        for r in rows
+        if r["status"] == "ok" and r["outcome"] in field
+    }
 
 
 def paired(

@@ -283,24 +283,28 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
     factories = _factories()
     if name not in factories:
         raise KeyError(f"planner: unknown name {name!r} (known: {', '.join(planner_names())})")
-    grid = grid or GridConfig()
     safety = kw.pop("safety", True)
-    margin = kw.pop("collision_margin", None)
-    if (not safety or margin is not None) and name not in SAFETY_PLANNERS:
-        option = "safety" if not safety else "collision_margin"
-        raise ValueError(f"planner {name}: option {option} is not available")
-    if margin is not None:
-        if not safety:
-            raise ValueError(f"planner {name}: collision_margin with safety false (which sets 0)")
-        grid = replace(grid, collision_margin=float(margin))
-    if not safety:
-        grid = replace(grid, collision_margin=0.0)
-        if name in QLK_PLANNERS:
-            kw["delta"] = None
+    grid = _safety_grid(name, grid or GridConfig(), safety, kw.pop("collision_margin", None))
+    if not safety and name in QLK_PLANNERS:
+        kw["delta"] = None
     planner = factories[name](seed=seed, grid=grid, **kw)
     if not safety:
         planner.safety = False  # type: ignore[attr-defined]
     return planner
+
+
+def _safety_grid(name: str, grid: GridConfig, safety: bool, margin: float | None) -> GridConfig:
+    """``grid`` with the collision margin that ``safety`` and ``collision_margin`` (m)
+    give planner ``name``; ValueError for an option the planner lacks, a margin together
+    with ``safety`` false, or a margin the grid refuses."""
+    if (not safety or margin is not None) and name not in SAFETY_PLANNERS:
+        option = "safety" if not safety else "collision_margin"
+        raise ValueError(f"planner {name}: option {option} is not available")
+    if margin is not None and not safety:
+        raise ValueError(f"planner {name}: collision_margin with safety false (which sets 0)")
+    if not safety:
+        return replace(grid, collision_margin=0.0)
+    return grid if margin is None else replace(grid, collision_margin=float(margin))
 
 
 def _option_classes(name: str) -> tuple[type, ...]:
@@ -384,10 +388,8 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
         if any(x <= 0 for x in kw.get("lambdas", ())):
             raise PlannerOptionError("lambdas", f"must be > 0, got {kw['lambdas']!r}")
     if "collision_margin" in kw:
-        if kw.get("safety", True) is False:
-            raise PlannerOptionError("collision_margin", "not with safety false (which sets 0)")
         try:
-            GridConfig(collision_margin=float(kw["collision_margin"]))
+            _safety_grid(name, GridConfig(), kw.get("safety", True), kw["collision_margin"])
         except ValueError as exc:
             raise PlannerOptionError("collision_margin", str(exc)) from exc
     kw = {k: v for k, v in kw.items() if k not in ("safety", "collision_margin")}

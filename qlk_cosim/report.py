@@ -15,6 +15,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from qlk_cosim import belief_stats as bs
 from qlk_cosim.paired import Paired, fmt_paired, paired, pairs
 from qlk_cosim.records import write_rows
 from qlk_cosim.runsfile import read_rows
@@ -594,7 +595,8 @@ def _opponents_title(n: tuple[int, str], names: dict[int, str]) -> str:
 
 
 def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> list[Path]:
-    """Table I (belief accuracy): ``stem``.csv (per k combination) and ``stem``.md."""
+    """Table I (belief accuracy): ``stem``.csv (per k combination), ``stem``.md and
+    ``stem``_types.csv (per planner and true (k, lambda), ``belief_type_rows``)."""
     rows = [r for r in rows if r.get("kind") == "belief"]
     if not rows:
         raise ValueError("no belief runs in the CSV")
@@ -667,11 +669,66 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> 
     dheader = ["opp.", "T (s)", "planner", "true k", "accuracy", "mean P(true k)"]
     dheader += ["observed", "share observed", "moved", "beliefs"]
     lines += _md_table(dheader, drows)
+    type_rows = belief_type_rows(rows)
+    paths.append(out / f"{stem}_types.csv")
+    write_rows(paths[2], type_rows)
+    lines += ["", *belief_type_markdown(type_rows)]
     budgets = sorted({budget_label(r) for r in rows}, key=lambda b: b)
     lines += ["", f"Budgets: {'; '.join(budgets)}."]
     lines += ["", *_provenance(_distinct(rows, "commit"), _distinct(rows, "host")), ""]
     paths[1].write_text("\n".join(lines))
     return paths
+
+
+def belief_type_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
+    """Per planner, pooled over opponents and budgets: every belief ('all'), then each
+    true (k, lambda); the accuracy, the share that stayed put (``belief_stats``) and the
+    accuracy of the beliefs that stayed put and of those that moved."""
+    out = []
+    groups = bs.by_planner(bs.beliefs(rows))
+    for planner in sorted(groups, key=_planner_rank):
+        items = groups[planner]
+        kinds = sorted(
+            {(b.k, b.lam) for b in items}, key=lambda t: (t[0], math.inf if t[1] is None else t[1])
+        )
+        for key in [None, *kinds]:
+            sub = items if key is None else [b for b in items if (b.k, b.lam) == key]
+            acc = bs.accuracy(sub)
+            sp = bs.stay_put(sub)
+            out.append(
+                {
+                    "planner": planner,
+                    "true_k": "all" if key is None else str(key[0]),
+                    "lambda": "all" if key is None else "" if key[1] is None else f"{key[1]:g}",
+                    "beliefs": str(len(sub)),
+                    "accuracy": _num(acc.value),
+                    "share_stayed": _num(sp.share_stayed),
+                    "accuracy_stayed": _num(sp.accuracy_stayed.value),
+                    "accuracy_moved": _num(sp.accuracy_moved.value),
+                }
+            )
+    return out
+
+
+def belief_type_markdown(type_rows: Sequence[dict[str, str]]) -> list[str]:
+    """The '## Beliefs that stayed put' section of Table I from ``belief_type_rows``."""
+    lines = ["## Beliefs that stayed put, and the true (k, λ) behind the misses", ""]
+    lines += [
+        f"Pooled over opponents and budgets. A belief stayed put if it ended within "
+        f"{bs.STAY_PUT:g} of the prior (|P(true k) − 0.5| < {bs.STAY_PUT:g}): the human "
+        "acted only where the levels' policies agree, so its 'accuracy' says only which "
+        "way a small drift went. Accuracy as above; '-' where a part is empty or the runs "
+        "CSV gives no λ.",
+        "",
+    ]
+    header = ["planner", "true k", "λ", "beliefs", "accuracy", "stayed put"]
+    header += ["accuracy (stayed)", "accuracy (moved)"]
+    body = [
+        [d["planner"], d["true_k"], d["lambda"], d["beliefs"], d["accuracy"]]
+        + [d["share_stayed"], d["accuracy_stayed"], d["accuracy_moved"]]
+        for d in type_rows
+    ]
+    return lines + _md_table(header, [[c or "-" for c in r] for r in body])
 
 
 def write_report(

@@ -325,3 +325,25 @@ def test_a_table_without_ablation_columns_has_no_paired_section(tmp_path) -> Non
     write_rows(tmp_path / "runs.csv", _counted_runs())
     paths = write_table2(read_runs(tmp_path / "runs.csv"), tmp_path)
     assert len(paths) == 3 and "Paired" not in paths[1].read_text()
+
+
+def test_table1_splits_the_beliefs_that_stayed_at_the_prior_from_those_that_moved(
+    tmp_path,
+) -> None:
+    rows = [
+        _belief_row(1, "qlk", "1", "0.9", "3", 0, 1.0) | {"human_lambda": "1"},
+        _belief_row(1, "qlk", "1", "0.51", "3", 1, 1.0) | {"human_lambda": "1"},  # stayed
+        _belief_row(1, "qlk", "2", "0.49", "3", 2, 1.0) | {"human_lambda": "5"},  # stayed
+        _belief_row(1, "qlk", "2", "0.3", "3", 3, 1.0) | {"human_lambda": "5"},  # moved, wrong
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    paths = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)
+    types = {(d["true_k"], d["lambda"]): d for d in read_runs_plain(paths[2])}
+    assert types[("all", "all")]["share_stayed"] == "0.5"
+    assert types[("all", "all")]["accuracy_stayed"] == "0.5"
+    assert types[("all", "all")]["accuracy_moved"] == "0.5"
+    assert types[("1", "1")]["accuracy"] == "1" and types[("2", "5")]["accuracy"] == "0"
+    assert types[("2", "5")]["accuracy_moved"] == "0"
+    md = paths[1].read_text()
+    assert "| qlk | 2 | 5 | 2 | 0 | 0.5 | 0 | 0 |" in md
+    assert "## Beliefs that stayed put" in md and "< 0.02" in md

@@ -1,0 +1,86 @@
+"""Where Table I's beliefs fail: the ones that never moved, and the true (k, lambda) behind.
+
+A belief that ends within ``STAY_PUT`` of the uniform prior (|P(true k) - 0.5| < 0.02)
+learned next to nothing: the human acted only where the two levels' policies agree, so
+whether it counts as accurate is a coin flip. Splitting the accuracy into the beliefs
+that moved and those that stayed put, and by each human's true (k, lambda), tells a
+search that did not probe from a level model that cannot tell the two apart.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from qlk_cosim.stats import Estimate, wilson
+
+#: |P(true k) - 0.5| below which a final belief counts as having stayed put.
+STAY_PUT = 0.02
+
+Row = dict[str, str]
+
+
+@dataclass(frozen=True)
+class Belief:
+    """One human's final belief in one run: its true level and rationality, P(true k)."""
+
+    planner: str
+    k: int
+    lam: float | None  # None where the runs CSV does not give it
+    p_true: float
+
+    @property
+    def moved(self) -> bool:
+        return abs(self.p_true - 0.5) >= STAY_PUT
+
+    @property
+    def accurate(self) -> bool:
+        return self.p_true > 0.5
+
+
+def beliefs(rows: Iterable[Row]) -> list[Belief]:
+    """Every human's final belief of the ok belief rows (``human_k``, ``human_lambda``,
+    ``p_true_k``: ';'-joined per human; an empty ``human_lambda`` gives None)."""
+    out = []
+    for r in rows:
+        if r.get("status") != "ok" or r.get("kind") != "belief":
+            continue
+        ks = r["human_k"].split(";")
+        lams = (r.get("human_lambda") or ";" * (len(ks) - 1)).split(";")
+        ps = r["p_true_k"].split(";")
+        out += [
+            Belief(r["planner"], int(k), float(lam) if lam else None, float(p))
+            for k, lam, p in zip(ks, lams, ps, strict=True)
+        ]
+    return out
+
+
+def accuracy(bs: Sequence[Belief]) -> Estimate:
+    """Share of ``bs`` with P(true k) > 0.5, with its Wilson interval."""
+    return wilson(sum(b.accurate for b in bs), len(bs))
+
+
+@dataclass(frozen=True)
+class StayPut:
+    """A planner's beliefs split by whether they moved: the share that stayed put and
+    the accuracy of each part."""
+
+    beliefs: int
+    share_stayed: float
+    accuracy_stayed: Estimate
+    accuracy_moved: Estimate
+
+
+def stay_put(bs: Sequence[Belief]) -> StayPut:
+    stayed = [b for b in bs if not b.moved]
+    moved = [b for b in bs if b.moved]
+    share = len(stayed) / len(bs) if bs else float("nan")
+    return StayPut(len(bs), share, accuracy(stayed), accuracy(moved))
+
+
+def by_planner(bs: Sequence[Belief]) -> dict[str, list[Belief]]:
+    groups: dict[str, list[Belief]] = defaultdict(list)
+    for b in bs:
+        groups[b.planner].append(b)
+    return dict(groups)

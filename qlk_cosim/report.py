@@ -90,9 +90,10 @@ def _scenario_key(r: Row) -> str:
 def scenario_labels(rows: Iterable[Row]) -> dict[str, tuple[int, str]]:
     """Scenario key -> (number of humans, name to show with the count).
 
-    The name is '' when the scenario is the only one with its number of humans, else the
-    scenario's name (its file if two files share a name), so that different scenarios
-    with the same count get different cells.
+    The name is '' for every scenario when no two share a number of humans (the paper's
+    Table II: 1, 2, 6 vehicles), else every scenario's name (its file if two files share
+    a name), so that different scenarios with the same count get different cells and no
+    cell of a mixed table goes by its count alone.
     """
     names: dict[str, tuple[int, str]] = {}
     for r in rows:
@@ -100,15 +101,10 @@ def scenario_labels(rows: Iterable[Row]) -> dict[str, tuple[int, str]]:
     by_n: dict[int, list[str]] = defaultdict(list)
     for key, (n, _) in names.items():
         by_n[n].append(key)
-    out = {}
-    for n, keys in by_n.items():
-        stems = [names[k][1] for k in keys]
-        for k in keys:
-            if len(keys) == 1:
-                out[k] = (n, "")
-            else:
-                out[k] = (n, names[k][1] if stems.count(names[k][1]) == 1 else k)
-    return out
+    if all(len(keys) == 1 for keys in by_n.values()):
+        return {k: (n, "") for k, (n, _) in names.items()}
+    stems = [stem for _, stem in names.values()]
+    return {k: (n, stem if stems.count(stem) == 1 else k) for k, (n, stem) in names.items()}
 
 
 def _planner_rank(label: str) -> tuple[int, str]:

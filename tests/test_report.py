@@ -79,10 +79,10 @@ def test_scenarios_with_the_same_number_of_humans_get_their_own_rows() -> None:
     rows = [_row("qlk", s, 4, scenario=name) for name in ("b_road", "a_road") for s in range(2)]
     t = lane_change_table([{k: str(v) for k, v in r.items()} for r in rows + _runs()])
     assert t.scenarios == (
-        "1 other vehicle",
+        "1 other vehicle (s1)",
         "4 other vehicles (a_road)",
         "4 other vehicles (b_road)",
-        "6 other vehicles",
+        "6 other vehicles (s6)",
     )
     assert t.cells[("4 other vehicles (a_road)", "qlk")].runs == 2
 
@@ -248,7 +248,8 @@ def test_two_scenarios_with_the_same_number_of_humans_get_separate_cells() -> No
     rows += [_row("qlk", 0, 1, scenario="one", scenario_file="sc/one.sumocfg")]
     t = lane_change_table([{k: str(v) for k, v in r.items()} for r in rows])
     a, b = "2 other vehicles (merge_a)", "2 other vehicles (merge_b)"
-    assert t.scenarios == ("1 other vehicle", a, b)
+    # Once two share a count, every scenario is named, the one with a unique count too.
+    assert t.scenarios == ("1 other vehicle (one)", a, b)
     assert (t.cells[(a, "qlk")].runs, t.cells[(b, "qlk")].runs) == (2, 3)
 
 

@@ -16,12 +16,19 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from qlk_cosim.episode import EpisodeConfig, run
 from qlk_cosim.geometry import grid_config_for
 from qlk_cosim.gui_view import GuiOptions, gui_display_error
 from qlk_cosim.nnmpc_cli import add_parsers as add_nnmpc_parsers
 from qlk_cosim.outputs import check_dir, check_file, check_run_csv
-from qlk_cosim.planners import make_planner, planner_names
+from qlk_cosim.planners import (
+    PlannerOptionError,
+    check_planner_kwargs,
+    make_planner,
+    planner_names,
+)
 from qlk_cosim.records import append_row, write_rows
 from qlk_cosim.scenario import ScenarioError, load_scenario
 from qlk_cosim.study import add_study_parsers
@@ -75,6 +82,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-safety",
         action="store_true",
         help="the planner without issue 9's safety layer, grid margin and chance constraint",
+    )
+    r.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a planner option as a sweep config's kwargs give it, VALUE in YAML (e.g. "
+        "--set collision_margin=0.5 --set phi=5); repeatable, so a sweep row can be replayed",
     )
     r.add_argument("--backend", choices=("libsumo", "traci"), default="libsumo")
     r.add_argument("--gui", action="store_true", help="open sumo-gui (implies traci)")
@@ -165,7 +180,11 @@ def _run(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     try:
-        extra = {"safety": False} if args.no_safety else {}
+        extra = planner_sets(args.planner, args.set, args.no_safety)
+    except ValueError as exc:
+        print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
         planner = make_planner(args.planner, args.seed, grid=grid, **budget, **extra)
     except KeyError as exc:
         print(f"qlk-cosim: error: --planner: {exc.args[0]}", file=sys.stderr)
@@ -236,6 +255,30 @@ def _plot(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     print(f"picture: {path}")
     return 0
+
+
+def planner_sets(planner: str, sets: Sequence[str], no_safety: bool) -> dict[str, Any]:
+    """make_planner options from ``--set KEY=VALUE`` (VALUE parsed as YAML) and
+    ``--no-safety``; ValueError naming the flag and the key on a bad one."""
+    out: dict[str, Any] = {"safety": False} if no_safety else {}
+    for item in sets:
+        key, eq, text = item.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise ValueError(f"--set {item!r}: expected KEY=VALUE")
+        if key in out:
+            raise ValueError(f"--set {key}: given twice (or with --no-safety)")
+        try:
+            out[key] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ValueError(f"--set {key}: not a YAML value ({exc})") from exc
+    if planner not in planner_names():
+        return out  # make_planner names the unknown planner
+    try:
+        check_planner_kwargs(planner, out)
+    except PlannerOptionError as exc:
+        raise ValueError(f"--set {exc}") from exc
+    return out
 
 
 def _check_run_args(args: argparse.Namespace) -> None:

@@ -7,7 +7,7 @@ import csv
 import pytest
 from cosim_helpers import SCENARIOS, copy_scenario, edit_file
 
-from qlk_cosim.cli import main
+from qlk_cosim.cli import main, planner_sets
 
 
 @pytest.mark.sumo
@@ -96,3 +96,35 @@ def test_network_of_unequal_lanes_exits_2_naming_the_net_file(tmp_path, capsys) 
     assert (
         "road.net.xml: edge road: lane width: lanes of different widths" in capsys.readouterr().err
     )
+
+
+def test_set_gives_planner_options_as_yaml_values_and_names_a_bad_key() -> None:
+    assert planner_sets("qlk", ["collision_margin=0.5", "lambdas=[1, 3]"], False) == {
+        "collision_margin": 0.5,
+        "lambdas": [1, 3],
+    }
+    assert planner_sets("cv-mpc", [], True) == {"safety": False}
+    for sets, field in (
+        (["collision_margin=-1"], "collision_margin"),
+        (["no_such_option=1"], "no_such_option"),
+        (["phi"], "KEY=VALUE"),
+        (["safety=false"], "twice"),  # with --no-safety below
+    ):
+        with pytest.raises(ValueError, match=field):
+            planner_sets("qlk", sets, no_safety=sets == ["safety=false"])
+
+
+def test_run_with_a_bad_set_exits_2_before_starting_sumo(capsys) -> None:
+    code = main(
+        [
+            "run",
+            "--scenario",
+            str(SCENARIOS / "one_vehicle.sumocfg"),
+            "--planner",
+            "qlk",
+            "--set",
+            "collision_margin=lots",
+        ]
+    )
+    assert code == 2
+    assert "--set collision_margin" in capsys.readouterr().err

@@ -29,6 +29,8 @@ class Belief:
     k: int
     lam: float | None  # None where the runs CSV does not give it
     p_true: float
+    scenario: str = ""
+    vid: str = ""  # the human's SUMO id ('' where the runs CSV does not give it)
 
     @property
     def moved(self) -> bool:
@@ -41,17 +43,21 @@ class Belief:
 
 def beliefs(rows: Iterable[Row]) -> list[Belief]:
     """Every human's final belief of the ok belief rows (``human_k``, ``human_lambda``,
-    ``p_true_k``: ';'-joined per human; an empty ``human_lambda`` gives None)."""
+    ``p_true_k``, ``human_ids``: ';'-joined per human; an empty ``human_lambda`` gives
+    None)."""
     out = []
     for r in rows:
         if r.get("status") != "ok" or r.get("kind") != "belief":
             continue
         ks = r["human_k"].split(";")
-        lams = (r.get("human_lambda") or ";" * (len(ks) - 1)).split(";")
+        blank = ";" * (len(ks) - 1)
+        lams = (r.get("human_lambda") or blank).split(";")
+        vids = (r.get("human_ids") or blank).split(";")
         ps = r["p_true_k"].split(";")
+        scenario = r.get("scenario", "")
         out += [
-            Belief(r["planner"], int(k), float(lam) if lam else None, float(p))
-            for k, lam, p in zip(ks, lams, ps, strict=True)
+            Belief(r["planner"], int(k), float(lam) if lam else None, float(p), scenario, vid)
+            for k, lam, p, vid in zip(ks, lams, ps, vids, strict=True)
         ]
     return out
 

@@ -591,8 +591,9 @@ def _opponents_title(n: tuple[int, str], names: dict[int, str]) -> str:
 
 
 def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> list[Path]:
-    """Table I (belief accuracy): ``stem``.csv (per k combination), ``stem``.md and
-    ``stem``_types.csv (per planner and true (k, lambda), ``belief_type_rows``)."""
+    """Table I (belief accuracy): ``stem``.csv (per k combination), ``stem``.md,
+    ``stem``_types.csv (per planner and true (k, lambda), ``belief_type_rows``) and
+    ``stem``_humans.csv (per planner, scenario and human, ``belief_human_rows``)."""
     rows = [r for r in rows if r.get("kind") == "belief"]
     if not rows:
         raise ValueError("no belief runs in the CSV")
@@ -666,9 +667,11 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> 
     dheader += ["observed", "share observed", "moved", "beliefs"]
     lines += _md_table(dheader, drows)
     type_rows = belief_type_rows(rows)
-    paths.append(out / f"{stem}_types.csv")
+    human_rows = belief_human_rows(rows)
+    paths += [out / f"{stem}_types.csv", out / f"{stem}_humans.csv"]
     write_rows(paths[2], type_rows)
-    lines += ["", *belief_type_markdown(type_rows)]
+    write_rows(paths[3], human_rows)
+    lines += ["", *belief_type_markdown(type_rows), "", *belief_human_markdown(human_rows)]
     budgets = sorted({budget_label(r) for r in rows}, key=lambda b: b)
     lines += ["", f"Budgets: {'; '.join(budgets)}."]
     lines += ["", *_provenance(_distinct(rows, "commit"), _distinct(rows, "host")), ""]
@@ -706,6 +709,32 @@ def belief_type_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
     return out
 
 
+def belief_human_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
+    """Per planner, scenario and human id (pooled over k, lambda and budgets): accuracy
+    and the share of beliefs that stayed put. Where a human starts decides whether the
+    ego can influence it at all, which no search changes."""
+    groups: dict[tuple[str, str, str], list[bs.Belief]] = defaultdict(list)
+    for b in bs.beliefs(rows):
+        groups[(b.planner, b.scenario, b.vid)].append(b)
+    out = []
+    for key in sorted(groups, key=lambda t: (_planner_rank(t[0]), t[1], t[2])):
+        sub = groups[key]
+        acc = bs.accuracy(sub)
+        out.append(
+            {
+                "planner": key[0],
+                "scenario": key[1],
+                "human": key[2],
+                "beliefs": str(len(sub)),
+                "accuracy": _num(acc.value),
+                "accuracy_lo": _num(acc.lo),
+                "accuracy_hi": _num(acc.hi),
+                "share_stayed": _num(bs.stay_put(sub).share_stayed),
+            }
+        )
+    return out
+
+
 def belief_type_markdown(type_rows: Sequence[dict[str, str]]) -> list[str]:
     """The '## Beliefs that stayed put' section of Table I from ``belief_type_rows``."""
     lines = ["## Beliefs that stayed put, and the true (k, λ) behind the misses", ""]
@@ -725,6 +754,25 @@ def belief_type_markdown(type_rows: Sequence[dict[str, str]]) -> list[str]:
         for d in type_rows
     ]
     return lines + _md_table(header, [[c or "-" for c in r] for r in body])
+
+
+def belief_human_markdown(human_rows: Sequence[dict[str, str]]) -> list[str]:
+    """The '## Per human' section of Table I from ``belief_human_rows``."""
+    lines = ["## Per human of each scenario", ""]
+    lines += [
+        "Pooled over k, λ and budgets: each human's accuracy (95% Wilson interval) and the "
+        "share of its beliefs that stayed put. A human that starts beside or just behind "
+        "the standing ego can pass it before the ego signals; its belief then cannot move, "
+        "whoever drives.",
+        "",
+    ]
+    header = ["planner", "scenario", "human", "beliefs", "accuracy", "stayed put"]
+    body = [
+        [d["planner"], d["scenario"] or "-", d["human"] or "-", d["beliefs"]]
+        + [f"{d['accuracy']} [{d['accuracy_lo']}, {d['accuracy_hi']}]", d["share_stayed"]]
+        for d in human_rows
+    ]
+    return lines + _md_table(header, body)
 
 
 def write_report(

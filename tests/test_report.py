@@ -348,3 +348,17 @@ def test_table1_splits_the_beliefs_that_stayed_at_the_prior_from_those_that_move
     md = paths[1].read_text()
     assert "| qlk | 2 | 5 | 2 | 0 | 0.5 | 0 | 0 |" in md
     assert "## Beliefs that stayed put" in md and "< 0.02" in md
+
+
+def test_table1_gives_each_human_of_a_scenario_its_own_accuracy(tmp_path) -> None:
+    two = {"scenario": "two", "human_ids": "h0;h1", "human_lambda": "1;1"}
+    rows = [
+        _belief_row(2, "qlk", "1;2", "0.5;0.9", "3;3", 0, 1.0) | two,  # h0 stayed put
+        _belief_row(2, "qlk", "2;1", "0.51;0.8", "3;3", 1, 1.0) | two,
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    paths = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)
+    humans = {d["human"]: d for d in read_runs_plain(paths[3])}
+    assert (humans["h0"]["accuracy"], humans["h0"]["share_stayed"]) == ("0.5", "1")
+    assert (humans["h1"]["accuracy"], humans["h1"]["share_stayed"]) == ("1", "0")
+    assert "| qlk | two | h1 | 2 | 1 [" in paths[1].read_text()

@@ -1,10 +1,12 @@
-"""Where Table I's beliefs fail: the ones that never moved, and the true (k, lambda) behind.
+"""Where Table I's beliefs fail: the ones that never moved, the true (k, lambda) and the
+human behind them.
 
 A belief that ends within ``STAY_PUT`` of the uniform prior (|P(true k) - 0.5| < 0.02)
 learned next to nothing: the human acted only where the two levels' policies agree, so
-whether it counts as accurate is a coin flip. Splitting the accuracy into the beliefs
-that moved and those that stayed put, and by each human's true (k, lambda), tells a
-search that did not probe from a level model that cannot tell the two apart.
+whether it counts as accurate is the sign of a small drift. Splitting the accuracy into
+the beliefs that moved and those that stayed put, by each human's true (k, lambda) and by
+human of the scenario, tells a search that did not probe from a level model that cannot
+tell the levels apart, and both from a human the ego could not influence at all.
 """
 
 from __future__ import annotations

@@ -12,8 +12,9 @@ tell the levels apart, and both from a human the ego could not influence at all.
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from typing import TypeVar
 
 from qlk_cosim.stats import Estimate, wilson
 
@@ -21,6 +22,7 @@ from qlk_cosim.stats import Estimate, wilson
 STAY_PUT = 0.02
 
 Row = dict[str, str]
+K = TypeVar("K")
 
 
 @dataclass(frozen=True)
@@ -33,6 +35,7 @@ class Belief:
     p_true: float
     scenario: str = ""
     vid: str = ""  # the human's SUMO id ('' where the runs CSV does not give it)
+    observed: int = 0  # how many of the human's actions the ego observed
 
     @property
     def moved(self) -> bool:
@@ -45,8 +48,8 @@ class Belief:
 
 def beliefs(rows: Iterable[Row]) -> list[Belief]:
     """Every human's final belief of the ok belief rows (``human_k``, ``human_lambda``,
-    ``p_true_k``, ``human_ids``: ';'-joined per human; an empty ``human_lambda`` gives
-    None)."""
+    ``p_true_k``, ``human_ids``, ``n_observed``: ';'-joined per human; an empty
+    ``human_lambda`` gives None, an empty ``human_ids`` or ``n_observed`` '' and 0)."""
     out = []
     for r in rows:
         if r.get("status") != "ok" or r.get("kind") != "belief":
@@ -55,11 +58,20 @@ def beliefs(rows: Iterable[Row]) -> list[Belief]:
         blank = ";" * (len(ks) - 1)
         lams = (r.get("human_lambda") or blank).split(";")
         vids = (r.get("human_ids") or blank).split(";")
+        seen = (r.get("n_observed") or blank).split(";")
         ps = r["p_true_k"].split(";")
         scenario = r.get("scenario", "")
         out += [
-            Belief(r["planner"], int(k), float(lam) if lam else None, float(p), scenario, vid)
-            for k, lam, p, vid in zip(ks, lams, ps, vids, strict=True)
+            Belief(
+                r["planner"],
+                int(k),
+                float(lam) if lam else None,
+                float(p),
+                scenario,
+                vid,
+                int(n or 0),
+            )
+            for k, lam, p, vid, n in zip(ks, lams, ps, vids, seen, strict=True)
         ]
     return out
 
@@ -87,8 +99,9 @@ def stay_put(bs: Sequence[Belief]) -> StayPut:
     return StayPut(len(bs), share, accuracy(stayed), accuracy(moved))
 
 
-def by_planner(bs: Sequence[Belief]) -> dict[str, list[Belief]]:
-    groups: dict[str, list[Belief]] = defaultdict(list)
+def group_by(bs: Iterable[Belief], key: Callable[[Belief], K]) -> dict[K, list[Belief]]:
+    """``bs`` grouped by ``key``, in first-seen order."""
+    groups: dict[K, list[Belief]] = defaultdict(list)
     for b in bs:
-        groups[b.planner].append(b)
+        groups[key(b)].append(b)
     return dict(groups)

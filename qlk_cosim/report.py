@@ -98,10 +98,7 @@ def scenario_labels(rows: Iterable[Row]) -> dict[str, tuple[int, str]]:
     names: dict[str, tuple[int, str]] = {}
     for r in rows:
         names.setdefault(_scenario_key(r), (int(r["n_humans"]), r.get("scenario") or ""))
-    by_n: dict[int, list[str]] = defaultdict(list)
-    for key, (n, _) in names.items():
-        by_n[n].append(key)
-    if all(len(keys) == 1 for keys in by_n.values()):
+    if len({n for n, _ in names.values()}) == len(names):
         return {k: (n, "") for k, (n, _) in names.items()}
     stems = [stem for _, stem in names.values()]
     return {k: (n, stem if stems.count(stem) == 1 else k) for k, (n, stem) in names.items()}
@@ -552,30 +549,17 @@ class BeliefCell:
     mean_moved: float
 
 
-def _belief_items(rows: Iterable[Row]) -> list[tuple[Row, int, float, int]]:
-    """(row, true k, P(true k), observed count) per human of each ok row."""
-    out = []
-    for r in rows:
-        if r["status"] != "ok":
-            continue
-        ks = [int(x) for x in r["human_k"].split(";")]
-        ps = [float(x) for x in r["p_true_k"].split(";")]
-        ns = [int(x) for x in r["n_observed"].split(";")]
-        out += [(r, k, p, n) for k, p, n in zip(ks, ps, ns, strict=True)]
-    return out
-
-
 def belief_cell(rows: Sequence[Row]) -> BeliefCell:
-    items = _belief_items(rows)
+    items = bs.beliefs(rows)
     n = len(items)
     if n == 0:
         return BeliefCell(wilson(0, 0), math.nan, math.nan, math.nan, math.nan)
     return BeliefCell(
-        accuracy=wilson(sum(p > 0.5 for _, _, p, _ in items), n),
-        mean_p_true=sum(p for _, _, p, _ in items) / n,
-        mean_observed=sum(o for *_, o in items) / n,
-        share_observed=sum(o > 0 for *_, o in items) / n,
-        mean_moved=sum(abs(p - 0.5) for _, _, p, _ in items) / n,
+        accuracy=bs.accuracy(items),
+        mean_p_true=sum(b.p_true for b in items) / n,
+        mean_observed=sum(b.observed for b in items) / n,
+        share_observed=sum(b.observed > 0 for b in items) / n,
+        mean_moved=sum(abs(b.p_true - 0.5) for b in items) / n,
     )
 
 
@@ -684,7 +668,7 @@ def belief_type_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
     true (k, lambda); the accuracy, the share that stayed put (``belief_stats``) and the
     accuracy of the beliefs that stayed put and of those that moved."""
     out = []
-    groups = bs.by_planner(bs.beliefs(rows))
+    groups = bs.group_by(bs.beliefs(rows), lambda b: b.planner)
     for planner in sorted(groups, key=_planner_rank):
         items = groups[planner]
         kinds = sorted(
@@ -713,9 +697,7 @@ def belief_human_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
     """Per planner, scenario and human id (pooled over k, lambda and budgets): accuracy
     and the share of beliefs that stayed put. Where a human starts decides whether the
     ego can influence it at all, which no search changes."""
-    groups: dict[tuple[str, str, str], list[bs.Belief]] = defaultdict(list)
-    for b in bs.beliefs(rows):
-        groups[(b.planner, b.scenario, b.vid)].append(b)
+    groups = bs.group_by(bs.beliefs(rows), lambda b: (b.planner, b.scenario, b.vid))
     out = []
     for key in sorted(groups, key=lambda t: (_planner_rank(t[0]), t[1], t[2])):
         sub = groups[key]

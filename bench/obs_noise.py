@@ -19,7 +19,7 @@ import numpy as np
 
 from planner.agent import could_influence
 from planner.belief import ACTION_DV
-from planner.grid import GridState
+from planner.grid import GridState, target_lane_pairs
 from qlk_cosim.episode import EpisodeConfig, run
 from qlk_cosim.geometry import grid_config_for
 from qlk_cosim.planners import GapMergePlanner
@@ -69,11 +69,7 @@ def collect(scenarios, seeds) -> list[tuple[float, bool, bool]]:
             res = run(sc, rec, "scripted", seed, EpisodeConfig(yielding=seed % 2 == 0))
             yielding = res.episode.yielding
             for prev, now in zip(rec.states, rec.states[1:], strict=False):
-                before = {h.vid: h for h in prev.humans if h.lane == 1}
-                for h in now.humans:
-                    p = before.get(h.vid)
-                    if p is None or h.lane != 1:
-                        continue
+                for p, h in target_lane_pairs(prev, now):
                     dv = h.measured_speed - p.measured_speed
                     out.append((dv, could_influence(grid, prev, now, p), yielding))
     return out

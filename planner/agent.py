@@ -15,7 +15,7 @@ import numpy as np
 
 from planner import belief as bl
 from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
-from planner.grid import EgoAction, GridConfig, GridState, Human
+from planner.grid import EgoAction, GridConfig, GridState, Human, target_lane_pairs
 from planner.levelk import QTables, load_or_build
 from planner.mcts import MCTS, Budget, MctsConfig
 from planner.opponents import select_opponents
@@ -154,15 +154,11 @@ class QlkPlanner:
         which keys the search tree's reuse.
         """
         space = self.tables.space
-        before = {h.vid: h for h in prev.humans if h.lane == 1}
         actions: dict[str, int] = {}
         floor = self.config.mcts.likelihood_floor
         sigma = self.config.obs_sigma
         grid = self.config.grid
-        for h in now.humans:
-            p = before.get(h.vid)
-            if p is None or h.lane != 1:
-                continue
+        for p, h in target_lane_pairs(prev, now):
             actions[h.vid] = bl.observed_action(p.v, h.v)  # grid speeds, as the tree's
             gate = self.config.gate
             if gate is not None and not (

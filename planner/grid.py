@@ -19,6 +19,7 @@ tunnel through another between two grid instants.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import IntEnum
 from functools import cached_property
@@ -256,6 +257,16 @@ class GridState:
             if h.vid == vid:
                 return h
         return None
+
+
+def target_lane_pairs(prev: GridState, now: GridState) -> Iterator[tuple[Human, Human]]:
+    """(before, now) of every human in the target lane (lane 1) in both states, in the
+    order of ``now.humans``: the humans whose action over the period can be observed."""
+    before = {h.vid: h for h in prev.humans if h.lane == 1}
+    for h in now.humans:
+        p = before.get(h.vid)
+        if p is not None and h.lane == 1:
+            yield p, h
 
 
 @dataclass(frozen=True, slots=True)

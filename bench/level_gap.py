@@ -1,0 +1,241 @@
+"""Where Table I's beliefs could move: how far apart the levels' predictions were at
+every human action the ego observed.
+
+Run: ``.venv/bin/python -m bench.level_gap``. Runs the Table I protocol's specs
+(``configs/belief_full.yaml``: its scenarios, planners, k combinations and lambda draw) on
+tuning seeds (from 1000, ``--runs`` per k combination, one budget), recording every state
+the planner is given. At each observed action of a target-lane human, the *level gap* is
+the total variation between the level-1 and level-2 predicted action distributions
+(lambda averaged uniformly) at the pair state the human acted in. A human whose largest
+gap stays below ``--gap`` was seen only where the levels agree: no observation model can
+read its level from those actions, and only an ego motion that brought it into states
+where they disagree (active learning) could have. Writes ``humans.csv`` (one row per
+human and run) and ``level_gap.md`` (per planner and scenario) to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from planner.grid import GridState, target_lane_pairs
+from qlk_cosim.belief_stats import STAY_PUT
+from qlk_cosim.episode import EpisodeConfig, run
+from qlk_cosim.geometry import grid_config_for
+from qlk_cosim.planners import Decision, make_planner
+from qlk_cosim.qlk_humans import BeliefProbe, qlk_drivers
+from qlk_cosim.runs import RunSpec
+from qlk_cosim.scenario import load_scenario
+from qlk_cosim.stats import wilson
+from qlk_cosim.sweep_config import load_belief
+
+#: Level gap (total variation) at or above which an observed action tells the levels apart.
+GAP = 0.1
+
+
+class _Recorder(BeliefProbe):
+    """The belief probe, keeping every state the planner is given."""
+
+    def __init__(self, planner: Any) -> None:
+        super().__init__(planner)
+        self.states: list[GridState] = []
+
+    def reset(self) -> None:
+        super().reset()
+        self.states = []
+
+    def act(self, state: GridState) -> Decision:
+        self.states.append(state)
+        return super().act(state)
+
+
+@dataclass(frozen=True)
+class HumanGap:
+    """One human of one run: its true type, final P(true k) and the level gaps seen."""
+
+    planner: str
+    scenario: str
+    seed: int
+    vid: str
+    k: int
+    lam: float
+    p_true: float
+    gaps: tuple[float, ...] = field(default=())
+
+    @property
+    def max_gap(self) -> float:
+        return max(self.gaps, default=0.0)
+
+    def row(self, gap: float) -> dict[str, Any]:
+        return {
+            "planner": self.planner,
+            "scenario": self.scenario,
+            "seed": self.seed,
+            "vid": self.vid,
+            "k": self.k,
+            "lambda": f"{self.lam:g}",
+            "p_true_k": f"{self.p_true:.6f}",
+            "moved": int(abs(self.p_true - 0.5) >= STAY_PUT),
+            "accurate": int(self.p_true > 0.5),
+            "n_observed": len(self.gaps),
+            "n_informative": sum(g >= gap for g in self.gaps),
+            "max_gap": f"{self.max_gap:.4f}",
+            "sum_gap": f"{sum(self.gaps):.4f}",
+        }
+
+
+def level_gap(rows: tuple[tuple[float, ...], ...], ks: tuple[int, ...]) -> float:
+    """Total variation between the lambda-averaged predictions of level 1 and level 2
+    (``rows[theta]``: pi_theta(.|s); ``ks[theta]``: its level)."""
+    mean = {}
+    for k in (1, 2):
+        sel = [r for r, kk in zip(rows, ks, strict=True) if kk == k]
+        mean[k] = [sum(col) / len(sel) for col in zip(*sel, strict=True)]
+    return 0.5 * sum(abs(a - b) for a, b in zip(mean[1], mean[2], strict=True))
+
+
+def run_one(spec: RunSpec) -> list[HumanGap]:
+    """One belief run with its states recorded: a HumanGap per human of the scenario."""
+    scenario = load_scenario(spec.scenario_file)
+    planner = make_planner(
+        spec.planner_name, spec.seed, grid=grid_config_for(scenario), **spec.planner_kw()
+    )
+    rec = _Recorder(planner)
+    drivers = qlk_drivers(planner.tables, spec.human_k, spec.human_lambda)
+    cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)
+    run(scenario, rec, spec.planner, spec.seed, cfg, make_drivers=drivers)
+    space = planner.tables.space
+    ks = tuple(k for k, _ in planner.policies.thetas)
+    gaps: dict[str, list[float]] = {}
+    for prev, now in zip(rec.states, rec.states[1:], strict=False):
+        for p, h in target_lane_pairs(prev, now):
+            i = space.index(prev.ego_lat, prev.ego_v, p.x, p.v, prev.obstacle_d)
+            gaps.setdefault(h.vid, []).append(level_gap(planner.policies.rows(i), ks))
+    return [
+        HumanGap(
+            spec.planner,
+            Path(spec.scenario_file).stem,
+            spec.seed,
+            vid,
+            k,
+            lam,
+            rec.final_belief(vid).get(k, 0.0),
+            tuple(gaps.get(vid, ())),
+        )
+        for vid, k, lam in zip(scenario.human_ids, spec.human_k, spec.human_lambda, strict=True)
+    ]
+
+
+def _pct(hits: int, n: int) -> str:
+    if n == 0:
+        return "–"
+    e = wilson(hits, n)
+    return f"{100 * e.value:.0f}% [{100 * e.lo:.0f}, {100 * e.hi:.0f}] (n={n})"
+
+
+#: Bins of a human's informative observations (gap >= --gap) in the summary: (lo, hi).
+BINS = ((0, 0), (1, 2), (3, 1_000_000))
+
+
+def _bin_name(lo: int, hi: int) -> str:
+    return str(lo) if lo == hi else (f"{lo}-{hi}" if hi < 1_000_000 else f">= {lo}")
+
+
+def summary(humans: list[HumanGap], gap: float) -> str:
+    """Markdown: per planner and scenario, the humans binned by how many of their observed
+    actions were informative (gap >= ``gap``): each bin's share and accuracy."""
+    lines = [
+        f"| planner | scenario | informative actions (gap >= {gap:g}) | share of humans "
+        "| accuracy | moved |",
+        "|---|---|---|---|---|---|",
+    ]
+    for pl, sc in sorted({(h.planner, h.scenario) for h in humans}):
+        hs = [h for h in humans if (h.planner, h.scenario) == (pl, sc)]
+        for lo, hi in (*BINS, (0, 1_000_000)):
+            xs = [h for h in hs if lo <= sum(g >= gap for g in h.gaps) <= hi]
+            name = "all" if (lo, hi) == (0, 1_000_000) else _bin_name(lo, hi)
+            moved = sum(abs(h.p_true - 0.5) >= STAY_PUT for h in xs)
+            lines.append(
+                f"| {pl} | {sc} | {name} | {100 * len(xs) / len(hs):.0f}% ({len(xs)}) "
+                f"| {_pct(sum(h.p_true > 0.5 for h in xs), len(xs))} "
+                f"| {100 * moved / len(xs):.0f}% |"
+                if xs
+                else f"| {pl} | {sc} | {name} | 0% (0) | – | – |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m bench.level_gap",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument("--config", default="configs/belief_full.yaml", help="a belief config")
+    ap.add_argument(
+        "--scenario", action="append", help="only this scenario of the config (repeatable)"
+    )
+    ap.add_argument("--first-seed", type=int, default=1000)
+    ap.add_argument("--runs", type=int, default=10, help="runs per k combination")
+    ap.add_argument("--budget", type=int, default=1, help="index into the config's budgets")
+    ap.add_argument("--gap", type=float, default=GAP, help="informative level gap (TV)")
+    ap.add_argument("--out", default="results/level_gap", help="output directory")
+    args = ap.parse_args(argv)
+    if args.first_seed < 1000:
+        ap.error("--first-seed: tuning seeds start at 1000 (0..999 are for protocols)")
+    if args.runs < 1:
+        ap.error("--runs must be at least 1")
+    cfg = load_belief(args.config)
+    if not 0 <= args.budget < len(cfg.budgets):
+        ap.error(f"--budget: {args.config} has budgets 0..{len(cfg.budgets) - 1}")
+    scenarios = cfg.scenarios
+    if args.scenario:
+        unknown = [s for s in args.scenario if s not in cfg.scenarios]
+        if unknown:
+            ap.error(f"--scenario {unknown[0]}: not in {args.config} ({', '.join(scenarios)})")
+        scenarios = tuple(args.scenario)
+    cfg = dataclasses.replace(
+        cfg, scenarios=scenarios, first_seed=args.first_seed, runs_per_combination=args.runs
+    )
+    keep = cfg.budgets[args.budget]
+    specs = [
+        s
+        for s in cfg.specs()
+        if (s.budget_seconds, s.budget_rollouts) == (keep.seconds, keep.rollouts)
+    ]
+    humans: list[HumanGap] = []
+    for i, spec in enumerate(specs, 1):
+        humans += run_one(spec)
+        print(f"\r{i}/{len(specs)} runs", end="", flush=True)
+    print()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [h.row(args.gap) for h in humans]
+    with open(out / "humans.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    text = summary(humans, args.gap)
+    header = (
+        f"# Level gap of Table I's observed actions\n\n`python -m bench.level_gap "
+        f"--config {args.config} "
+        + "".join(f"--scenario {s} " for s in args.scenario or ())
+        + f"--first-seed {args.first_seed} --runs {args.runs} "
+        f"--budget {args.budget} --gap {args.gap:g}` (T = {keep.t:g} s).\n\n"
+        "The level gap of an observed action is the total variation between the level-1 "
+        "and level-2 predictions (lambda averaged) at the state the human acted in; an "
+        "action is informative if its gap is at least the threshold. A human with no "
+        "informative action was seen only where the levels agree: its belief cannot "
+        "move, whatever the observation model.\n\n"
+    )
+    (out / "level_gap.md").write_text(header + text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -7,9 +7,9 @@ tuning seeds (from 1000, ``--runs`` per k combination, one budget), recording ev
 the planner is given. At each observed action of a target-lane human, the *level gap* is
 the total variation between the level-1 and level-2 predicted action distributions
 (lambda averaged uniformly) at the pair state the human acted in. A human whose largest
-gap stays below ``--gap`` was seen only where the levels agree: no observation model can
-read its level from those actions, and only an ego motion that brought it into states
-where they disagree (active learning) could have. Writes ``humans.csv`` (one row per
+gap stays below ``--gap`` was seen only where the levels (nearly) agree: no observation
+model can read its level from those actions, and only an ego motion that brought it into
+states where they disagree (active learning) could have. Writes ``humans.csv`` (one row per
 human and run) and ``level_gap.md`` (per planner and scenario) to ``--out``.
 """
 
@@ -229,8 +229,8 @@ def main(argv: list[str] | None = None) -> int:
         "The level gap of an observed action is the total variation between the level-1 "
         "and level-2 predictions (lambda averaged) at the state the human acted in; an "
         "action is informative if its gap is at least the threshold. A human with no "
-        "informative action was seen only where the levels agree: its belief cannot "
-        "move, whatever the observation model.\n\n"
+        "informative action was seen only where the levels (nearly) agree: its belief "
+        "can hardly move, whatever the observation model.\n\n"
     )
     (out / "level_gap.md").write_text(header + text)
     print(text)

@@ -23,14 +23,13 @@ from pathlib import Path
 from typing import Any
 
 from planner.grid import GridState, target_lane_pairs
-from qlk_cosim.belief_stats import STAY_PUT
+from qlk_cosim.belief_stats import Belief, accuracy
 from qlk_cosim.episode import EpisodeConfig, run
-from qlk_cosim.geometry import grid_config_for
-from qlk_cosim.planners import Decision, make_planner
+from qlk_cosim.planners import Decision
 from qlk_cosim.qlk_humans import BeliefProbe, qlk_drivers
-from qlk_cosim.runs import RunSpec
+from qlk_cosim.runs import RunSpec, spec_planner
 from qlk_cosim.scenario import load_scenario
-from qlk_cosim.stats import wilson
+from qlk_cosim.stats import Estimate
 from qlk_cosim.sweep_config import load_belief
 
 #: Level gap (total variation) at or above which an observed action tells the levels apart.
@@ -55,35 +54,31 @@ class _Recorder(BeliefProbe):
 
 @dataclass(frozen=True)
 class HumanGap:
-    """One human of one run: its true type, final P(true k) and the level gaps seen."""
+    """One human of one run: its final belief (``belief_stats.Belief``) and the level
+    gaps of the actions the ego observed."""
 
-    planner: str
-    scenario: str
+    belief: Belief
     seed: int
-    vid: str
-    k: int
-    lam: float
-    p_true: float
     gaps: tuple[float, ...] = field(default=())
 
-    @property
-    def max_gap(self) -> float:
-        return max(self.gaps, default=0.0)
+    def n_informative(self, gap: float) -> int:
+        return sum(g >= gap for g in self.gaps)
 
     def row(self, gap: float) -> dict[str, Any]:
+        b = self.belief
         return {
-            "planner": self.planner,
-            "scenario": self.scenario,
+            "planner": b.planner,
+            "scenario": b.scenario,
             "seed": self.seed,
-            "vid": self.vid,
-            "k": self.k,
-            "lambda": f"{self.lam:g}",
-            "p_true_k": f"{self.p_true:.6f}",
-            "moved": int(abs(self.p_true - 0.5) >= STAY_PUT),
-            "accurate": int(self.p_true > 0.5),
+            "vid": b.vid,
+            "k": b.k,
+            "lambda": f"{b.lam:g}",
+            "p_true_k": f"{b.p_true:.6f}",
+            "moved": int(b.moved),
+            "accurate": int(b.accurate),
             "n_observed": len(self.gaps),
-            "n_informative": sum(g >= gap for g in self.gaps),
-            "max_gap": f"{self.max_gap:.4f}",
+            "n_informative": self.n_informative(gap),
+            "max_gap": f"{max(self.gaps, default=0.0):.4f}",
             "sum_gap": f"{sum(self.gaps):.4f}",
         }
 
@@ -101,9 +96,7 @@ def level_gap(rows: tuple[tuple[float, ...], ...], ks: tuple[int, ...]) -> float
 def run_one(spec: RunSpec) -> list[HumanGap]:
     """One belief run with its states recorded: a HumanGap per human of the scenario."""
     scenario = load_scenario(spec.scenario_file)
-    planner = make_planner(
-        spec.planner_name, spec.seed, grid=grid_config_for(scenario), **spec.planner_kw()
-    )
+    planner = spec_planner(spec, scenario)
     rec = _Recorder(planner)
     drivers = qlk_drivers(planner.tables, spec.human_k, spec.human_lambda)
     cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)
@@ -117,24 +110,26 @@ def run_one(spec: RunSpec) -> list[HumanGap]:
             gaps.setdefault(h.vid, []).append(level_gap(planner.policies.rows(i), ks))
     return [
         HumanGap(
-            spec.planner,
-            Path(spec.scenario_file).stem,
+            Belief(
+                spec.planner,
+                k,
+                lam,
+                rec.final_belief(vid).get(k, 0.0),
+                Path(spec.scenario_file).stem,
+                vid,
+                len(gaps.get(vid, ())),
+            ),
             spec.seed,
-            vid,
-            k,
-            lam,
-            rec.final_belief(vid).get(k, 0.0),
             tuple(gaps.get(vid, ())),
         )
         for vid, k, lam in zip(scenario.human_ids, spec.human_k, spec.human_lambda, strict=True)
     ]
 
 
-def _pct(hits: int, n: int) -> str:
-    if n == 0:
+def _pct(e: Estimate) -> str:
+    if e.n == 0:
         return "–"
-    e = wilson(hits, n)
-    return f"{100 * e.value:.0f}% [{100 * e.lo:.0f}, {100 * e.hi:.0f}] (n={n})"
+    return f"{100 * e.value:.0f}% [{100 * e.lo:.0f}, {100 * e.hi:.0f}] (n={e.n})"
 
 
 #: Bins of a human's informative observations (gap >= --gap) in the summary: (lo, hi).
@@ -153,16 +148,14 @@ def summary(humans: list[HumanGap], gap: float) -> str:
         "| accuracy | moved |",
         "|---|---|---|---|---|---|",
     ]
-    for pl, sc in sorted({(h.planner, h.scenario) for h in humans}):
-        hs = [h for h in humans if (h.planner, h.scenario) == (pl, sc)]
+    for pl, sc in sorted({(h.belief.planner, h.belief.scenario) for h in humans}):
+        hs = [h for h in humans if (h.belief.planner, h.belief.scenario) == (pl, sc)]
         for lo, hi in (*BINS, (0, 1_000_000)):
-            xs = [h for h in hs if lo <= sum(g >= gap for g in h.gaps) <= hi]
+            xs = [h.belief for h in hs if lo <= h.n_informative(gap) <= hi]
             name = "all" if (lo, hi) == (0, 1_000_000) else _bin_name(lo, hi)
-            moved = sum(abs(h.p_true - 0.5) >= STAY_PUT for h in xs)
             lines.append(
                 f"| {pl} | {sc} | {name} | {100 * len(xs) / len(hs):.0f}% ({len(xs)}) "
-                f"| {_pct(sum(h.p_true > 0.5 for h in xs), len(xs))} "
-                f"| {100 * moved / len(xs):.0f}% |"
+                f"| {_pct(accuracy(xs))} | {100 * sum(b.moved for b in xs) / len(xs):.0f}% |"
                 if xs
                 else f"| {pl} | {sc} | {name} | 0% (0) | – | – |"
             )

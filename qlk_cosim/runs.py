@@ -142,14 +142,15 @@ def _base_row(spec: RunSpec) -> dict[str, Any]:
 TraceSink = Callable[[RunSpec, RunResult], None]
 
 
-def _planner(spec: RunSpec, scenario: Scenario) -> Planner:
+def spec_planner(spec: RunSpec, scenario: Scenario) -> Planner:
+    """The planner of ``spec`` on ``scenario``'s grid, with the spec's kwargs and budget."""
     grid = grid_config_for(scenario)
     return make_planner(spec.planner_name, spec.seed, grid=grid, **spec.planner_kw())
 
 
 def _lane_change(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]:
     scenario = load_scenario(spec.scenario_file)
-    planner = _planner(spec, scenario)
+    planner = spec_planner(spec, scenario)
     cfg = EpisodeConfig(max_time=spec.max_time, yielding=spec.yielding, trace=sink is not None)
     result = run(scenario, planner, spec.planner, spec.seed, cfg)
     if sink is not None:
@@ -159,7 +160,7 @@ def _lane_change(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]
 
 def _belief(spec: RunSpec) -> dict[str, Any]:
     scenario = load_scenario(spec.scenario_file)
-    planner = _planner(spec, scenario)
+    planner = spec_planner(spec, scenario)
     tables = getattr(planner, "tables", None)
     if tables is None or not hasattr(planner, "belief_k"):
         raise TypeError(f"planner {spec.planner_name!r} has no ql-k tables and beliefs")

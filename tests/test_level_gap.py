@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from bench.level_gap import HumanGap, level_gap, main, summary
+from qlk_cosim.belief_stats import Belief
 
 KS = (1, 1, 2, 2)
 
@@ -23,7 +24,7 @@ def test_level_gap_is_the_total_variation_of_the_lambda_averaged_levels():
 
 
 def _human(p_true: float, gaps: tuple[float, ...]) -> HumanGap:
-    return HumanGap("qlk", "one_vehicle", 1000, "h0", 1, 3.0, p_true, gaps)
+    return HumanGap(Belief("qlk", 1, 3.0, p_true, "one_vehicle", "h0", len(gaps)), 1000, gaps)
 
 
 def test_summary_bins_humans_by_their_informative_actions():

@@ -656,7 +656,8 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> 
     write_rows(paths[2], type_rows)
     write_rows(paths[3], human_rows)
     lines += ["", *belief_type_markdown(type_rows), "", *belief_human_markdown(human_rows)]
-    budgets = sorted({budget_label(r) for r in rows}, key=lambda b: b)
+    by_label = {budget_label(r): _budget_key(r) for r in rows}
+    budgets = sorted(by_label, key=lambda b: by_label[b])
     lines += ["", f"Budgets: {'; '.join(budgets)}."]
     lines += ["", *_provenance(_distinct(rows, "commit"), _distinct(rows, "host")), ""]
     paths[1].write_text("\n".join(lines))

@@ -362,3 +362,13 @@ def test_table1_gives_each_human_of_a_scenario_its_own_accuracy(tmp_path) -> Non
     assert (humans["h0"]["accuracy"], humans["h0"]["share_stayed"]) == ("0.5", "1")
     assert (humans["h1"]["accuracy"], humans["h1"]["share_stayed"]) == ("1", "0")
     assert "| qlk | two | h1 | 2 | 1 [" in paths[1].read_text()
+
+
+def test_table1_lists_its_budgets_from_smallest_to_largest(tmp_path) -> None:
+    rows = [
+        _belief_row(1, "qlk", "1", "0.9", "3", 0, t)  # 2000 rollouts sorts before 500 as text
+        for t in (2.0, 0.5, 1.0)
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    md = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)[1].read_text()
+    assert "Budgets: 500 rollouts (≈0.5 s); 1000 rollouts (≈1 s); 2000 rollouts (≈2 s)." in md

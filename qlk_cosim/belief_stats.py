@@ -105,3 +105,43 @@ def group_by(bs: Iterable[Belief], key: Callable[[Belief], K]) -> dict[K, list[B
     for b in bs:
         groups[key(b)].append(b)
     return dict(groups)
+
+
+#: Bin edges of P(k = 1) for the calibration table; the middle bin holds the prior.
+CALIBRATION_EDGES = (0.0, 0.1, 0.3, 0.45, 0.55, 0.7, 0.9, 1.0)
+
+
+@dataclass(frozen=True)
+class CalibrationBin:
+    """The beliefs whose final P(k = 1) fell in [lo, hi) ([lo, hi] for the last bin): their
+    mean P(k = 1) and the share of them whose human truly was level 1."""
+
+    lo: float
+    hi: float
+    beliefs: int
+    mean_p1: float
+    share_k1: Estimate
+
+
+def p_level1(b: Belief) -> float:
+    """P(k = 1) of a belief over the two levels {1, 2}."""
+    if b.k not in (1, 2):
+        raise ValueError(f"P(k = 1) needs levels 1 and 2 only, got a level-{b.k} human")
+    return b.p_true if b.k == 1 else 1.0 - b.p_true
+
+
+def calibration(
+    bs: Sequence[Belief], edges: Sequence[float] = CALIBRATION_EDGES
+) -> list[CalibrationBin]:
+    """Reliability of the beliefs (two levels only): per bin of P(k = 1), the mean P(k = 1)
+    against the share of level-1 humans. A calibrated belief matches the two, so a miss
+    comes from too little evidence, not from evidence read wrongly."""
+    out = []
+    for i, (lo, hi) in enumerate(zip(edges, edges[1:], strict=False)):
+        last = i == len(edges) - 2
+        sub = [b for b in bs if lo <= p_level1(b) < hi or (last and p_level1(b) == hi)]
+        mean = sum(map(p_level1, sub)) / len(sub) if sub else float("nan")
+        out.append(
+            CalibrationBin(lo, hi, len(sub), mean, wilson(sum(b.k == 1 for b in sub), len(sub)))
+        )
+    return out

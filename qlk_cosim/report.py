@@ -577,7 +577,8 @@ def _opponents_title(n: tuple[int, str], names: dict[int, str]) -> str:
 def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> list[Path]:
     """Table I (belief accuracy): ``stem``.csv (per k combination), ``stem``.md,
     ``stem``_types.csv (per planner and true (k, lambda), ``belief_type_rows``) and
-    ``stem``_humans.csv (per planner, scenario and human, ``belief_human_rows``)."""
+    ``stem``_humans.csv (per planner, scenario and human, ``belief_human_rows``) and, where
+    every human is of level 1 or 2, ``stem``_calibration.csv (``belief_calibration_rows``)."""
     rows = [r for r in rows if r.get("kind") == "belief"]
     if not rows:
         raise ValueError("no belief runs in the CSV")
@@ -656,6 +657,11 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> 
     write_rows(paths[2], type_rows)
     write_rows(paths[3], human_rows)
     lines += ["", *belief_type_markdown(type_rows), "", *belief_human_markdown(human_rows)]
+    calibration_rows = belief_calibration_rows(rows)
+    if calibration_rows:
+        paths.append(out / f"{stem}_calibration.csv")
+        write_rows(paths[4], calibration_rows)
+        lines += ["", *belief_calibration_markdown(calibration_rows)]
     by_label = {budget_label(r): _budget_key(r) for r in rows}
     budgets = sorted(by_label, key=lambda b: by_label[b])
     lines += ["", f"Budgets: {'; '.join(budgets)}."]
@@ -718,17 +724,65 @@ def belief_human_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
     return out
 
 
+def belief_calibration_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
+    """Per planner and bin of the final P(k = 1) (``belief_stats.calibration``, pooled over
+    opponents and budgets): the mean P(k = 1) and the share of level-1 humans with its
+    Wilson interval. Empty unless every human is of level 1 or 2."""
+    items = bs.beliefs(rows)
+    if not items or any(b.k not in (1, 2) for b in items):
+        return []
+    groups = bs.group_by(items, lambda b: b.planner)
+    return [
+        {
+            "planner": planner,
+            "p_k1_lo": f"{c.lo:g}",
+            "p_k1_hi": f"{c.hi:g}",
+            "beliefs": str(c.beliefs),
+            "mean_p_k1": _num(c.mean_p1),
+            "share_k1": _num(c.share_k1.value),
+            "share_k1_lo": _num(c.share_k1.lo),
+            "share_k1_hi": _num(c.share_k1.hi),
+        }
+        for planner in sorted(groups, key=_planner_rank)
+        for c in bs.calibration(groups[planner])
+    ]
+
+
+def _section(title: str, text: str) -> list[str]:
+    """A markdown section's heading and its explaining paragraph."""
+    return [f"## {title}", "", text, ""]
+
+
+def belief_calibration_markdown(calibration_rows: Sequence[dict[str, str]]) -> list[str]:
+    """The '## Calibration' section of Table I from ``belief_calibration_rows``."""
+    lines = _section(
+        "Calibration of the beliefs",
+        "Pooled over opponents and budgets: the beliefs binned by their final P(k = 1), "
+        "against the share of them whose human truly was level 1 (95% Wilson interval). "
+        "Where the two agree the beliefs are calibrated: a belief that ends near 0.5 "
+        "had too little evidence, not evidence read the wrong way.",
+    )
+    header = ["planner", "P(k = 1)", "beliefs", "mean P(k = 1)", "share level 1"]
+    top = f"{bs.CALIBRATION_EDGES[-1]:g}"
+    body = [
+        [d["planner"], f"[{d['p_k1_lo']}, {d['p_k1_hi']}" + ("]" if d["p_k1_hi"] == top else ")")]
+        + [d["beliefs"], d["mean_p_k1"] or "-"]
+        + [f"{d['share_k1']} [{d['share_k1_lo']}, {d['share_k1_hi']}]" if d["share_k1"] else "-"]
+        for d in calibration_rows
+    ]
+    return lines + _md_table(header, body)
+
+
 def belief_type_markdown(type_rows: Sequence[dict[str, str]]) -> list[str]:
     """The '## Beliefs that stayed put' section of Table I from ``belief_type_rows``."""
-    lines = ["## Beliefs that stayed put, and the true (k, λ) behind the misses", ""]
-    lines += [
+    lines = _section(
+        "Beliefs that stayed put, and the true (k, λ) behind the misses",
         f"Pooled over opponents and budgets. A belief stayed put if it ended within "
         f"{bs.STAY_PUT:g} of the prior (|P(true k) − 0.5| < {bs.STAY_PUT:g}): the human "
         "acted only where the levels' policies agree, so its 'accuracy' says only which "
         "way a small drift went. Accuracy as above; '-' where a part is empty or the runs "
         "CSV gives no λ.",
-        "",
-    ]
+    )
     header = ["planner", "true k", "λ", "beliefs", "accuracy", "stayed put"]
     header += ["accuracy (stayed)", "accuracy (moved)"]
     body = [
@@ -741,14 +795,13 @@ def belief_type_markdown(type_rows: Sequence[dict[str, str]]) -> list[str]:
 
 def belief_human_markdown(human_rows: Sequence[dict[str, str]]) -> list[str]:
     """The '## Per human' section of Table I from ``belief_human_rows``."""
-    lines = ["## Per human of each scenario", ""]
-    lines += [
+    lines = _section(
+        "Per human of each scenario",
         "Pooled over k, λ and budgets: each human's accuracy (95% Wilson interval) and the "
         "share of its beliefs that stayed put. A human that starts beside or just behind "
         "the standing ego can pass it before the ego signals; its belief then cannot move, "
         "whoever drives.",
-        "",
-    ]
+    )
     header = ["planner", "scenario", "human", "beliefs", "accuracy", "stayed put"]
     body = [
         [d["planner"], d["scenario"] or "-", d["human"] or "-", d["beliefs"]]

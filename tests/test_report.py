@@ -372,3 +372,34 @@ def test_table1_lists_its_budgets_from_smallest_to_largest(tmp_path) -> None:
     write_rows(tmp_path / "runs.csv", rows)
     md = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)[1].read_text()
     assert "Budgets: 500 rollouts (≈0.5 s); 1000 rollouts (≈1 s); 2000 rollouts (≈2 s)." in md
+
+
+def test_table1_calibration_sets_each_bins_mean_belief_beside_the_share_of_level1_humans(
+    tmp_path,
+) -> None:
+    rows = [
+        _belief_row(1, "qlk", "1", "0.95", "3", 0, 1.0),  # P(k=1) 0.95
+        _belief_row(1, "qlk", "2", "0.2", "3", 1, 1.0),  # P(k=1) 0.8, a level-2 human
+        _belief_row(1, "qlk", "1", "0.75", "3", 2, 1.0),  # P(k=1) 0.75
+        _belief_row(1, "qlk", "2", "1", "3", 3, 1.0),  # P(k=1) 0: the first bin
+        _belief_row(1, "qlk", "1", "1", "3", 4, 1.0),  # P(k=1) 1: the last bin, closed
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    paths = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)
+    cal = {(d["p_k1_lo"], d["p_k1_hi"]): d for d in read_runs_plain(paths[4])}
+    assert sum(int(d["beliefs"]) for d in cal.values()) == 5
+    assert (cal[("0.7", "0.9")]["beliefs"], cal[("0.7", "0.9")]["share_k1"]) == ("2", "0.5")
+    assert cal[("0.7", "0.9")]["mean_p_k1"] == "0.775"
+    assert (cal[("0.9", "1")]["beliefs"], cal[("0.9", "1")]["share_k1"]) == ("2", "1")
+    assert (cal[("0", "0.1")]["beliefs"], cal[("0", "0.1")]["share_k1"]) == ("1", "0")
+    assert cal[("0.45", "0.55")]["share_k1"] == ""  # empty bin
+    md = paths[1].read_text()
+    assert "## Calibration of the beliefs" in md
+    assert "| qlk | [0.9, 1] | 2 | 0.975 | 1 [" in md and "| qlk | [0.45, 0.55) | 0 | - | - |" in md
+
+
+def test_table1_has_no_calibration_when_a_human_is_above_level_2(tmp_path) -> None:
+    rows = [_belief_row(1, "qlk", "3", "0.6", "3", 0, 1.0)]
+    write_rows(tmp_path / "runs.csv", rows)
+    paths = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)
+    assert len(paths) == 4 and "Calibration" not in paths[1].read_text()

@@ -16,7 +16,6 @@ human and run) and ``level_gap.md`` (per planner and scenario) to ``--out``.
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +26,7 @@ from qlk_cosim.belief_stats import Belief, accuracy
 from qlk_cosim.episode import EpisodeConfig, run
 from qlk_cosim.planners import Decision
 from qlk_cosim.qlk_humans import BeliefProbe, qlk_drivers
+from qlk_cosim.records import write_rows
 from qlk_cosim.runs import RunSpec, spec_planner
 from qlk_cosim.scenario import load_scenario
 from qlk_cosim.stats import Estimate
@@ -207,11 +207,7 @@ def main(argv: list[str] | None = None) -> int:
     print()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows = [h.row(args.gap) for h in humans]
-    with open(out / "humans.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_rows(out / "humans.csv", [h.row(args.gap) for h in humans])
     text = summary(humans, args.gap)
     header = (
         f"# Level gap of Table I's observed actions\n\n`python -m bench.level_gap "

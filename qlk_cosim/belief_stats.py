@@ -11,6 +11,7 @@ tell the levels apart, and both from a human the ego could not influence at all.
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -123,9 +124,13 @@ class CalibrationBin:
     share_k1: Estimate
 
 
+#: The levels a belief's P(k = 1) can be read from (P(true k) alone gives it for two).
+TWO_LEVELS = (1, 2)
+
+
 def p_level1(b: Belief) -> float:
     """P(k = 1) of a belief over the two levels {1, 2}."""
-    if b.k not in (1, 2):
+    if b.k not in TWO_LEVELS:
         raise ValueError(f"P(k = 1) needs levels 1 and 2 only, got a level-{b.k} human")
     return b.p_true if b.k == 1 else 1.0 - b.p_true
 
@@ -136,12 +141,18 @@ def calibration(
     """Reliability of the beliefs (two levels only): per bin of P(k = 1), the mean P(k = 1)
     against the share of level-1 humans. A calibrated belief matches the two, so a miss
     comes from too little evidence, not from evidence read wrongly."""
-    out = []
-    for i, (lo, hi) in enumerate(zip(edges, edges[1:], strict=False)):
-        last = i == len(edges) - 2
-        sub = [b for b in bs if lo <= p_level1(b) < hi or (last and p_level1(b) == hi)]
-        mean = sum(map(p_level1, sub)) / len(sub) if sub else float("nan")
-        out.append(
-            CalibrationBin(lo, hi, len(sub), mean, wilson(sum(b.k == 1 for b in sub), len(sub)))
+    bins: list[list[tuple[float, Belief]]] = [[] for _ in edges[1:]]
+    for b in bs:
+        p = p_level1(b)
+        if edges[0] <= p <= edges[-1]:  # the last bin is closed: P = 1 falls in it
+            bins[min(bisect_right(edges, p), len(edges) - 1) - 1].append((p, b))
+    return [
+        CalibrationBin(
+            lo,
+            hi,
+            len(sub),
+            sum(p for p, _ in sub) / len(sub) if sub else float("nan"),
+            wilson(sum(b.k == 1 for _, b in sub), len(sub)),
         )
-    return out
+        for lo, hi, sub in zip(edges, edges[1:], bins, strict=False)
+    ]

@@ -729,7 +729,7 @@ def belief_calibration_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
     opponents and budgets): the mean P(k = 1) and the share of level-1 humans with its
     Wilson interval. Empty unless every human is of level 1 or 2."""
     items = bs.beliefs(rows)
-    if not items or any(b.k not in (1, 2) for b in items):
+    if not items or any(b.k not in bs.TWO_LEVELS for b in items):
         return []
     groups = bs.group_by(items, lambda b: b.planner)
     return [

@@ -14,11 +14,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from qlk_cosim.episode import EpisodeConfig, run
-from qlk_cosim.geometry import grid_config_for
-from qlk_cosim.planners import make_planner
-from qlk_cosim.scenario import load_scenario
-from qlk_cosim.session import open_session
+from qlk_cosim.sim.episode import EpisodeConfig, run
+from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.planners import make_planner
+from qlk_cosim.sim.scenario import load_scenario
+from qlk_cosim.sim.session import open_session
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "sumo_scenarios"
 CONFIGS = ("one_vehicle", "two_vehicles", "six_vehicles")

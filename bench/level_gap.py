@@ -22,21 +22,21 @@ from pathlib import Path
 from typing import Any
 
 from planner.grid import GridState, target_lane_pairs
-from qlk_cosim.belief_stats import Belief, accuracy
-from qlk_cosim.episode import EpisodeConfig, run
-from qlk_cosim.planners import Decision
-from qlk_cosim.qlk_humans import BeliefProbe, qlk_drivers
-from qlk_cosim.records import write_rows
-from qlk_cosim.runs import RunSpec, spec_planner
-from qlk_cosim.scenario import load_scenario
-from qlk_cosim.stats import Estimate
-from qlk_cosim.sweep_config import load_belief
+from qlk_cosim.experiments.belief_accuracy import Belief, accuracy
+from qlk_cosim.experiments.records import write_rows
+from qlk_cosim.experiments.runs import RunSpec, spec_planner
+from qlk_cosim.experiments.stats import Estimate
+from qlk_cosim.experiments.sweep_config import load_belief
+from qlk_cosim.sim.episode import EpisodeConfig, run
+from qlk_cosim.sim.planners import Decision
+from qlk_cosim.sim.qlk_humans import BeliefRecorder, qlk_drivers
+from qlk_cosim.sim.scenario import load_scenario
 
 #: Level gap (total variation) at or above which an observed action tells the levels apart.
 GAP = 0.1
 
 
-class _Recorder(BeliefProbe):
+class _Recorder(BeliefRecorder):
     """The belief probe, keeping every state the planner is given."""
 
     def __init__(self, planner: Any) -> None:

@@ -20,10 +20,10 @@ import numpy as np
 from planner.agent import could_influence
 from planner.belief import ACTION_DV
 from planner.grid import GridState, target_lane_pairs
-from qlk_cosim.episode import EpisodeConfig, run
-from qlk_cosim.geometry import grid_config_for
-from qlk_cosim.planners import GapMergePlanner
-from qlk_cosim.scenario import load_scenario
+from qlk_cosim.sim.episode import EpisodeConfig, run
+from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.planners import GapMergePlanner
+from qlk_cosim.sim.scenario import load_scenario
 
 SCENARIOS = (
     "sumo_scenarios/two_vehicles.sumocfg",

@@ -3,7 +3,7 @@
 # scenarios and the interaction scenarios platoon_beside and narrow_bend, at 8,600
 # rollouts (T = 0.1 s). Run once with the code where an aborted lane change holds the
 # ego's offset below the nudge, and once where it goes on to the nudge
-# (qlk_cosim.safety.retreat_target): 4 scenarios x 2 planners x 20 seeds = 160 runs each.
+# (qlk_cosim.sim.safety.retreat_target): 4 scenarios x 2 planners x 20 seeds = 160 runs each.
 name: abort_tuning
 out: results/abort_tuning
 runs_file: runs.csv

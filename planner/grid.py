@@ -223,7 +223,7 @@ class Human:
     """A human vehicle: front-bumper position x (m, relative to the ego), speed v (m/s).
 
     ``speed`` is the measured, continuous speed (m/s) when the state comes from a
-    simulator (``qlk_cosim.mapping.to_grid``); the tables and the search use only the
+    simulator (``qlk_cosim.sim.mapping.to_grid``); the tables and the search use only the
     integer ``v``, the observation model (``planner.belief``) uses ``speed`` if known.
     """
 

@@ -4,7 +4,7 @@
 ``precompute`` and ``levels`` (planner side); ``sweep``, ``anytime`` and ``belief`` run a
 YAML-described protocol in worker processes (resumable) and write its tables;
 ``report`` rebuilds the tables from a runs CSV; ``nnmpc-data``, ``nnmpc-train`` and
-``nnmpc-eval`` make the NNMPC predictor (``qlk_cosim.nnmpc_cli``).
+``nnmpc-eval`` make the NNMPC predictor (``qlk_cosim.nnmpc.cli``).
 """
 
 from __future__ import annotations
@@ -18,21 +18,21 @@ from typing import Any
 
 import yaml
 
-from qlk_cosim.episode import EpisodeConfig, run
-from qlk_cosim.geometry import grid_config_for
-from qlk_cosim.gui_view import GuiOptions, gui_display_error
-from qlk_cosim.nnmpc_cli import add_parsers as add_nnmpc_parsers
-from qlk_cosim.outputs import check_dir, check_file, check_run_csv
-from qlk_cosim.planners import (
+from qlk_cosim.experiments.outputs import check_dir, check_file, check_run_csv
+from qlk_cosim.experiments.records import append_row, write_rows
+from qlk_cosim.experiments.study import add_study_parsers
+from qlk_cosim.experiments.sweep_config import DEFAULT_BUDGETED
+from qlk_cosim.nnmpc.cli import add_parsers as add_nnmpc_parsers
+from qlk_cosim.sim.episode import EpisodeConfig, run
+from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.gui_view import GuiOptions, gui_display_error
+from qlk_cosim.sim.planners import (
     PlannerOptionError,
     check_planner_kwargs,
     make_planner,
     planner_names,
 )
-from qlk_cosim.records import append_row, write_rows
-from qlk_cosim.scenario import ScenarioError, load_scenario
-from qlk_cosim.study import add_study_parsers
-from qlk_cosim.sweep_config import DEFAULT_BUDGETED
+from qlk_cosim.sim.scenario import ScenarioError, load_scenario
 
 EXIT_USAGE = 2
 
@@ -225,7 +225,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {failed}; the result is the line above", file=sys.stderr)
         return EXIT_USAGE
     if args.plot:
-        from qlk_cosim.episode_plot import save_episode_plot, trace_from_rows
+        from qlk_cosim.plots.episode import save_episode_plot, trace_from_rows
 
         print(f"picture: {save_episode_plot(trace_from_rows(trace), args.plot)}")
     return 0
@@ -233,7 +233,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _bad_image_path(path: str, flag: str) -> str:
     """The error message for an image path the figure cannot be saved as, else ""."""
-    from qlk_cosim.episode_plot import image_formats
+    from qlk_cosim.plots.episode import image_formats
 
     suffix = Path(path).suffix.lower().lstrip(".")
     if suffix not in image_formats():
@@ -242,7 +242,7 @@ def _bad_image_path(path: str, flag: str) -> str:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from qlk_cosim.episode_plot import TraceError, save_episode_plot
+    from qlk_cosim.plots.episode import TraceError, save_episode_plot
 
     out = args.out or str(Path(args.trace).with_suffix(".png"))
     if bad := _bad_image_path(out, "-o"):
@@ -331,7 +331,7 @@ def _levels(args: argparse.Namespace) -> int:
     from planner.grid import GridConfig
     from planner.level_map import merge_band_summary
     from planner.levelk import load_or_build
-    from qlk_cosim.levels_plot import save_levels_plot
+    from qlk_cosim.plots.levels import save_levels_plot
 
     if not 0 < args.lam < math.inf:
         print(f"qlk-cosim: error: levels: --lam must be > 0, got {args.lam}", file=sys.stderr)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from planner.grid import EgoAction, GridState
-from qlk_cosim.planners import Decision
+from qlk_cosim.sim.planners import Decision
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "sumo_scenarios"
 PAPER_CONFIGS = ("one_vehicle", "two_vehicles", "six_vehicles")

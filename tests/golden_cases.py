@@ -1,11 +1,11 @@
 """The golden runs: a few seeds of every scenario and planner at small rollout budgets.
 
-``tests/test_golden_rows.py`` runs each case and compares its full CSV row (all but the
+``tests/experiments/test_golden_rows.py`` runs each case and compares its full CSV row (all but the
 wall-clock and provenance columns) and one per-step trace with the files committed in
 ``tests/golden/``. They pin behaviour: a change that moves any Table II number shows up as
 a test diff. To accept a deliberate change, regenerate them and say why in the commit::
 
-    QLK_UPDATE_GOLDEN=1 .venv/bin/python -m pytest tests/test_golden_rows.py
+    QLK_UPDATE_GOLDEN=1 .venv/bin/python -m pytest tests/experiments/test_golden_rows.py
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from qlk_cosim.runs import RunSpec
+from qlk_cosim.experiments.runs import RunSpec
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 ROWS_FILE = GOLDEN / "rows.csv"

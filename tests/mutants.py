@@ -15,7 +15,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 M = [
     (
         "1 qlk-noig keeps phi",
-        "qlk_cosim/planners.py",
+        "qlk_cosim/sim/planners.py",
         '"qlk-noig": _qlk(0.0)',
         '"qlk-noig": _qlk(None)',
     ),
@@ -27,13 +27,13 @@ M = [
     ),
     (
         "3 QlkDriver DECEL as +1",
-        "qlk_cosim/drivers.py",
+        "qlk_cosim/sim/drivers.py",
         "HumanAction.DECEL: -1.0",
         "HumanAction.DECEL: 1.0",
     ),
     (
         "4 yielder never drops back alongside",
-        "qlk_cosim/drivers.py",
+        "qlk_cosim/sim/drivers.py",
         "return -2.0 <= dx < ego_length and ego.speed >= min_ego_speed",
         "return False",
     ),
@@ -43,22 +43,27 @@ M = [
         "        self._root = node\n        return True",
         "        node.q = [0.0] * _N_EGO\n        self._root = node\n        return True",
     ),
-    ("6 min_gap always 0", "qlk_cosim/metrics.py", "best = min(best, max(gap, 0.0))", "best = 0.0"),
+    (
+        "6 min_gap always 0",
+        "qlk_cosim/sim/metrics.py",
+        "best = min(best, max(gap, 0.0))",
+        "best = 0.0",
+    ),
     (
         "7 report collision/timeout swapped",
-        "qlk_cosim/report.py",
+        "qlk_cosim/experiments/report.py",
         '"collision_rate": self.collision,\n            "timeout_rate": self.timeout,',
         '"collision_rate": self.timeout,\n            "timeout_rate": self.collision,',
     ),
     (
         "8 belief row reads other level",
-        "qlk_cosim/runs.py",
+        "qlk_cosim/experiments/runs.py",
         "probe.final_belief(v).get(k, 0.0)",
         "probe.final_belief(v).get(3 - k, 0.0)",
     ),
     (
         "9 resume reruns errors",
-        "qlk_cosim/sweep.py",
+        "qlk_cosim/experiments/sweep.py",
         "runs.finished_ids(include_errors=not retry_errors)",
         "runs.finished_ids(include_errors=False)",
     ),

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from qlk_cosim.runs import RunSpec, error_row, execute
+from qlk_cosim.experiments.runs import RunSpec, error_row, execute
 
 
 def crash_on_seed_one(spec: RunSpec) -> dict[str, Any]:

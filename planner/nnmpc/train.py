@@ -41,7 +41,7 @@ def train(
     grid: GridConfig,
     cfg: TrainConfig = TrainConfig(),
 ) -> tuple[GruWeights, list[float]]:
-    """Fit the GRU on windows (see :class:`qlk_cosim.nnmpc_data.Samples`); returns the
+    """Fit the GRU on windows (see :class:`qlk_cosim.nnmpc.data.Samples`); returns the
     weights and the mean training loss (m²) of each epoch. Raises ImportError if torch
     is missing."""
     import torch

@@ -1,0 +1,210 @@
+"""One run of a sweep: its spec, its stable id, its CSV row, and the worker that runs it.
+
+A :class:`RunSpec` is everything that defines a run (scenario, planner and kwargs,
+budget, seed, yielding, episode limit, ql-k humans); ``run_id`` hashes it, so the
+same spec always has the same id and a resumed sweep can skip it. ``execute`` never
+raises for a failing run: it returns a row with ``status=error`` and the message.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import platform
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from qlk_cosim.experiments.provenance import code_commit
+from qlk_cosim.sim.episode import EpisodeConfig, RunResult, run
+from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.planners import Planner, make_planner
+from qlk_cosim.sim.qlk_humans import BeliefRecorder, qlk_drivers
+from qlk_cosim.sim.scenario import Scenario, load_scenario
+
+KINDS = ("lane-change", "belief")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """The full config of one run (s, m/s); ``human_k``/``human_lambda`` for belief runs."""
+
+    kind: str
+    scenario_file: str
+    n_humans: int
+    planner: str  # column label
+    planner_name: str  # registry name for make_planner
+    planner_kwargs: tuple[tuple[str, Any], ...]
+    seed: int
+    yielding: bool
+    budget_seconds: float | None
+    budget_rollouts: int | None
+    budget_t: float | None  # nominal T (s): seconds, or what a rollout count stands for
+    max_time: float
+    human_k: tuple[int, ...] = ()
+    human_lambda: tuple[float, ...] = ()
+
+    @property
+    def run_id(self) -> str:
+        """16 hex digits of the SHA-256 of the spec (stable across processes and machines)."""
+        blob = json.dumps(asdict(self), sort_keys=True, default=str)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    def planner_kw(self) -> dict[str, Any]:
+        """Keyword arguments of make_planner: the entry's kwargs plus the budget."""
+        kw = dict(self.planner_kwargs)
+        if self.budget_seconds is not None or self.budget_rollouts is not None:
+            kw["budget_seconds"] = self.budget_seconds
+            kw["budget_rollouts"] = self.budget_rollouts
+        return kw
+
+
+SPEC_COLUMNS = (
+    "run_id",
+    "status",
+    "error",
+    "kind",
+    "scenario",
+    "scenario_file",
+    "n_humans",
+    "planner",
+    "planner_name",
+    "planner_kwargs",
+    "seed",
+    "yielding",
+    "budget_seconds",
+    "budget_rollouts",
+    "budget_t",
+    "max_time",
+)
+#: Columns of ``RunResult.row()`` kept in runs.csv; any other key goes into ``extra``.
+RESULT_COLUMNS = (
+    "backend",
+    "outcome",
+    "time_to_merge",
+    "merged_at",
+    "collision",
+    "collision_at",
+    "collision_type",
+    "collision_with",
+    "timeout",
+    "min_gap",
+    "interventions",
+    "decisions",
+    "mean_rollouts",
+    "mean_planner_time",
+    "sim_time",
+    "wall_time",
+    "sumo_time",
+)
+#: Belief runs: per human, ';'-separated in scenario order.
+BELIEF_COLUMNS = ("human_ids", "human_k", "human_lambda", "p_true_k", "n_observed", "accurate")
+PROVENANCE_COLUMNS = ("extra", "commit", "host", "finished_at")
+
+
+def columns(kind: str) -> tuple[str, ...]:
+    """The fixed header of a runs CSV holding runs of ``kind``."""
+    belief = BELIEF_COLUMNS if kind == "belief" else ()
+    return SPEC_COLUMNS + RESULT_COLUMNS + belief + PROVENANCE_COLUMNS
+
+
+def _fmt(x: Any) -> str:
+    return "" if x is None else str(x)
+
+
+def _base_row(spec: RunSpec) -> dict[str, Any]:
+    return {
+        "run_id": spec.run_id,
+        "status": "ok",
+        "error": "",
+        "kind": spec.kind,
+        "scenario": Path(spec.scenario_file).stem,
+        "scenario_file": spec.scenario_file,
+        "n_humans": spec.n_humans,
+        "planner": spec.planner,
+        "planner_name": spec.planner_name,
+        "planner_kwargs": json.dumps(dict(spec.planner_kwargs), sort_keys=True),
+        "seed": spec.seed,
+        "yielding": spec.yielding,
+        "budget_seconds": _fmt(spec.budget_seconds),
+        "budget_rollouts": _fmt(spec.budget_rollouts),
+        "budget_t": _fmt(spec.budget_t),
+        "max_time": spec.max_time,
+        "commit": code_commit(),
+        "host": platform.node(),
+    }
+
+
+#: Called in the worker with a run's spec and result (its trace recorded); see execute.
+TraceSink = Callable[[RunSpec, RunResult], None]
+
+
+def spec_planner(spec: RunSpec, scenario: Scenario) -> Planner:
+    """The planner of ``spec`` on ``scenario``'s grid, with the spec's kwargs and budget."""
+    grid = grid_config_for(scenario)
+    return make_planner(spec.planner_name, spec.seed, grid=grid, **spec.planner_kw())
+
+
+def _lane_change(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]:
+    scenario = load_scenario(spec.scenario_file)
+    planner = spec_planner(spec, scenario)
+    cfg = EpisodeConfig(max_time=spec.max_time, yielding=spec.yielding, trace=sink is not None)
+    result = run(scenario, planner, spec.planner, spec.seed, cfg)
+    if sink is not None:
+        sink(spec, result)
+    return result.row()
+
+
+def _belief(spec: RunSpec) -> dict[str, Any]:
+    scenario = load_scenario(spec.scenario_file)
+    planner = spec_planner(spec, scenario)
+    tables = getattr(planner, "tables", None)
+    if tables is None or not hasattr(planner, "belief_k"):
+        raise TypeError(f"planner {spec.planner_name!r} has no ql-k tables and beliefs")
+    probe = BeliefRecorder(planner)
+    drivers = qlk_drivers(tables, spec.human_k, spec.human_lambda)
+    cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)
+    row = run(scenario, probe, spec.planner, spec.seed, cfg, make_drivers=drivers).row()
+    ids = scenario.human_ids
+    p_true = [probe.final_belief(v).get(k, 0.0) for v, k in zip(ids, spec.human_k, strict=True)]
+    row.update(
+        human_ids=";".join(ids),
+        human_k=";".join(str(k) for k in spec.human_k),
+        human_lambda=";".join(f"{lam:g}" for lam in spec.human_lambda),
+        p_true_k=";".join(f"{p:.6f}" for p in p_true),
+        n_observed=";".join(str(probe.observed.get(v, 0)) for v in ids),
+        accurate=";".join(str(int(p > 0.5)) for p in p_true),
+    )
+    return row
+
+
+def error_row(spec: RunSpec, message: str) -> dict[str, Any]:
+    """The CSV row of a run that failed outside ``execute`` (e.g. its worker died)."""
+    row = _base_row(spec)
+    row.update(status="error", error=message, finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
+    return {c: row.get(c, "") for c in columns(spec.kind)}
+
+
+def execute(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]:
+    """Run ``spec`` in this process and return its CSV row (status ok or error).
+
+    ``sink`` (lane-change runs): the episode records its trace and ``sink(spec, result)``
+    gets it before the row is returned; the row is the same as without.
+    """
+    row = _base_row(spec)
+    try:
+        result = _belief(spec) if spec.kind == "belief" else _lane_change(spec, sink)
+    except Exception as exc:  # a failing run is recorded; the sweep goes on
+        last = traceback.extract_tb(exc.__traceback__)[-1]
+        where = f"{Path(last.filename).name}:{last.lineno}"
+        row.update(status="error", error=f"{type(exc).__name__}: {exc} (at {where})")
+        result = {}
+    known = set(columns(spec.kind))
+    extra = {k: v for k, v in result.items() if k not in known and k not in row}
+    row.update({k: v for k, v in result.items() if k in known and k not in row})
+    row["extra"] = json.dumps(extra, sort_keys=True, default=str) if extra else ""
+    row["finished_at"] = time.strftime("%Y-%m-%dT%H:%M:%S")
+    return {c: row.get(c, "") for c in columns(spec.kind)}

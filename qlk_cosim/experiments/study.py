@@ -1,0 +1,274 @@
+"""The ``sweep``, ``anytime``, ``belief`` and ``report`` subcommands of ``qlk-cosim``.
+
+Each protocol command validates its YAML (exit 2 naming file and field on a bad
+value), runs the missing runs in worker processes (appending to the runs CSV at once),
+then writes its tables from the rows of this config. Exit codes: 0 done (even with
+error rows: they are recorded), 1 the worker pool broke, 2 bad input, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from qlk_cosim.experiments.outputs import OutputError, check_dir, check_file
+from qlk_cosim.experiments.report import read_runs, write_report
+from qlk_cosim.experiments.runs import RunSpec, execute
+from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
+from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Runner, SweepOutcome, run_specs
+from qlk_cosim.experiments.sweep_config import ConfigError, load_belief, load_sweep
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+KEPT = "every run finished before is kept; fix it and run the same command again to resume"
+
+
+def _err(msg: str) -> None:
+    print(f"qlk-cosim: error: {msg}", file=sys.stderr)
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="YAML file (see configs/README.md)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: config, else cores)"
+    )
+    p.add_argument(
+        "--out", default=None, help="output folder for runs CSV and tables (default: config out)"
+    )
+    p.add_argument(
+        "--retry-errors", action="store_true", help="run again the runs recorded as errors"
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--run-timeout",
+        type=float,
+        default=RUN_TIMEOUT,
+        help=f"wall-clock limit per run (s, default {RUN_TIMEOUT:g}; 0 = none): "
+        "a longer run is stopped and recorded as an error",
+    )
+    p.add_argument(
+        "--planners",
+        metavar="LABEL[,LABEL...]",
+        default=None,
+        help="run only these planner columns of the config (the same run ids; the tables "
+        "still cover every column)",
+    )
+    p.add_argument(
+        "--rerun-before",
+        metavar="COMMIT",
+        default=None,
+        help="run again the rows of this config made by code older than COMMIT (their "
+        "commit is not COMMIT or a descendant of it, or is unknown or +dirty); they are "
+        "kept in <runs file>.superseded-<n>",
+    )
+
+
+def _plots_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--plots",
+        type=int,
+        default=None,
+        metavar="N",
+        help="save the picture of the first N runs of each cell and of every run that "
+        "collided or timed out in <out>/plots/ (default: the config's plots, else 0 = none)",
+    )
+
+
+def add_study_parsers(sub: Any) -> None:
+    """Register the subcommands on the ``qlk-cosim`` subparsers object."""
+    s = sub.add_parser(
+        "sweep",
+        help="run a lane-change sweep (Table II) from a YAML config and write table2.*",
+        description="Run scenarios x planners x budgets x seeds (configs/table2.yaml is the "
+        "paper's Table II protocol). Resumable: runs already in the runs CSV are skipped. "
+        "Writes <out>/<runs_file> and <out>/table2.{csv,md,png}.",
+    )
+    _common(s)
+    _plots_flag(s)
+    s.set_defaults(handler=_sweep, report_kind="table2", loader=load_sweep)
+    a = sub.add_parser(
+        "anytime",
+        help="run the anytime sweep (metrics against the budget) and write anytime.*",
+        description="Like sweep, with a list of budgets; writes <out>/anytime.{csv,md,png}.",
+    )
+    _common(a)
+    _plots_flag(a)
+    a.set_defaults(handler=_sweep, report_kind="anytime", loader=load_sweep)
+    b = sub.add_parser(
+        "belief",
+        help="run the belief-accuracy study (Table I) and write table1.*",
+        description="ql-k driven humans of every k combination, lambda drawn per run; "
+        "writes <out>/<runs_file> and <out>/table1.{csv,md}.",
+    )
+    _common(b)
+    b.set_defaults(handler=_sweep, report_kind="table1", loader=load_belief)
+    r = sub.add_parser(
+        "report",
+        help="rebuild the tables from a runs CSV",
+        description="Rebuild Table II (lane-change runs), the anytime curve or Table I "
+        "(belief runs) from every row of RUNS.csv.",
+    )
+    r.add_argument("runs", help="a runs CSV written by sweep, anytime or belief")
+    r.add_argument("--out", default=None, help="output folder (default: the CSV's folder)")
+    r.add_argument(
+        "--kind",
+        choices=("auto", "table2", "anytime", "table1"),
+        default="auto",
+        help="which table (auto: table1 for belief runs, else table2)",
+    )
+    r.add_argument(
+        "--paired",
+        metavar="COLUMN",
+        default=None,
+        help="Table II: compare every column's time to merge with COLUMN's on the seeds "
+        "both merged, and again with timeouts counted as the episode limit (default: each "
+        "X with its X-nosafety ablation, where there is one)",
+    )
+    r.set_defaults(handler=_report)
+
+
+def warm_cache(specs: list[RunSpec]) -> None:
+    """Build or load the Q tables of every scenario's grid once, before the workers start
+    (no two workers build the same tables)."""
+    files = sorted({s.scenario_file for s in specs if s.planner_name.startswith("qlk")})
+    if not files:
+        return
+    from planner.levelk import load_or_build
+    from qlk_cosim.sim.geometry import grid_config_for
+    from qlk_cosim.sim.scenario import load_scenario
+
+    for grid in dict.fromkeys(grid_config_for(load_scenario(f)) for f in files):
+        load_or_build(grid)
+
+
+def _summary(o: SweepOutcome, runs: Path) -> str:
+    old = f", {o.superseded} rows of older code kept in {o.superseded_to}" if o.superseded else ""
+    return (
+        f"{o.total} runs: {o.skipped} already done, {o.done} run now ({o.errors} errors, "
+        f"{o.crashed} of them crashed workers){old}"
+        f"; rows in {runs}"
+    )
+
+
+def only_planners(specs: list[RunSpec], labels: str, path: Path) -> list[RunSpec]:
+    """The specs of the planner columns ``labels`` (comma-separated); ConfigError naming
+    ``path`` for a label the config does not have."""
+    want = [x.strip() for x in labels.split(",") if x.strip()]
+    have = list(dict.fromkeys(s.planner for s in specs))
+    unknown = [x for x in want if x not in have]
+    if unknown or not want:
+        raise ConfigError(
+            f"--planners: {', '.join(map(repr, unknown)) or 'no label'} not a planner of "
+            f"{path} ({', '.join(have)})"
+        )
+    return [s for s in specs if s.planner in want]
+
+
+def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
+    """``execute``, or with ``plots`` > 0 a runner that also saves pictures."""
+    if plots <= 0:
+        return execute
+    from qlk_cosim.experiments.sweep_pictures import EpisodePlots, first_per_cell, plots_folder
+
+    folder = plots_folder(runs)
+    print(
+        f"pictures of the first {plots} runs per cell and of failed runs -> {folder}",
+        file=sys.stderr,
+    )
+    return EpisodePlots(str(folder), first_per_cell(specs, plots))
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    try:
+        cfg = args.loader(args.config)
+        every = cfg.specs()
+        specs = only_planners(every, args.planners, cfg.path) if args.planners else every
+        stale: Stale | None = None
+        if args.rerun_before:
+            stale = stale_since(resolve(args.rerun_before), {s.run_id for s in specs})
+    except (ConfigError, CommitError) as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+    if args.workers is not None and args.workers < 1:
+        _err("--workers must be >= 1")
+        return EXIT_USAGE
+    plots = getattr(args, "plots", None)
+    if plots is not None and plots < 0:
+        _err(f"--plots must be >= 0, got {plots}")
+        return EXIT_USAGE
+    plots = getattr(cfg, "plots", 0) if plots is None else plots
+    if not math.isfinite(args.run_timeout) or args.run_timeout < 0:
+        _err(f"--run-timeout must be a number of seconds >= 0, got {args.run_timeout}")
+        return EXIT_USAGE
+    out = Path(args.out) if args.out else cfg.out
+    runs = out / cfg.runs_file
+    workers = args.workers or cfg.workers
+    try:
+        check_dir(out, "--out" if args.out else f"{cfg.path}: out")
+        check_file(runs, "runs file")
+    except OutputError as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+    runner = _runner(specs, runs, plots)
+    print(f"{cfg.path}: {len(specs)} runs, {workers} workers -> {runs}", file=sys.stderr)
+    warm_cache(specs)
+    try:
+        outcome = run_specs(
+            specs,
+            runs,
+            workers,
+            retry_errors=args.retry_errors,
+            progress=not args.no_progress,
+            desc=cfg.name,
+            runner=runner,
+            run_timeout=args.run_timeout or None,
+            stale=stale,
+        )
+    except ValueError as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+    except OSError as exc:
+        _err(f"cannot write {exc.filename or runs}: {exc.strerror or exc}; {KEPT}")
+        return EXIT_USAGE
+    print(_summary(outcome, runs), file=sys.stderr)
+    if outcome.interrupted:
+        _err("interrupted; finished runs are kept, run the same command again to resume")
+        return EXIT_INTERRUPTED
+    ids = {s.run_id for s in every}
+    rows = [r for r in read_runs(runs) if r["run_id"] in ids]
+    try:
+        paths = write_report(rows, out, args.report_kind)
+    except OSError as exc:
+        _err(f"cannot write the tables to {out}: {exc.strerror or exc}; the runs are in {runs}")
+        return EXIT_USAGE
+    for path in paths:
+        print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    path = Path(args.runs)
+    if not path.is_file():
+        _err(f"{path}: file not found")
+        return EXIT_USAGE
+    out = Path(args.out) if args.out else path.parent
+    try:
+        check_dir(out, "--out")
+        rows = read_runs(path)
+        paths = write_report(rows, out, args.kind, args.paired)
+    except OutputError as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+    except (ValueError, KeyError) as exc:
+        msg = str(exc)
+        _err(msg if msg.startswith(f"{path}:") else f"{path}: {msg}")
+        return EXIT_USAGE
+    except OSError as exc:
+        _err(f"cannot write the tables to {out}: {exc.strerror or exc}")
+        return EXIT_USAGE
+    for p in paths:
+        print(f"wrote {p}", file=sys.stderr)
+    return 0

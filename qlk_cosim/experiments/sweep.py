@@ -1,0 +1,323 @@
+"""Run many specs in worker processes; append each finished row to runs.csv at once.
+
+- Workers: a spawn-context process pool (libsumo allows one simulation per process;
+  each worker runs its episodes one after the other). Workers ignore SIGINT; the
+  parent handles Ctrl-C (and SIGTERM), keeps every row already written and stops the
+  workers.
+- Resumable: rows are keyed by ``run_id``; specs whose id is already in runs.csv are
+  skipped (error rows too, unless ``retry_errors``).
+- A failing run is a row with ``status=error``. A worker that dies (a crash inside
+  SUMO) breaks the pool: the runs that were in flight are then re-run one by one, each
+  in a fresh worker; the one whose worker dies again is recorded as an error row, the
+  others keep their real rows, and the sweep goes on with a new pool.
+- Workers exit when the parent dies (even by kill -9): a parent-death signal on Linux
+  and a thread polling ``os.getppid()``; the resource tracker then exits too.
+- A run longer than ``run_timeout`` (s) is stopped by SIGALRM in its worker and recorded
+  as an error row; a worker that does not stop is killed after ``kill_grace`` s more.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import TimeoutError as FuturesTimeout
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, replace
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from qlk_cosim.experiments.runs import RunSpec, columns, error_row, execute
+from qlk_cosim.experiments.runsfile import RunsFile
+from qlk_cosim.experiments.supersede import Stale
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """Counts of one sweep invocation."""
+
+    total: int
+    skipped: int  # already in runs.csv
+    done: int  # finished now (ok or error)
+    errors: int  # of those, status=error
+    interrupted: bool = False
+    crashed: int = 0  # runs whose worker process died (recorded as error rows)
+    superseded: int = 0  # rows of older code moved out to be run again (``stale``)
+    superseded_to: Path | None = None  # where those rows were kept
+
+
+#: How often a worker checks that its parent is alive (s).
+PARENT_POLL = 0.5
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to SIGKILL this process when its parent dies (no-op elsewhere)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):
+        pass
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL)
+    os._exit(1)
+
+
+def _init_worker(parent: int) -> None:
+    """Worker initializer: ignore Ctrl-C (the parent handles it); exit when the parent dies.
+
+    The kernel's parent-death signal covers hangs inside C code; the polling thread covers
+    other platforms and a parent that died before the signal was armed.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    if os.getppid() != parent:
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _raise_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Cancel pending runs and end the pool's own worker processes (by their pids)."""
+    procs = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=5)
+
+
+def pending(specs: Iterable[RunSpec], done_ids: set[str]) -> list[RunSpec]:
+    """Specs not yet in runs.csv, in order, without duplicates."""
+    seen: set[str] = set()
+    out = []
+    for s in specs:
+        rid = s.run_id
+        if rid not in done_ids and rid not in seen:
+            seen.add(rid)
+            out.append(s)
+    return out
+
+
+Runner = Callable[[RunSpec], dict[str, Any]]
+
+#: Error message of a run whose worker process died.
+CRASH_MESSAGE = "worker process died during this run (a crash inside SUMO?)"
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_init_worker,
+        initargs=(os.getpid(),),
+    )
+
+
+#: Default per-run wall-clock limit (s); a longer run becomes an error row.
+RUN_TIMEOUT = 1800.0
+#: Time (s) past the limit after which a worker that did not stop is killed.
+KILL_GRACE = 30.0
+
+
+class RunTimeout(BaseException):
+    """A run exceeded its wall-clock limit (raised in the worker by SIGALRM).
+
+    Not an Exception, so ``execute`` lets it through (SUMO is closed on the way out).
+    """
+
+
+def timeout_message(seconds: float) -> str:
+    return f"run exceeded the wall-clock limit of {seconds:g} s (--run-timeout)"
+
+
+def _hung_message(seconds: float) -> str:
+    return f"run still going after {seconds:g} s, past --run-timeout; its worker was killed"
+
+
+def _on_alarm(signum: int, frame: object) -> None:
+    raise RunTimeout
+
+
+def _limited(runner: Runner, seconds: float, spec: RunSpec) -> dict[str, Any]:
+    """Run ``runner(spec)`` in a worker with a SIGALRM after ``seconds``: an error row then."""
+    old = signal.signal(signal.SIGALRM, _on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        return runner(spec)
+    except RunTimeout:
+        return error_row(spec, timeout_message(seconds))
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def _run_alone(spec: RunSpec, runner: Runner, hard_limit: float | None) -> dict[str, Any]:
+    """Run one spec in a fresh single worker; a dying or hung worker gives an error row."""
+    pool = _new_pool(1)
+    try:
+        return pool.submit(runner, spec).result(timeout=hard_limit)
+    except BrokenProcessPool:
+        return error_row(spec, CRASH_MESSAGE)
+    except FuturesTimeout:
+        return error_row(spec, _hung_message(hard_limit or 0.0))
+    finally:
+        _stop_workers(pool)
+
+
+def _next_deadline(
+    started: Mapping[Future, float], in_flight: Mapping[Future, RunSpec], hard: float | None
+) -> float | None:
+    """Seconds until the first run in flight passes ``hard`` (None: no limit)."""
+    if hard is None or not in_flight:
+        return None
+    return max(0.0, min(started[f] for f in in_flight) + hard - time.monotonic())
+
+
+def _overdue(
+    started: Mapping[Future, float], in_flight: Mapping[Future, RunSpec], hard: float | None
+) -> list[Future]:
+    if hard is None:
+        return []
+    now = time.monotonic()
+    return [f for f in in_flight if now - started[f] >= hard and not f.done()]
+
+
+def run_specs(
+    specs: Sequence[RunSpec],
+    runs_path: str | Path,
+    workers: int,
+    retry_errors: bool = False,
+    progress: bool = True,
+    desc: str = "runs",
+    runner: Runner = execute,
+    run_timeout: float | None = RUN_TIMEOUT,
+    kill_grace: float = KILL_GRACE,
+    stale: Stale | None = None,
+) -> SweepOutcome:
+    """Run the specs missing from ``runs_path`` on ``workers`` processes (see module doc).
+
+    ``runner`` executes one spec in a worker (a picklable top-level function). A run
+    longer than ``run_timeout`` s (None: no limit) is stopped in its worker and recorded
+    as an error row; if its worker does not stop within ``kill_grace`` s more, the pool
+    is killed, the run recorded as an error and the other runs in flight done again.
+    ``stale`` picks, from the file's rows, run ids to move out and run again
+    (:meth:`RunsFile.supersede`).
+    """
+    if not specs:
+        return SweepOutcome(0, 0, 0, 0)
+    kinds = {s.kind for s in specs}
+    if len(kinds) != 1:
+        raise ValueError(f"one kind of run per runs file, got {sorted(kinds)}")
+    with RunsFile(runs_path, columns(kinds.pop())) as runs:
+        if run_timeout is not None:
+            runner = partial(_limited, runner, run_timeout)
+        hard = None if run_timeout is None else run_timeout + kill_grace
+        old = stale(runs.rows()) if stale is not None else set()
+        kept = runs.supersede(old)
+        out = _run_locked(specs, runs, workers, retry_errors, progress, desc, runner, hard)
+        return replace(out, superseded=len(old), superseded_to=kept)
+
+
+def _run_locked(
+    specs: Sequence[RunSpec],
+    runs: RunsFile,
+    workers: int,
+    retry_errors: bool,
+    progress: bool,
+    desc: str,
+    runner: Runner,
+    hard_limit: float | None,
+) -> SweepOutcome:
+    """run_specs on an open, locked runs file; ``hard_limit`` (s) kills a hung worker."""
+    todo = pending(specs, runs.finished_ids(include_errors=not retry_errors))
+    unique = len({s.run_id for s in specs})
+    skipped = unique - len(todo)
+    done = errors = crashed = 0
+    interrupted = clean = False
+    bar = tqdm(total=len(todo), desc=desc, unit="run", disable=not progress, file=sys.stderr)
+
+    def record(row: Mapping[str, Any]) -> None:
+        nonlocal done, errors, crashed
+        runs.append(row)
+        done += 1
+        errors += row["status"] != "ok"
+        crashed += row["error"] == CRASH_MESSAGE
+        bar.update(1)
+        bar.set_postfix(errors=errors)
+
+    # SIGTERM (kill) stops a sweep like Ctrl-C; a background job may have SIGINT ignored.
+    old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
+    n_workers = max(1, min(workers, len(todo) or 1))
+    queue = deque(todo)
+    in_flight: dict[Future, RunSpec] = {}
+    started: dict[Future, float] = {}
+    pool = _new_pool(n_workers)
+    try:
+        while queue or in_flight:
+            broken = False
+            while queue and len(in_flight) < n_workers:
+                spec = queue.popleft()
+                try:
+                    fut = pool.submit(runner, spec)
+                    in_flight[fut], started[fut] = spec, time.monotonic()
+                except BrokenProcessPool:  # a worker died since the last wait
+                    queue.appendleft(spec)
+                    broken = True
+                    break
+            if not broken:
+                timeout = _next_deadline(started, in_flight, hard_limit)
+                finished, _ = wait(in_flight, timeout=timeout, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    try:
+                        row = fut.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        continue
+                    del in_flight[fut], started[fut]
+                    record(row)
+            hung = [] if broken else _overdue(started, in_flight, hard_limit)
+            if hung:
+                for fut in hung:
+                    record(error_row(in_flight.pop(fut), _hung_message(hard_limit or 0.0)))
+                queue.extendleft(reversed(list(in_flight.values())))  # done again
+                in_flight.clear()
+                _stop_workers(pool)
+                pool = _new_pool(n_workers)
+            if broken:
+                suspects = list(in_flight.values())
+                in_flight.clear()
+                _stop_workers(pool)
+                for spec in suspects:
+                    record(_run_alone(spec, runner, hard_limit))
+                pool = _new_pool(n_workers)
+        clean = True
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        bar.close()
+        if clean:
+            pool.shutdown(wait=True)
+        else:  # interrupted, or a row could not be written: stop at once
+            _stop_workers(pool)
+    return SweepOutcome(len(todo) + skipped, skipped, done, errors, interrupted, crashed=crashed)

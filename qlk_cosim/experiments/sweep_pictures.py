@@ -1,0 +1,84 @@
+"""Pictures of a sweep's episodes: the first N runs of each cell and every failed run.
+
+With a sweep's ``plots: N`` (or ``--plots N``), the worker runner is an
+:class:`EpisodePlots`: it runs the spec like ``runs.execute`` with the trace recorded
+and, for a run among the first N of its cell (scenario x planner label x budget, in
+the sweep's order: by seed) or one that collided or timed out, writes
+``<folder>/<run_id>.csv`` (its trace) and ``<folder>/<run_id>.png`` (its picture).
+The runs CSV rows are the same as without plots; a picture that fails to draw is a
+warning on stderr, never an error row. With plots off the sweep uses ``execute`` and
+records no trace.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from qlk_cosim.experiments.records import write_rows
+from qlk_cosim.experiments.runs import RunSpec, execute
+from qlk_cosim.sim.episode import RunResult
+
+#: Outcomes whose runs always get a picture when plots are on.
+FAILURES = ("collision", "timeout")
+
+
+def cell_key(spec: RunSpec) -> tuple[Any, ...]:
+    """The table cell of a run: scenario, planner label, budget."""
+    return (spec.scenario_file, spec.planner, spec.budget_seconds, spec.budget_rollouts)
+
+
+def first_per_cell(specs: Sequence[RunSpec], n: int) -> frozenset[str]:
+    """Run ids of the first ``n`` specs of each cell, in the order given."""
+    taken: dict[tuple[Any, ...], int] = defaultdict(int)
+    ids = set()
+    for s in specs:
+        key = cell_key(s)
+        if taken[key] < n:
+            taken[key] += 1
+            ids.add(s.run_id)
+    return frozenset(ids)
+
+
+def budget_label(spec: RunSpec) -> str:
+    """The budget of a run for a picture's title ("" when the planner takes none)."""
+    if spec.budget_rollouts is not None:
+        return f"{spec.budget_rollouts} rollouts"
+    return "" if spec.budget_seconds is None else f"{spec.budget_seconds:g} s"
+
+
+@dataclass(frozen=True)
+class EpisodePlots:
+    """A picklable sweep runner that also saves traces and pictures (see module doc)."""
+
+    folder: str
+    first: frozenset[str]
+
+    def __call__(self, spec: RunSpec) -> dict[str, Any]:
+        return execute(spec, sink=self.save)
+
+    def wanted(self, spec: RunSpec, outcome: str) -> bool:
+        return spec.run_id in self.first or outcome in FAILURES
+
+    def save(self, spec: RunSpec, result: RunResult) -> None:
+        """Write the trace and picture of the run if it is wanted."""
+        if not self.wanted(spec, result.episode.outcome):
+            return
+        from qlk_cosim.plots.episode import save_episode_plot, trace_from_rows
+
+        base = Path(self.folder) / spec.run_id
+        try:
+            rows = result.trace_rows(budget=budget_label(spec), run_id=spec.run_id)
+            write_rows(base.with_suffix(".csv"), rows)
+            save_episode_plot(trace_from_rows(rows, str(base.with_suffix(".csv"))), f"{base}.png")
+        except Exception as exc:  # a picture never costs the run its row
+            print(f"qlk-cosim: warning: {spec.run_id}: no picture ({exc})", file=sys.stderr)
+
+
+def plots_folder(runs_path: str | Path) -> Path:
+    """Where a sweep's pictures go: ``plots/`` next to its runs CSV."""
+    return Path(runs_path).parent / "plots"

@@ -1,0 +1,1 @@
+"""NNMPC's training data from SUMO and the training command."""

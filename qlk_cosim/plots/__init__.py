@@ -1,0 +1,1 @@
+"""Pictures: an episode's figure and the level-disagreement map (matplotlib)."""

@@ -1,0 +1,62 @@
+"""sumo-gui view of an episode: real-time playback, a viewport on the merge, a screenshot.
+
+Only used with ``--gui`` (traci backend); nothing here changes what the episode does.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from qlk_cosim.sim.scenario import Scenario
+
+VIEW = "View #0"
+
+
+@dataclass(frozen=True)
+class GuiOptions:
+    """delay_ms: sumo-gui's delay per 0.1 s step (100 = real time); zoom in percent;
+    screenshot: image path written at the end of the episode (png, svg, ...)."""
+
+    delay_ms: float = 100.0
+    zoom: float = 600.0
+    screenshot: Path | None = None
+
+
+def gui_display_error(env: Mapping[str, str] | None = None) -> str:
+    """Why sumo-gui cannot open a window here ('' if a display is set)."""
+    env = os.environ if env is None else env
+    if env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"):
+        return ""
+    return "no display (DISPLAY is not set); run the command under `xvfb-run -a`"
+
+
+def sumo_gui_args(opts: GuiOptions) -> list[str]:
+    """Extra sumo-gui command-line options."""
+    return ["--delay", str(opts.delay_ms)]
+
+
+def frame_merge_area(conn: Any, scenario: Scenario, opts: GuiOptions) -> None:
+    """Centre the view between the ego's start and the obstacles, zoomed in."""
+    lane = scenario.lane_id(scenario.ego_lane)
+    length = conn.lane.getLength(lane)
+    x, y = conn.simulation.convert2D(scenario.edge_id, min(150.0, length / 2), 0)
+    conn.gui.setOffset(VIEW, x, y)
+    conn.gui.setZoom(VIEW, opts.zoom)
+
+
+def take_screenshot(conn: Any, scenario: Scenario, opts: GuiOptions) -> None:
+    """Centre on the ego (if still there) and save the view; sumo-gui writes it at the
+    next rendered step, so one more step is simulated after the episode has ended."""
+    if opts.screenshot is None:
+        return
+    path = Path(opts.screenshot).resolve()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if scenario.ego_id in conn.vehicle.getIDList():
+        x, y = conn.vehicle.getPosition(scenario.ego_id)
+        conn.gui.setOffset(VIEW, x, y)
+    conn.gui.screenshot(VIEW, str(path))
+    conn.simulationStep()

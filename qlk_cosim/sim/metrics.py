@@ -1,0 +1,103 @@
+"""Episode metrics as small pure functions over per-step observations (m, m/s, s).
+
+Geometry comes from the scenario: ``lane_width`` (m) is the width of both lanes, so the
+target-lane centre is ``lane_width`` to the left of the ego-lane centre; vehicle widths
+are in the observations.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from planner.grid import GridConfig
+from qlk_cosim.sim.mapping import Observation
+
+#: Merged = the ego's centre within this distance (m) of the target-lane centre (the
+#: grid model's own merge tolerance).
+MERGE_TOL: float = GridConfig.merge_tol
+
+
+@dataclass(frozen=True)
+class MetricsConfig:
+    """Thresholds: merge tolerance (m), timeout distance (m) and standstill time (s)."""
+
+    merge_tol: float = MERGE_TOL
+    timeout_distance: float = 10.0
+    timeout_stopped: float = 15.0
+    stopped_speed: float = 0.1
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One collision involving the ego: the other vehicle and SUMO's type."""
+
+    time: float
+    other: str
+    kind: str  # "rear-end" | "side" | SUMO's raw type
+    ego_is_collider: bool
+
+
+def merged(obs: Observation, lane_width: float, cfg: MetricsConfig) -> bool:
+    """The ego's centre is within merge_tol laterally of the target-lane centre."""
+    return abs(obs.ego.lat - lane_width) <= cfg.merge_tol
+
+
+def in_ego_lane(obs: Observation, lane_width: float) -> bool:
+    """The ego's centre has not crossed the lane boundary (offset below lane_width / 2)."""
+    return obs.ego.lat < lane_width / 2
+
+
+def _kind(raw: str) -> str:
+    return {"collision": "rear-end", "frontal": "rear-end", "side": "side"}.get(raw, raw)
+
+
+def ego_contacts(time: float, collisions: Iterable[object], ego_id: str) -> tuple[Contact, ...]:
+    """Contacts of the ego among SUMO's ``simulation.getCollisions()`` (collider or victim)."""
+    out = []
+    for c in collisions:
+        collider, victim = c.collider, c.victim
+        if ego_id in (collider, victim):
+            out.append(
+                Contact(
+                    time=time,
+                    other=victim if collider == ego_id else collider,
+                    kind=_kind(c.type),
+                    ego_is_collider=collider == ego_id,
+                )
+            )
+    return tuple(out)
+
+
+def min_gap(obs: Observation) -> float:
+    """Smallest longitudinal bumper gap (m) between the ego and any vehicle whose body
+    overlaps it laterally (|Δlat| < half the sum of their widths); inf if none."""
+    ego = obs.ego
+    best = math.inf
+    for o in (*obs.humans, *obs.obstacles):
+        if abs(o.lat - ego.lat) >= (o.width + ego.width) / 2:
+            continue
+        gap = o.s - o.length - ego.s if o.s >= ego.s else ego.s - ego.length - o.s
+        best = min(best, max(gap, 0.0))
+    return best
+
+
+def timed_out_near_obstacle(
+    obs: Observation, obstacle_d: float | None, lane_width: float, cfg: MetricsConfig
+) -> bool:
+    """Within timeout_distance of the obstacle without having merged."""
+    return (
+        obstacle_d is not None
+        and obstacle_d <= cfg.timeout_distance
+        and not merged(obs, lane_width, cfg)
+    )
+
+
+def stopped_time(
+    prev: float, obs: Observation, step: float, lane_width: float, cfg: MetricsConfig
+) -> float:
+    """Updated time (s) the ego has been standing still in the ego lane."""
+    if obs.ego.speed < cfg.stopped_speed and in_ego_lane(obs, lane_width):
+        return prev + step
+    return 0.0

@@ -1,0 +1,402 @@
+"""The planner protocol the episode loop drives, scripted planners, and the name registry.
+
+A planner has ``reset()`` and ``act(state: GridState) -> Decision``; ``Decision.info``
+may carry ``rollouts`` (int), ``planner_time`` (s) and ``beliefs`` ({human id: {k: p}}).
+A planner whose ``controls_ego`` is False leaves the ego to SUMO's own models and has
+``setup(conn, ego)`` and ``before_step(conn, ego, speed)`` (see
+:class:`SumoLaneChangePlanner`).
+Planners are created by name with ``make_planner(name, seed, grid=..., **kw)``; ``grid``
+is the scenario's grid config (``qlk_cosim.sim.geometry.grid_config_for``), and the episode
+refuses a planner whose grid (``planner_grid``) differs from the scenario's.
+
+Every planner the episode drives takes the option ``safety`` (default true, issue 9):
+false switches off the controller's safety layer for its episodes
+(``qlk_cosim.sim.safety``), the grid's collision margin (``GridConfig.collision_margin``
+= 0) and, for the ql-k planners, the search's chance constraint (``MctsConfig.delta``
+= None): the planner as it was before issue 9, for an ablation column. The same planners
+take ``collision_margin`` (m, default the grid's 1 m): the grid's margin alone, with the
+layer and the chance constraint left as they are, to measure what each part costs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Any, ClassVar, Protocol
+
+from planner.agent import Decision
+from planner.grid import EgoAction, GridConfig, GridState
+
+__all__ = ["Decision", "Planner", "make_planner", "planner_grid", "planner_names"]
+
+
+class Planner(Protocol):
+    def reset(self) -> None: ...
+
+    def act(self, state: GridState) -> Decision: ...
+
+
+def _speed_action(v: int, cruise: int) -> EgoAction:
+    if v < cruise:
+        return EgoAction.ACCEL
+    if v > cruise:
+        return EgoAction.DECEL
+    return EgoAction.KEEP
+
+
+@dataclass
+class KeepLanePlanner:
+    """Drives straight at ``cruise`` m/s and never changes lane."""
+
+    cruise: int = 5
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, state: GridState) -> Decision:
+        return Decision(_speed_action(state.ego_v, self.cruise))
+
+
+@dataclass
+class AlwaysMergePlanner:
+    """Requests the lane change as soon as the ego moves (a standing car cannot move
+    sideways) and until it is committed, then holds ``cruise`` m/s."""
+
+    cruise: int = 5
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, state: GridState) -> Decision:
+        if state.ego_lat <= 1 and state.ego_v > 0:  # not past the nudge yet
+            return Decision(EgoAction.LANE_CHANGE)
+        return Decision(_speed_action(state.ego_v, self.cruise))
+
+
+@dataclass
+class GapMergePlanner:
+    """Scripted placeholder: cruise, indicate, change lane when the target lane is free.
+
+    Free means no target-lane human whose front bumper is within [-rear_gap, front_gap]
+    m of the ego's front bumper. Slows down when the obstacle is near and no gap is free.
+    Lateral actions only while moving (a standing car cannot move sideways).
+    """
+
+    cruise: int = 5
+    rear_gap: int = 10
+    front_gap: int = 8
+    brake_distance: int = 25
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, state: GridState) -> Decision:
+        blocked = any(h.lane == 1 and -self.rear_gap <= h.x <= self.front_gap for h in state.humans)
+        moving = state.ego_v > 0
+        if state.ego_lat == 0 and moving:
+            return Decision(EgoAction.INDICATE)
+        if not blocked and state.ego_lat <= 1 and moving:
+            return Decision(EgoAction.LANE_CHANGE)
+        if blocked and state.obstacle_d <= self.brake_distance and state.ego_v > 1:
+            return Decision(EgoAction.DECEL)
+        return Decision(_speed_action(state.ego_v, self.cruise))
+
+
+#: SUMO's default speed mode (all safety checks on).
+SUMO_DEFAULT_SPEED_MODE = 31
+#: SUMO's default lane-change mode (strategic, cooperative, speed-gain, keep-right; safe).
+SUMO_DEFAULT_LANE_CHANGE_MODE = 0b011001010101
+
+
+def planner_grid(planner: object) -> GridConfig | None:
+    """The grid config ``planner`` plans on (its ``grid`` or ``config.grid``); None if it
+    has none (scripted planners, SUMO's own model)."""
+    grid = getattr(planner, "grid", None)
+    if grid is None:
+        grid = getattr(getattr(planner, "config", None), "grid", None)
+    return grid if isinstance(grid, GridConfig) else None
+
+
+def safety_on(planner: object) -> bool:
+    """Whether the episode runs the controller's safety layer for ``planner`` (its
+    ``safety``, default True; see the module docstring)."""
+    return bool(getattr(planner, "safety", True))
+
+
+def controls_ego(planner: object) -> bool:
+    """Whether the episode loop drives the ego for ``planner`` (``controls_ego``, default True)."""
+    return bool(getattr(planner, "controls_ego", True))
+
+
+@dataclass
+class SumoLaneChangePlanner:
+    """SUMO's own models drive the ego: what a SUMO user gets by default (``sumo-lc``).
+
+    ``controls_ego`` is False: the episode loop does not take the ego over, sends no
+    controller commands and only observes; ``act`` is called for the record and its
+    action is ignored. ``setup`` restores SUMO's default speed mode (safety checks on) and
+    lane-change mode (SL2015 strategic / speed-gain changes) and caps the ego's speed at
+    ``max_speed`` m/s (``make_planner`` passes the grid's v_max, as fast as our planners may
+    go; None keeps the vType's). SUMO leaves lane 0 for the stopped vehicle by itself
+    (speed gain), so no changeLane request is needed.
+
+    ``heading_max`` (rad; ``make_planner`` passes the grid's): the kinematic rule our
+    controller obeys, |v_lat| <= v * tan(heading_max), held for SUMO's SL2015 too by
+    ``before_step``, which sets the ego's maxSpeedLat to min(vType's, v * tan(heading_max))
+    before every simulation step. Without it SL2015 moves the ego sideways at up to 0.84
+    of its forward speed on the 50 m bend (checked from fcd). SUMO's
+    ``lcMaxSpeedLatFactor`` set at run time had no measurable effect. None: SUMO's own
+    lateral speeds.
+    """
+
+    max_speed: float | None = None
+    heading_max: float | None = None
+    controls_ego: ClassVar[bool] = False
+    _max_speed_lat: float = field(default=0.0, init=False, repr=False)
+    _tan_heading: float | None = field(default=None, init=False, repr=False)
+
+    def reset(self) -> None:
+        pass
+
+    def setup(self, conn: Any, ego: str) -> None:
+        """Hand the ego to SUMO's car-following and lane-change models."""
+        conn.vehicle.setSpeedMode(ego, SUMO_DEFAULT_SPEED_MODE)
+        conn.vehicle.setLaneChangeMode(ego, SUMO_DEFAULT_LANE_CHANGE_MODE)
+        if self.max_speed is not None:
+            conn.vehicle.setMaxSpeed(ego, self.max_speed)
+        self._max_speed_lat = conn.vehicle.getMaxSpeedLat(ego)
+        self._tan_heading = None if self.heading_max is None else math.tan(self.heading_max)
+
+    def before_step(self, conn: Any, ego: str, speed: float) -> None:
+        """Bound the ego's lateral speed (m/s) by its forward ``speed`` m/s (class doc)."""
+        if self._tan_heading is not None:
+            lat = min(self._max_speed_lat, max(speed, 0.0) * self._tan_heading)
+            conn.vehicle.setMaxSpeedLat(ego, max(lat, 1e-3))
+
+    def act(self, state: GridState) -> Decision:
+        return Decision(EgoAction.KEEP, {"rollouts": 0})
+
+
+def _cv_mpc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
+    """Conservative constant-velocity MPC (NNMPC without its learned interaction model);
+    ``kw``: MpcConfig fields.
+
+    Deterministic, so ``seed`` is ignored.
+    """
+    from planner.baselines import ConservativeMpcPlanner, MpcConfig
+
+    return ConservativeMpcPlanner(MpcConfig(grid=grid, **kw))
+
+
+def _nnmpc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
+    """NNMPC: the MPC's plans scored on the GRU predictor; ``kw``: NnMpcConfig fields.
+
+    Deterministic, so ``seed`` is ignored.
+    """
+    from planner.nnmpc.mpc import NnMpcConfig, NnMpcPlanner
+
+    return NnMpcPlanner(NnMpcConfig(grid=grid, **kw))
+
+
+def _scripted(cls: type) -> Callable[..., Planner]:
+    def factory(seed: int, grid: GridConfig, **kw: Any) -> Planner:
+        return cls(**kw)
+
+    return factory
+
+
+def _sumo_lc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
+    """SUMO's own models; the ego's speed capped at the grid's v_max unless ``max_speed``,
+    its lateral speed by the grid's heading limit unless ``heading_max``."""
+    kw.setdefault("max_speed", float(grid.v_max))
+    kw.setdefault("heading_max", float(grid.heading_max))
+    return SumoLaneChangePlanner(**kw)
+
+
+def _qlk(phi: float | None) -> Callable[..., Planner]:
+    """ql-k planner factory; ``phi=None`` keeps the default information-gain weight.
+
+    Keyword arguments: ``budget_seconds`` (s), ``budget_rollouts`` (count), and any
+    ``MctsConfig`` field (``horizon``, ``gamma``, ``c_uct``, ``phi``...).
+    """
+
+    def factory(seed: int, grid: GridConfig, **kw: Any) -> Planner:
+        from planner.agent import QlkPlanner
+
+        return QlkPlanner(_qlk_config(phi, kw, grid), seed=seed)
+
+    return factory
+
+
+def _qlk_config(phi: float | None, kw: dict[str, Any], grid: GridConfig | None = None) -> Any:
+    """The PlannerConfig of a ql-k planner on ``grid`` (default ``GridConfig()``) from
+    ``kw`` (MctsConfig and PlannerConfig fields)."""
+    from dataclasses import fields
+
+    from planner.agent import PlannerConfig
+    from planner.mcts import MctsConfig
+
+    kw = dict(kw)
+    base = PlannerConfig(grid=grid or GridConfig())
+    mcts_names = {f.name for f in fields(MctsConfig)}
+    mcts_kw = {k: kw.pop(k) for k in list(kw) if k in mcts_names}
+    if phi is not None:
+        mcts_kw["phi"] = phi
+    return replace(base, mcts=replace(base.mcts, **mcts_kw), **kw)
+
+
+def _factories() -> dict[str, Callable[..., Planner]]:
+    """Registered planner names -> ``factory(seed, **kw)``."""
+    return {
+        "qlk": _qlk(None),
+        "qlk-noig": _qlk(0.0),
+        "keep-lane": _scripted(KeepLanePlanner),
+        "always-merge": _scripted(AlwaysMergePlanner),
+        "scripted": _scripted(GapMergePlanner),
+        "cv-mpc": _cv_mpc,
+        "nnmpc": _nnmpc,
+        "sumo-lc": _sumo_lc,
+    }
+
+
+#: Planners that take the option ``safety`` (every one the episode drives).
+SAFETY_PLANNERS = ("qlk", "qlk-noig", "keep-lane", "always-merge", "scripted", "cv-mpc", "nnmpc")
+
+#: Planners that take a search budget (``budget_seconds``/``budget_rollouts``) and hold
+#: beliefs over the humans' levels.
+QLK_PLANNERS = ("qlk", "qlk-noig")
+
+
+def planner_names() -> tuple[str, ...]:
+    return tuple(sorted(_factories()))
+
+
+def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any) -> Planner:
+    """Create the planner registered as ``name`` for the grid ``grid`` (default
+    ``GridConfig()``, the 3.5 m paper road); scripted planners ignore ``seed``.
+
+    ``safety=False`` (not for ``sumo-lc``, whose safety is SUMO's): the pre-issue-9
+    planner (module docstring). Raises KeyError naming the unknown planner and the known
+    ones.
+    """
+    factories = _factories()
+    if name not in factories:
+        raise KeyError(f"planner: unknown name {name!r} (known: {', '.join(planner_names())})")
+    safety = kw.pop("safety", True)
+    grid = _safety_grid(name, grid or GridConfig(), safety, kw.pop("collision_margin", None))
+    if not safety and name in QLK_PLANNERS:
+        kw["delta"] = None
+    planner = factories[name](seed=seed, grid=grid, **kw)
+    if not safety:
+        planner.safety = False  # type: ignore[attr-defined]
+    return planner
+
+
+def _safety_grid(name: str, grid: GridConfig, safety: bool, margin: float | None) -> GridConfig:
+    """``grid`` with the collision margin that ``safety`` and ``collision_margin`` (m)
+    give planner ``name``; ValueError for an option the planner lacks, a margin together
+    with ``safety`` false, or a margin the grid refuses."""
+    if (not safety or margin is not None) and name not in SAFETY_PLANNERS:
+        option = "safety" if not safety else "collision_margin"
+        raise ValueError(f"planner {name}: option {option} is not available")
+    if margin is not None and not safety:
+        raise ValueError(f"planner {name}: collision_margin with safety false (which sets 0)")
+    if not safety:
+        return replace(grid, collision_margin=0.0)
+    return grid if margin is None else replace(grid, collision_margin=float(margin))
+
+
+def _option_classes(name: str) -> tuple[type, ...]:
+    """The dataclasses whose fields are the options of planner ``name``."""
+    if name in QLK_PLANNERS:
+        from planner.agent import PlannerConfig
+        from planner.mcts import MctsConfig
+
+        return (MctsConfig, PlannerConfig)
+    if name == "cv-mpc":
+        from planner.baselines import MpcConfig
+
+        return (MpcConfig,)
+    if name == "nnmpc":
+        from planner.nnmpc.mpc import NnMpcConfig
+
+        return (NnMpcConfig,)
+    classes = {
+        "keep-lane": KeepLanePlanner,
+        "always-merge": AlwaysMergePlanner,
+        "scripted": GapMergePlanner,
+        "sumo-lc": SumoLaneChangePlanner,
+    }
+    return (classes[name],)
+
+
+def planner_options(name: str) -> dict[str, Any]:
+    """Options of planner ``name`` settable from a config: field name -> type hint.
+
+    Nested configs (``grid``, ``mcts``) and the budget (set by ``budget``) are not options;
+    ``phi`` is fixed at 0 for ``qlk-noig``. The planners the episode drives also take
+    ``safety`` and ``collision_margin`` (the grid's, m; ``make_planner``).
+    """
+    import typing
+    from dataclasses import fields, is_dataclass
+
+    out: dict[str, Any] = {}
+    for cls in _option_classes(name):
+        hints = typing.get_type_hints(cls)
+        for f in fields(cls):
+            hint = hints[f.name]
+            if is_dataclass(hint) or f.name.startswith("budget_"):
+                continue
+            out[f.name] = hint
+    if name == "qlk-noig":
+        out.pop("phi", None)
+    if name in SAFETY_PLANNERS:
+        out["safety"] = bool
+        out["collision_margin"] = float
+    return out
+
+
+class PlannerOptionError(ValueError):
+    """A bad planner option: ``key`` (None: the combination) and ``why``."""
+
+    def __init__(self, key: str | None, why: str) -> None:
+        super().__init__(f"{key}: {why}" if key else why)
+        self.key = key
+        self.why = why
+
+
+def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
+    """Raise PlannerOptionError unless ``kw`` are valid options of planner ``name``.
+
+    Checks names and types, then builds the planner's config (not the planner: no Q
+    tables), so value ranges are checked as the planner itself checks them.
+    """
+    from qlk_cosim.sim.option_types import type_error
+
+    options = planner_options(name)
+    for key, value in kw.items():
+        if key not in options:
+            allowed = ", ".join(sorted(options)) or "none"
+            raise PlannerOptionError(key, f"not an option of {name} (options: {allowed})")
+        why = type_error(value, options[key])
+        if why:
+            raise PlannerOptionError(key, why)
+    if name in QLK_PLANNERS:
+        if kw.get("k_max", 1) < 1:
+            raise PlannerOptionError("k_max", f"must be >= 1, got {kw['k_max']!r}")
+        if any(x <= 0 for x in kw.get("lambdas", ())):
+            raise PlannerOptionError("lambdas", f"must be > 0, got {kw['lambdas']!r}")
+    if "collision_margin" in kw:
+        try:
+            _safety_grid(name, GridConfig(), kw.get("safety", True), kw["collision_margin"])
+        except ValueError as exc:
+            raise PlannerOptionError("collision_margin", str(exc)) from exc
+    kw = {k: v for k, v in kw.items() if k not in ("safety", "collision_margin")}
+    try:
+        if name in QLK_PLANNERS:
+            _qlk_config(None, kw)
+        else:
+            _option_classes(name)[0](**kw)
+    except (TypeError, ValueError) as exc:
+        raise PlannerOptionError(None, str(exc)) from exc

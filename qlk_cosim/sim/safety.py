@@ -1,0 +1,222 @@
+"""The controller's safety layer (issue 9), run every SUMO step between two decisions.
+
+Safe gaps follow the longitudinal safe distance of RSS (Shalev-Shwartz, Shammah and
+Shashua, "On a Formal Model of Safe and Scalable Self-driving Cars", 2017): a rear car
+at ``v_r`` that may accelerate at ``a`` during its reaction time ``rho`` and then brakes
+at least ``b_rear`` stays clear of a front car at ``v_f`` braking at most ``b_front`` if
+the bumper gap is at least
+
+    v_r rho + a rho^2 / 2 + (v_r + a rho)^2 / (2 b_rear) - v_f^2 / (2 b_front)   (>= 0)
+
+plus a standstill ``margin``. Two rules use it:
+
+- **Following** (every planner the episode drives): a vehicle ahead whose lane the ego's
+  body overlaps (the obstacles too) must keep the RSS gap with the ego as the rear car
+  (its reaction is the guard's own: one step plus one of margin). The guard keeps the
+  PID's acceleration if the gap still holds after it, else holds the speed, else brakes
+  at ``ego_brake``.
+- **Lane change**: while the ego crosses and its body has not yet left its own lane,
+  every target-lane vehicle must keep the RSS gap: one ahead with the ego as rear car,
+  one behind with the human as rear car (``human_reaction``, ``human_brake``), one
+  alongside always fails. On a failure the lane change is aborted: the lateral target
+  becomes the nudge offset (held if the ego is not past it yet), and the episode makes
+  the planner see the ego at the nudge at its next decision (``clamp_state``). Once the
+  body has left its lane the change is finished (going back would not help).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from planner.fields import check_fields
+from planner.grid import GridConfig, GridState
+from qlk_cosim.sim.mapping import Observation, VehicleObs
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """RSS parameters (s, m/s^2, m), from the scenarios' vTypes: the ego reacts within
+    ``ego_reaction`` (the guard acts every 0.1 s step on the state after the last one and
+    checks the gap after the coming step) and brakes at its decel, 5 m/s^2 (the
+    controller never brakes harder); a vehicle ahead brakes at most at a human's
+    emergencyDecel, 6 m/s^2 (what the fault-injected hard brake uses); a human behind is
+    counted on to brake at 4 m/s^2 (between its decel 3 and emergencyDecel 6) after 0.3 s
+    (SUMO's humans react within their 0.1 s action step; two more steps of margin).
+    ``margin`` is added to every safe gap; a lane change aborted in a decision period
+    resumes only with ``hysteresis`` more. Tuned on seeds 1000-1019 (results/README.md):
+    0.5 s / 0.2 s / 0.5 m aborted so many lane changes that merges took 30 % longer."""
+
+    ego_reaction: float = 0.1
+    ego_brake: float = 5.0
+    lead_brake_max: float = 6.0
+    human_reaction: float = 0.3
+    human_accel: float = 0.0
+    human_brake: float = 4.0
+    margin: float = 0.3
+    hysteresis: float = 0.5
+
+    def __post_init__(self) -> None:
+        check_fields(
+            "SafetyConfig",
+            {
+                "ego_reaction": self.ego_reaction >= 0,
+                "ego_brake": self.ego_brake > 0,
+                "lead_brake_max": self.lead_brake_max > 0,
+                "human_reaction": self.human_reaction >= 0,
+                "human_accel": self.human_accel >= 0,
+                "human_brake": self.human_brake > 0,
+                "margin": self.margin >= 0,
+                "hysteresis": self.hysteresis >= 0,
+            },
+        )
+
+
+def rss_gap(
+    v_rear: float, v_front: float, rho: float, accel: float, b_rear: float, b_front: float
+) -> float:
+    """RSS minimal longitudinal gap (m, >= 0) between a rear car at ``v_rear`` and a front
+    car at ``v_front`` (m/s); see the module docstring."""
+    v = v_rear + accel * rho
+    d = v_rear * rho + 0.5 * accel * rho * rho + v * v / (2 * b_rear) - v_front**2 / (2 * b_front)
+    return max(d, 0.0)
+
+
+def _overlaps_lane(lat: float, width: float, lane: int, lane_width: float) -> bool:
+    """Whether a body centred ``lat`` m from the ego-lane centre overlaps lane ``lane``."""
+    lo = (lane - 0.5) * lane_width
+    return lat + width / 2 > lo and lat - width / 2 < lo + lane_width
+
+
+def following_accel(
+    obs: Observation,
+    accel: float,
+    step: float,
+    lane_width: float,
+    cfg: SafetyConfig,
+    changing: bool = False,
+) -> float:
+    """The ego's acceleration (m/s^2) this step: ``accel`` (the PID's) if every vehicle
+    ahead in a lane the ego's body overlaps (with ``changing``, a lane change asked for,
+    also in the target lane) keeps its RSS gap after the step, else 0 if that keeps it,
+    else ``-cfg.ego_brake`` (and never below a stop)."""
+    ego = obs.ego
+    leads = [
+        o
+        for o in (*obs.humans, *obs.obstacles)
+        if o.s - o.length > ego.s - 0.5
+        and ((changing and o.lane == 1) or _overlaps_lane(ego.lat, ego.width, o.lane, lane_width))
+    ]
+    if not leads:
+        return accel
+
+    def holds(a: float) -> bool:
+        v1 = max(ego.speed + a * step, 0.0)
+        for o in leads:
+            gap = o.s - o.length - ego.s - (ego.speed + v1) / 2 * step + o.speed * step
+            need = rss_gap(v1, o.speed, cfg.ego_reaction, 0.0, cfg.ego_brake, cfg.lead_brake_max)
+            if gap < need + cfg.margin:
+                return False
+        return True
+
+    for a in (accel, min(accel, 0.0)):
+        if holds(a):
+            return a
+    return max(-cfg.ego_brake, -ego.speed / step)
+
+
+def lane_change_conflict(
+    obs: Observation, lane_width: float, cfg: SafetyConfig, extra: float = 0.0
+) -> VehicleObs | None:
+    """The first target-lane vehicle (lane 1) that is closer to the ego than its RSS gap
+    plus ``extra`` m (see the module docstring), or None."""
+    ego = obs.ego
+    for h in obs.humans:
+        if h.lane != 1:
+            continue
+        ahead = h.s - h.length - ego.s
+        behind = ego.s - ego.length - h.s
+        if ahead >= 0:
+            need = rss_gap(
+                ego.speed, h.speed, cfg.ego_reaction, 0.0, cfg.ego_brake, cfg.lead_brake_max
+            )
+            gap = ahead
+        elif behind >= 0:
+            need = rss_gap(
+                h.speed,
+                ego.speed,
+                cfg.human_reaction,
+                cfg.human_accel,
+                cfg.human_brake,
+                cfg.ego_brake,
+            )
+            gap = behind
+        else:
+            return h  # alongside
+        if gap < need + cfg.margin + extra:
+            return h
+    return None
+
+
+def crossing(obs: Observation, target_lat: float, grid: GridConfig) -> bool:
+    """The ego is asked to change lane (a lateral target beyond the nudge, to its left)
+    and its body has not yet left its own lane."""
+    lat = obs.ego.lat
+    return (
+        target_lat > grid.nudge + 1e-6
+        and target_lat > lat + 1e-6
+        and lat + 1e-9 < grid.lane_width / 2 + obs.ego.width / 2
+    )
+
+
+def retreat_target(obs: Observation, grid: GridConfig) -> float:
+    """Lateral target (m) of an aborted lane change: the nudge offset, from either side.
+    An ego not yet at the nudge goes on to it (the nudge stays in its own lane): like a
+    driver who keeps signalling at the lane edge, it shows its intention, which a
+    yielding human answers by opening a gap; holding the offset instead left an ego that
+    was aborted at once standing at 0 m, unseen, while the planner asked again."""
+    return grid.nudge
+
+
+def clamp_state(state: GridState, grid: GridConfig) -> GridState:
+    """The planner's view after an aborted lane change: the ego at most at the nudge (in
+    the grid a lane change past the nudge is committed, which the abort undid)."""
+    if state.ego_lat <= grid.nudge_units:
+        return state
+    return replace(state, ego_lat=grid.nudge_units)
+
+
+@dataclass(frozen=True)
+class StepSafety:
+    """What the safety layer did in one step: the acceleration it allows (m/s^2), the
+    lateral target (m) it allows, and its interventions ("brake", "abort")."""
+
+    accel: float
+    lateral: float
+    events: tuple[str, ...] = ()
+
+
+def filter_step(
+    obs: Observation,
+    accel: float,
+    lateral: float,
+    step: float,
+    grid: GridConfig,
+    cfg: SafetyConfig,
+    aborted: bool,
+) -> StepSafety:
+    """Filter the controller's acceleration ``accel`` (m/s^2) and lateral target
+    ``lateral`` (m) for this step. ``aborted``: a lane change was aborted earlier in this
+    decision period (it resumes only with ``cfg.hysteresis`` m more than every gap
+    needs). While a lane change is asked for, the following rule also holds the ego
+    behind the target-lane vehicle ahead, so a held lane change opens its own gap."""
+    events = []
+    lat_target = lateral
+    changing = crossing(obs, lateral, grid)
+    extra = cfg.hysteresis if aborted else 0.0
+    if changing and lane_change_conflict(obs, grid.lane_width, cfg, extra) is not None:
+        lat_target = retreat_target(obs, grid)
+        events.append("abort")
+    a = following_accel(obs, accel, step, grid.lane_width, cfg, changing)
+    if a < accel - 1e-9:
+        events.append("brake")
+    return StepSafety(a, lat_target, tuple(events))

@@ -1,0 +1,115 @@
+"""The safety layer in SUMO (issue 9): fault-injected humans, SUMO's own collision output."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from cosim_helpers import SCENARIOS, Scripted, copy_scenario, edit_file
+
+from planner.grid import EgoAction
+from qlk_cosim.experiments.runs import RESULT_COLUMNS
+from qlk_cosim.sim.drivers import FaultDriver
+from qlk_cosim.sim.episode import EpisodeConfig, default_drivers, run, run_episode
+from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.planners import make_planner
+from qlk_cosim.sim.scenario import ScenarioError, load_scenario
+from qlk_cosim.sim.session import open_session
+
+pytestmark = pytest.mark.sumo
+
+
+def _slow_braking_lead(tmp: Path, shift: float = 8.0) -> Path:
+    """faults_brake with only its lead, at 2 m/s, its front ``shift`` m ahead of the ego's:
+    the ego, crossing at up to 5 m/s behind it, closes in as it brakes hard (6 m/s^2)."""
+    cfg = copy_scenario(tmp, "faults_brake", drop="h[1-3]")
+    rou = tmp / "faults_brake.rou.xml"
+    text = rou.read_text()
+    for key, value in (
+        ("qlk.leadShiftMin", "0.0"),
+        ("qlk.leadShiftMax", "6.0"),
+        ("qlk.targetSpeedMin", "4.0"),
+        ("qlk.targetSpeedMax", "7.0"),
+    ):
+        new = str(shift) if "Shift" in key else "2.0"
+        text = text.replace(f'"{key}" value="{value}"', f'"{key}" value="{new}"')
+    rou.write_text(text)
+    return cfg
+
+
+def _episode(cfg_path: Path, safety: bool, tmp: Path, seed: int = 1000):
+    """always-merge on the scenario (the episode runs on 8 s after the merge), with SUMO's
+    collision output; returns (result, the fault drivers, the ego's SUMO collisions)."""
+    sc = load_scenario(cfg_path)
+    planner = make_planner("always-merge", seed, grid=grid_config_for(sc), safety=safety)
+    drivers: list = []
+
+    def make(s, d):
+        drivers.extend(default_drivers(s, d))
+        return drivers
+
+    out = tmp / f"collisions_{safety}.xml"
+    cfg = EpisodeConfig(yielding=False, trace=True, run_on=8.0)
+    with open_session(sc.sumocfg, seed, extra_args=["--collision-output", str(out)]) as s:
+        r = run_episode(s.conn, sc, planner, seed, cfg, make)
+    hits = [
+        c.attrib
+        for c in ET.parse(out).getroot().iter("collision")
+        if "ego" in (c.get("collider"), c.get("victim"))
+    ]
+    return r, [d for d in drivers if isinstance(d, FaultDriver)], hits
+
+
+def test_a_human_braking_hard_in_front_of_the_crossing_ego_causes_no_sumo_collision(
+    tmp_path,
+) -> None:
+    cfg = _slow_braking_lead(tmp_path)
+    r, faults, hits = _episode(cfg, True, tmp_path)
+    (lead,) = faults
+    assert lead.fired_at is not None  # it braked while the ego crossed behind it
+    fired = next(row for row in r.trace if row["time"] >= lead.fired_at - 1e-9)
+    assert 0.5 < fired["ego_lat"] < 3.5
+    assert hits == []
+    assert r.outcome == "merge" and r.interventions >= 1
+    assert any("brake" in row["intervention"] for row in r.trace)
+    # Without the safety layer the same episode ends in the braking lead's rear.
+    r_off, _, hits_off = _episode(cfg, False, tmp_path)
+    assert r_off.interventions == 0
+    assert [(h["collider"], h["victim"]) for h in hits_off][:1] == [("ego", "h0")]
+
+
+def test_a_lane_change_beside_a_human_is_aborted_instead_of_colliding(tmp_path) -> None:
+    # The setup of test_cutting_in_beside_a_human_is_a_side_collision, safety layer on.
+    cfg = copy_scenario(tmp_path, "one_vehicle")
+    rou = tmp_path / "one.rou.xml"
+    edit_file(rou, 'departPos="92.00"', 'departPos="97.00"')
+    ecfg = EpisodeConfig(yielding=False, trace=True)
+    r = run(cfg, Scripted(EgoAction.LANE_CHANGE, 3), "lc", 0, ecfg).episode
+    assert not r.collision and r.outcome == "merge"
+    assert any("abort" in row["intervention"] for row in r.trace)
+    assert r.interventions >= 1
+
+
+@pytest.mark.parametrize("seed", [1001, 1002])
+def test_humans_accelerating_behind_the_crossing_ego_cause_no_collision(seed: int) -> None:
+    sc = load_scenario(SCENARIOS / "faults_accel.sumocfg")
+    off = make_planner("always-merge", seed, grid=grid_config_for(sc), safety=False)
+    on = make_planner("always-merge", seed, grid=grid_config_for(sc))
+    assert run(sc, off, "off", seed).episode.collision  # yielding drawn from the seed
+    r = run(sc, on, "on", seed).episode
+    assert (r.outcome, r.collision) == ("merge", False)
+
+
+def test_interventions_are_a_column_of_the_runs_csv() -> None:
+    assert "interventions" in RESULT_COLUMNS
+    r = run(SCENARIOS / "two_vehicles.sumocfg", make_planner("keep-lane", 0), "keep", 0)
+    assert r.row()["interventions"] == 0
+
+
+def test_an_unknown_fault_names_the_file_and_the_param(tmp_path) -> None:
+    cfg = copy_scenario(tmp_path, "faults_accel")
+    rou = tmp_path / "faults_accel.rou.xml"
+    edit_file(rou, 'value="accelerate"', 'value="swerve"')
+    with pytest.raises(ScenarioError, match=r"faults_accel\.rou\.xml: h0: qlk\.fault"):
+        load_scenario(cfg)

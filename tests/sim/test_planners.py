@@ -1,0 +1,29 @@
+"""The planner registry: the ablation really is an ablation, kwargs reach the config."""
+
+from __future__ import annotations
+
+import pytest
+
+from planner.mcts import MctsConfig
+from qlk_cosim.sim.planners import make_planner
+
+
+def test_qlk_uses_the_default_information_gain_weight() -> None:
+    assert make_planner("qlk", 0).config.mcts.phi == MctsConfig().phi > 0
+
+
+def test_qlk_noig_has_no_information_gain_even_when_phi_is_passed() -> None:
+    assert make_planner("qlk-noig", 0).config.mcts.phi == 0.0
+    assert make_planner("qlk-noig", 0, phi=20.0).config.mcts.phi == 0.0
+
+
+def test_qlk_kwargs_reach_the_mcts_and_budget_config() -> None:
+    p = make_planner("qlk", 3, phi=5.0, horizon=3, budget_rollouts=77, budget_seconds=None)
+    assert (p.config.mcts.phi, p.config.mcts.horizon) == (5.0, 3)
+    assert (p.config.budget.rollouts, p.config.budget.seconds) == (77, None)
+    assert p.seed == 3
+
+
+def test_unknown_planner_name_lists_the_known_ones() -> None:
+    with pytest.raises(KeyError, match="known: .*qlk-noig"):
+        make_planner("qlk-nope", 0)

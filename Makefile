@@ -1,40 +1,54 @@
-# qlk-cosim: every target creates .venv and installs the project when missing.
+# qlk-cosim: every target creates .venv and installs what it needs when missing.
+# Two levels: running the planner and the experiments needs the project alone (numpy,
+# SUMO; planning uses the committed NNMPC weights, so no torch); tests, lint and bench
+# add the dev tools and torch (the NNMPC training tests), as does nnmpc-train.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed
+STAMP  := $(VENV)/.installed-run
+DEV_STAMP := $(VENV)/.installed-dev
+DEV_EXTRAS := dev,nnmpc
 SCENARIO ?= sumo_scenarios/two_vehicles.sumocfg
 SEED   ?= 0
 ROLLOUTS ?= 8600
 WORKERS ?=
 STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: install run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate clean
+.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate nnmpc-train clean
 
-$(STAMP): pyproject.toml
-	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+$(VENV)/bin/python:
+	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev,nnmpc]"
+
+$(STAMP): pyproject.toml | $(VENV)/bin/python
+	$(BIN)/python -m pip install --quiet -e .
 	@touch $(STAMP)
 
+$(DEV_STAMP): pyproject.toml | $(VENV)/bin/python
+	$(BIN)/python -m pip install --quiet -e ".[$(DEV_EXTRAS)]"
+	@touch $(STAMP) $(DEV_STAMP)
+
 install: $(STAMP)
+install-dev: $(DEV_STAMP)
 
 run: $(STAMP)
 	$(BIN)/qlk-cosim run --scenario $(SCENARIO) --planner qlk --seed $(SEED) \
 		--rollouts $(ROLLOUTS) --verbose --trace results/traces/run.csv --plot results/traces/run.png
 
-test: $(STAMP)
-	$(BIN)/python -m pytest
+# Over both cores (pytest-xdist); PYTEST_ARGS=... passes more options.
+test: $(DEV_STAMP)
+	$(BIN)/python -m pytest -n 2 --dist loadfile $(PYTEST_ARGS)
 
-lint: $(STAMP)
+lint: $(DEV_STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/mypy
 
-format: $(STAMP)
+format: $(DEV_STAMP)
 	$(BIN)/ruff check --fix .
 	$(BIN)/ruff format .
 
-bench: $(STAMP)
+bench: $(DEV_STAMP)
 	$(BIN)/python -m bench
 
 precompute: $(STAMP)
@@ -71,3 +85,8 @@ anytime: $(STAMP)
 
 rate: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/rate.yaml $(STUDY_ARGS)
+
+# NNMPC's predictor from tuning seeds (README, "Baselines"); the only target that trains.
+nnmpc-train: $(DEV_STAMP)
+	$(BIN)/qlk-cosim nnmpc-data --out .cache/nnmpc/data.csv --seeds 1000-1599
+	$(BIN)/qlk-cosim nnmpc-train --data .cache/nnmpc/data.csv --out planner/nnmpc_weights.npz --seed 0

@@ -42,7 +42,7 @@ def rollouts_per_second(
             p = QlkPlanner(cfg, seed=seed, tables=tables)
             t0 = time.perf_counter()
             d = p.act(s)
-            best = max(best, d.info["rollouts"] / (time.perf_counter() - t0))
+            best = max(best, d.info.rollouts / (time.perf_counter() - t0))
         out.append(best)
     return out
 

@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from planner.agent import QlkPlanner
+from planner.decision import Decision
 from planner.grid import GridState, target_lane_pairs
 from qlk_cosim.experiments.belief_accuracy import Belief, accuracy
 from qlk_cosim.experiments.records import write_rows
@@ -28,7 +30,6 @@ from qlk_cosim.experiments.runs import RunSpec, spec_planner
 from qlk_cosim.experiments.stats import Estimate
 from qlk_cosim.experiments.sweep_config import load_belief
 from qlk_cosim.sim.episode import EpisodeConfig, run
-from qlk_cosim.sim.planners import Decision
 from qlk_cosim.sim.qlk_humans import BeliefRecorder, qlk_drivers
 from qlk_cosim.sim.scenario import load_scenario
 
@@ -97,6 +98,8 @@ def run_one(spec: RunSpec) -> list[HumanGap]:
     """One belief run with its states recorded: a HumanGap per human of the scenario."""
     scenario = load_scenario(spec.scenario_file)
     planner = spec_planner(spec, scenario)
+    if not isinstance(planner, QlkPlanner):
+        raise TypeError(f"planner {spec.planner_name!r} has no ql-k tables and beliefs")
     rec = _Recorder(planner)
     drivers = qlk_drivers(planner.tables, spec.human_k, spec.human_lambda)
     cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)

@@ -19,6 +19,7 @@ import numpy as np
 
 from planner.agent import could_influence
 from planner.belief import ACTION_DV
+from planner.decision import Decision
 from planner.grid import GridState, target_lane_pairs
 from qlk_cosim.sim.episode import EpisodeConfig, run
 from qlk_cosim.sim.geometry import grid_config_for
@@ -38,7 +39,7 @@ class Recorder(GapMergePlanner):
 
     states: list[GridState] = field(default_factory=list)
 
-    def act(self, state: GridState):  # type: ignore[no-untyped-def]
+    def act(self, state: GridState) -> Decision:
         self.states.append(state)
         return super().act(state)
 

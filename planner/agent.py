@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner import belief as bl
+from planner.decision import Decision, DecisionInfo
 from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, target_lane_pairs
 from planner.levelk import QTables, load_or_build
@@ -101,14 +102,6 @@ def could_influence(
     return ego_can_influence(grid, gate, prev.ego_lat, now.ego_lat) and (
         human_can_be_influenced(grid, gate, human.x, human.v, prev.ego_v)
     )
-
-
-@dataclass(frozen=True)
-class Decision:
-    """An ego action and what led to it (rollouts, seconds, beliefs over k per human)."""
-
-    action: EgoAction
-    info: dict = field(default_factory=dict)
 
 
 class QlkPlanner:
@@ -200,15 +193,15 @@ class QlkPlanner:
         self._prev = state
         self._prev_action = result.action
         self._prev_opponents = opponents
-        info = {
-            "rollouts": result.rollouts,
-            "planner_time": result.seconds,
-            "reused": result.reused,
-            "opponents": opponents,
-            "values": result.values,
-            "visits": result.visits,
-            "risks": result.risks,
-            "constrained": result.constrained,
-            "beliefs": {vid: self.belief_k(vid) for vid in self.beliefs},
-        }
+        info = DecisionInfo(
+            rollouts=result.rollouts,
+            planner_time=result.seconds,
+            reused=result.reused,
+            opponents=tuple(opponents),
+            values=result.values,
+            visits=result.visits,
+            risks=result.risks,
+            constrained=result.constrained,
+            beliefs={vid: self.belief_k(vid) for vid in self.beliefs},
+        )
         return Decision(result.action, info)

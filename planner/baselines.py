@@ -25,7 +25,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from planner.agent import Decision
+from planner.decision import Decision, DecisionInfo
 from planner.grid import (
     EGO_DV,
     EgoAction,
@@ -34,7 +34,7 @@ from planner.grid import (
     lane_intervals,
     lateral_rate,
     overlap_in,
-    step_raw,
+    step_named,
 )
 
 _UNMERGED_PENALTY = 1000.0  # keep-lane plans rank after every feasible lane change
@@ -195,14 +195,12 @@ def ego_rollout(g: GridConfig, plan: Plan, ego_v: int, ego_lat: int, obstacle_d:
     x, v, lat, d = [0], [ego_v], [ego_lat], [obstacle_d]
     hit = [False]
     for a in plan.actions:
-        x1, v1, lat1, d1, _hx, _hv, _r, collision, _m, _f = step_raw(
-            g, x[-1], v[-1], lat[-1], d[-1], (), (), (), int(a), ()
-        )
-        x.append(x1)
-        v.append(v1)
-        lat.append(lat1)
-        d.append(d1)
-        hit.append(collision)
+        out = step_named(g, x[-1], v[-1], lat[-1], d[-1], (), (), (), int(a), ())
+        x.append(out.ego_x)
+        v.append(out.ego_v)
+        lat.append(out.ego_lat)
+        d.append(out.obstacle_d)
+        hit.append(out.collision)
     return x, v, lat, d, hit
 
 
@@ -355,5 +353,5 @@ class ConservativeMpcPlanner:
         ]
         i, cost = best_plan(c, plans, rollouts)
         seconds = time.perf_counter() - t0
-        info = {"rollouts": len(plans), "planner_time": seconds, "cost": cost, "plan": plans[i]}
+        info = DecisionInfo(rollouts=len(plans), planner_time=seconds, cost=cost, plan=plans[i])
         return Decision(plans[i].actions[0], info)

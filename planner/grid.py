@@ -23,6 +23,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import IntEnum
 from functools import cached_property
+from typing import Any, NamedTuple
 
 from planner.fields import check_fields
 
@@ -213,8 +214,8 @@ class GridConfig:
         length plus ``collision_margin``."""
         return self.car_length + self.collision_margin
 
-    def safe_gap(self, v: float) -> float:
-        """Desired gap (m) to the vehicle ahead at speed v (m/s)."""
+    def safe_gap(self, v: Any) -> Any:
+        """Desired gap (m) to the vehicle ahead at speed v (m/s; a float or a numpy array)."""
         return v * self.headway_time + self.standstill_gap
 
 
@@ -439,3 +440,38 @@ def step(
     )
     new_humans = tuple(Human(h.vid, x, v, h.lane) for h, x, v in zip(humans, nx, nv, strict=True))
     return StepOutcome(x1, v1, lat1, d1, new_humans, reward, collision, merged, failed)
+
+
+class RawStep(NamedTuple):
+    """:func:`step_raw`'s result by name: the ego after the step, the humans' front-bumper
+    positions ``hx`` (m) and speeds ``hv`` (m/s) in the order given, the ego's reward and
+    the step's flags. For every caller outside the search's hot loop."""
+
+    ego_x: int
+    ego_v: int
+    ego_lat: int
+    obstacle_d: int
+    hx: tuple[int, ...]
+    hv: tuple[int, ...]
+    ego_reward: float
+    collision: bool
+    merged: bool
+    failed: bool
+
+
+def step_named(
+    cfg: GridConfig,
+    ego_x: int,
+    ego_v: int,
+    ego_lat: int,
+    obstacle_d: int,
+    hx: tuple[int, ...],
+    hv: tuple[int, ...],
+    hlane: tuple[int, ...],
+    ego_action: int,
+    human_actions: tuple[int, ...],
+) -> RawStep:
+    """:func:`step_raw` with its result named (:class:`RawStep`)."""
+    return RawStep(
+        *step_raw(cfg, ego_x, ego_v, ego_lat, obstacle_d, hx, hv, hlane, ego_action, human_actions)
+    )

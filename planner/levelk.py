@@ -16,6 +16,7 @@ import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -173,7 +174,7 @@ def load_or_build(
 def _write_cache(path: Path, tables: QTables) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
-    arrays = {f"h{k}": q for k, q in enumerate(tables.human)}
+    arrays: dict[str, Any] = {f"h{k}": q for k, q in enumerate(tables.human)}
     arrays.update({f"e{k}": q for k, q in enumerate(tables.ego)})
     arrays["key"] = np.array(cache_key(tables.cfg, tables.k_max))
     try:

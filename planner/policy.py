@@ -49,7 +49,7 @@ class PolicyTable:
         """pi_theta(. | s) for each theta at pair-state ``index``: n_theta tuples of 3."""
         got = self._memo.get(index)
         if got is None:
-            out = []
+            out: list[tuple[float, ...]] = []
             for q in self._q:
                 qs = q[index].tolist()
                 out.extend(quantal_row(qs, lam) for lam in self.lambdas)

@@ -7,8 +7,8 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
+from planner.decision import Decision, DecisionInfo
 from planner.grid import EgoAction, GridState
-from qlk_cosim.sim.planners import Decision
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "sumo_scenarios"
 PAPER_CONFIGS = ("one_vehicle", "two_vehicles", "six_vehicles")
@@ -52,5 +52,5 @@ class Scripted:
 
     def act(self, state: GridState) -> Decision:
         if state.ego_v < self.cruise:
-            return Decision(EgoAction.ACCEL, {"rollouts": 1})
-        return Decision(self.action, {"rollouts": 1, "beliefs": {"h0": {1: 0.5, 2: 0.5}}})
+            return Decision(EgoAction.ACCEL, DecisionInfo(rollouts=1))
+        return Decision(self.action, DecisionInfo(rollouts=1, beliefs={"h0": {1: 0.5, 2: 0.5}}))

@@ -19,7 +19,6 @@ from functools import cached_property
 
 import numpy as np
 
-from planner.agent import Decision
 from planner.baselines import (
     MpcConfig,
     Plan,
@@ -30,6 +29,7 @@ from planner.baselines import (
     plan_family,
     rollout_with,
 )
+from planner.decision import Decision, DecisionInfo
 from planner.grid import GridState
 from planner.nnmpc.features import HISTORY, HORIZON, human_history
 from planner.nnmpc.gru import DEFAULT_WEIGHTS, GruPredictor, load_weights
@@ -123,10 +123,7 @@ class NnMpcPlanner:
         t0 = time.perf_counter()
         plans, rollouts = self.score(state)
         i, cost = best_plan(self.config, plans, rollouts)
-        info = {
-            "rollouts": len(plans),
-            "planner_time": time.perf_counter() - t0,
-            "cost": cost,
-            "plan": plans[i],
-        }
+        info = DecisionInfo(
+            rollouts=len(plans), planner_time=time.perf_counter() - t0, cost=cost, plan=plans[i]
+        )
         return Decision(plans[i].actions[0], info)

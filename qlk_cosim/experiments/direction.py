@@ -20,7 +20,8 @@ from typing import Any
 
 import yaml
 
-from planner.agent import Decision, QlkPlanner
+from planner.agent import QlkPlanner
+from planner.decision import Decision
 from planner.grid import GridConfig, GridState
 from qlk_cosim.sim.episode import EpisodeConfig, run
 from qlk_cosim.sim.geometry import grid_config_for

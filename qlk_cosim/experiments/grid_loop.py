@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.grid import EgoAction, GridState, Human, step_raw
+from planner.grid import EgoAction, GridState, Human, step_named
+from planner.outcome import Outcome
 from planner.policy import pair_policy
 
 
@@ -41,7 +42,7 @@ class StepRecord:
 
 @dataclass(frozen=True)
 class ClosedLoopResult:
-    outcome: str  # "merged" | "collision" | "failed" | "max_steps"
+    outcome: Outcome  # a failure (the grid's timeout rule) and the step limit: TIMEOUT
     steps: int
     records: tuple[StepRecord, ...]
     final_beliefs: dict[str, dict[int, float]]
@@ -74,7 +75,7 @@ def run_closed_loop(
     hx = [h.x for h in humans]
     hv = [h.v for h in humans]
     records = []
-    outcome = "max_steps"
+    outcome = Outcome.TIMEOUT
     w = cfg.window_cells
     for t in range(max_steps):
         state = _visible(humans, hx, hv, ex, ev, lat, d, w)
@@ -84,10 +85,12 @@ def run_closed_loop(
             p = pair_policy(tables, h.k, h.lam, lat, ev, x - ex, v, d)
             acts.append(int(rng.choice(3, p=p)))
         a = decision.action
-        ex, ev, lat, d, nx, nv, _, collision, merged, failed = step_raw(
+        out = step_named(
             cfg, ex, ev, lat, d, tuple(hx), tuple(hv), (1,) * len(humans), a, tuple(acts)
         )
-        hx, hv = list(nx), list(nv)
+        ex, ev, lat, d = out.ego_x, out.ego_v, out.ego_lat, out.obstacle_d
+        collision, merged, failed = out.collision, out.merged, out.failed
+        hx, hv = list(out.hx), list(out.hv)
         records.append(
             StepRecord(
                 t,
@@ -96,18 +99,18 @@ def run_closed_loop(
                 lat,
                 d,
                 {h.vid: ac for h, ac in zip(humans, acts, strict=True)},
-                decision.info["beliefs"],
-                decision.info["rollouts"],
+                decision.info.beliefs,
+                decision.info.rollouts,
             )
         )
         if collision:
-            outcome = "collision"
+            outcome = Outcome.COLLISION
             break
         if failed:
-            outcome = "failed"
+            outcome = Outcome.TIMEOUT
             break
         if merged and stop_on_merge:
-            outcome = "merged"
+            outcome = Outcome.MERGE
             break
     # One last observation so the final human actions enter the beliefs.
     planner.observe_last(_visible(humans, hx, hv, ex, ev, lat, d, w))

@@ -14,6 +14,7 @@ from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from qlk_cosim.experiments import belief_accuracy as bs
 from qlk_cosim.experiments.paired import Paired, fmt_paired, paired, pairs
@@ -593,7 +594,7 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = "table1") -> 
     opps = sorted({g[0] for g in groups})
     ts = sorted({g[1] for g in groups}, key=lambda t: budget_of[t])
     planners = sorted({g[2] for g in groups}, key=_planner_rank)
-    detail = []
+    detail: list[dict[str, Any]] = []
     for (n, t, p), rs in sorted(
         groups.items(), key=lambda kv: (kv[0][0], budget_of[kv[0][1]], _planner_rank(kv[0][2]))
     ):

@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from planner.agent import QlkPlanner
 from qlk_cosim.experiments.provenance import code_commit
 from qlk_cosim.sim.episode import EpisodeConfig, RunResult, run
 from qlk_cosim.sim.geometry import grid_config_for
@@ -161,11 +162,10 @@ def _lane_change(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]
 def _belief(spec: RunSpec) -> dict[str, Any]:
     scenario = load_scenario(spec.scenario_file)
     planner = spec_planner(spec, scenario)
-    tables = getattr(planner, "tables", None)
-    if tables is None or not hasattr(planner, "belief_k"):
+    if not isinstance(planner, QlkPlanner):
         raise TypeError(f"planner {spec.planner_name!r} has no ql-k tables and beliefs")
     probe = BeliefRecorder(planner)
-    drivers = qlk_drivers(tables, spec.human_k, spec.human_lambda)
+    drivers = qlk_drivers(planner.tables, spec.human_k, spec.human_lambda)
     cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)
     row = run(scenario, probe, spec.planner, spec.seed, cfg, make_drivers=drivers).row()
     ids = scenario.human_ids

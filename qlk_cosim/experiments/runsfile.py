@@ -111,7 +111,7 @@ def _records(text: str) -> list[tuple[int, int, list[str]]]:
     for ln in lines:
         offsets.append(offsets[-1] + len(ln))
     reader = csv.reader(iter(lines))
-    out = []
+    out: list[tuple[int, int, list[str]]] = []
     while True:
         start = reader.line_num
         try:

@@ -199,7 +199,7 @@ def _sweep(args: argparse.Namespace) -> int:
     if plots is not None and plots < 0:
         _err(f"--plots must be >= 0, got {plots}")
         return EXIT_USAGE
-    plots = getattr(cfg, "plots", 0) if plots is None else plots
+    plots = int(getattr(cfg, "plots", 0) if plots is None else plots)
     if not math.isfinite(args.run_timeout) or args.run_timeout < 0:
         _err(f"--run-timeout must be a number of seconds >= 0, got {args.run_timeout}")
         return EXIT_USAGE

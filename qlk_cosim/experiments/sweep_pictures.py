@@ -19,12 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from planner.outcome import FAILURES
 from qlk_cosim.experiments.records import write_rows
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.sim.episode import RunResult
-
-#: Outcomes whose runs always get a picture when plots are on.
-FAILURES = ("collision", "timeout")
 
 
 def cell_key(spec: RunSpec) -> tuple[Any, ...]:

@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from planner.agent import Decision
 from planner.baselines import ConservativeMpcPlanner, MpcConfig
+from planner.decision import Decision
 from planner.grid import EgoAction, GridConfig, GridState, Human
 from planner.nnmpc.features import HISTORY, HORIZON, human_history
 from qlk_cosim.sim.drivers import Driver

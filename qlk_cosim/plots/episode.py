@@ -240,7 +240,7 @@ def _space_time(ax: Axes, tr: EpisodeTrace, colours: dict[str, str]) -> None:
         obs = s["obstacle_rear_x"].to_numpy(float)
         ax.plot(t, obs, color=OBSTACLE_COLOUR, linewidth=2, label="obstacle (rear)")
         td = tr.meta.get("timeout_distance")
-        if not _missing(td):
+        if td is not None and not _missing(td):
             ax.plot(
                 t,
                 obs - float(td),
@@ -279,7 +279,7 @@ def _lateral(ax: Axes, tr: EpisodeTrace) -> None:
     )
     ax.axhline(0.0, color="gray", linestyle="--", linewidth=1, label="ego-lane centre")
     width = m.get("lane_width")
-    if not _missing(width):
+    if width is not None and not _missing(width):
         ax.axhline(
             float(width) / 2, color="gray", linestyle="-", linewidth=0.8, label="lane boundary"
         )

@@ -62,6 +62,7 @@ def save_levels_plot(
         ax.set_xlabel("human front relative to ego front (m)")
     for ax in axes[:, 0]:
         ax.set_ylabel("ego offset (m)")
+    assert im is not None  # PANEL_SPEEDS is not empty
     fig.colorbar(im, ax=axes, label="TV(level 1, level 2)")
     fig.suptitle(
         f"Where level-1 and level-2 humans differ (quantal, lambda = {lam:g}; obstacle {d} m "

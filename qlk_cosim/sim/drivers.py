@@ -30,7 +30,7 @@ from planner.grid import GridState, HumanAction
 from qlk_cosim.sim.mapping import Observation
 
 #: A ql-k policy: grid state -> probabilities over HumanAction (ACCEL, DECEL, KEEP).
-HumanPolicy = Callable[[GridState], Sequence[float]]
+HumanPolicy = Callable[[GridState], "Sequence[float] | np.ndarray"]
 
 
 class Driver(Protocol):
@@ -199,7 +199,7 @@ class YieldingDriver(IdmDriver):
 HUMAN_DV = {HumanAction.ACCEL: 1.0, HumanAction.DECEL: -1.0, HumanAction.KEEP: 0.0}
 
 
-def sample_action(probs: Sequence[float], rng: np.random.Generator) -> HumanAction:
+def sample_action(probs: Sequence[float] | np.ndarray, rng: np.random.Generator) -> HumanAction:
     """Sample a HumanAction from probabilities over (ACCEL, DECEL, KEEP)."""
     p = np.asarray(probs, dtype=float)
     if p.shape != (3,) or np.any(p < 0) or not np.isfinite(p).all() or p.sum() <= 0:

@@ -12,7 +12,9 @@ from typing import Any
 
 import numpy as np
 
+from planner.decision import DecisionInfo
 from planner.grid import EgoAction, GridConfig, GridState
+from planner.outcome import Outcome
 from qlk_cosim.sim import control, safety
 from qlk_cosim.sim.drivers import (
     Driver,
@@ -35,12 +37,18 @@ from qlk_cosim.sim.metrics import (
     stopped_time,
     timed_out_near_obstacle,
 )
-from qlk_cosim.sim.planners import Planner, controls_ego, planner_grid, safety_on
+from qlk_cosim.sim.planners import (
+    Planner,
+    controls_ego,
+    planner_grid,
+    safety_on,
+    sumo_driven,
+)
 from qlk_cosim.sim.randomize import Draw, depart_speeds, draw, platoon_positions
 from qlk_cosim.sim.scenario import Scenario, load_scenario
 from qlk_cosim.sim.session import STEP_LENGTH, TimedConnection, open_session
 
-OUTCOMES = ("merge", "collision", "timeout")
+OUTCOMES = tuple(Outcome)
 
 #: Builds the human drivers of an episode from the scenario and the seeded draw.
 DriverFactory = Callable[[Scenario, Draw], Sequence[Driver]]
@@ -84,7 +92,7 @@ class EpisodeResult:
     scenario: str
     seed: int
     yielding: bool
-    outcome: str
+    outcome: Outcome
     time_to_merge: float | None
     merged_at: float | None
     collision: bool
@@ -208,19 +216,19 @@ def trace_context(
     )
 
 
-def step_outcome(contact: bool, is_merged: bool, timed_out: bool) -> str:
-    """The episode's outcome after a step ("" = go on): a contact of the ego is a
-    "collision" even if it merged in the same step (the merge is still recorded as
-    ``merged_at``); else "merge"; else "timeout"."""
+def step_outcome(contact: bool, is_merged: bool, timed_out: bool) -> Outcome | None:
+    """The episode's outcome after a step (None = go on): a contact of the ego is a
+    collision even if it merged in the same step (the merge is still recorded as
+    ``merged_at``); else a merge; else a timeout."""
     if contact:
-        return "collision"
+        return Outcome.COLLISION
     if is_merged:
-        return "merge"
-    return "timeout" if timed_out else ""
+        return Outcome.MERGE
+    return Outcome.TIMEOUT if timed_out else None
 
 
 def _trace_row(
-    obs: Observation, action: EgoAction | None, info: dict[str, Any] | None, events: str = ""
+    obs: Observation, action: EgoAction | None, info: DecisionInfo | None, events: str = ""
 ) -> dict[str, Any]:
     d = obstacle_distance(obs)
     row: dict[str, Any] = {
@@ -235,9 +243,9 @@ def _trace_row(
         "intervention": events,
     }
     if info is not None:
-        row["rollouts"] = info.get("rollouts", "")
-        row["planner_time"] = info.get("planner_time", "")
-        for vid, belief in (info.get("beliefs") or {}).items():
+        row["rollouts"] = "" if info.rollouts is None else info.rollouts
+        row["planner_time"] = "" if info.planner_time is None else info.planner_time
+        for vid, belief in info.beliefs.items():
             for k, p in belief.items():
                 row[f"belief_{vid}_k{k}"] = p
     for h in obs.humans:
@@ -281,12 +289,16 @@ def run_episode(
 
     t0 = insert_all(conn, scenario)
     ego = scenario.ego_id
+    handover = sumo_driven(planner)
     drives_ego = controls_ego(planner)
+    if not drives_ego and handover is None:
+        raise TypeError(f"{type(planner).__name__}: controls_ego is False but it has no setup")
     guard_cfg = cfg.safety if drives_ego and safety_on(planner) else None
     if drives_ego:
         control.take_over(conn, ego)
     else:
-        planner.setup(conn, ego)  # type: ignore[attr-defined]
+        assert handover is not None
+        handover.setup(conn, ego)
     conn.vehicle.setAcceleration(ego, 0.0, step)  # hold the ego while humans are placed
     place_humans(conn, scenario, d)
     limits = control.read_limits(conn, ego, grid.heading_max)
@@ -300,14 +312,14 @@ def run_episode(
     targets = control.Targets()
     pid = control.PidState()
     action: EgoAction | None = None
-    info: dict[str, Any] | None = None
+    info: DecisionInfo | None = None
     rollouts: list[float] = []
     ptimes: list[float] = []
     decisions = 0
     stopped = 0.0
     gap = min_gap(obs)
     contact: Contact | None = None
-    outcome = ""
+    outcome: Outcome | None = None
     time_to_merge: float | None = None
     merged_at: float | None = None
     trace: list[dict[str, Any]] = []
@@ -338,16 +350,17 @@ def run_episode(
             p0 = time.perf_counter()
             decision = planner.act(state)
             measured = time.perf_counter() - p0
-            info = dict(decision.info)
-            info.setdefault("planner_time", measured)
+            info = decision.info
+            if info.planner_time is None:
+                info = replace(info, planner_time=measured)
             action = EgoAction(decision.action) if drives_ego else None
             if action is not None:
                 targets = next_targets(targets, action, state.ego_lat, grid)
             for drv in drivers:
                 drv.on_decision(state, rng)
             decisions += 1
-            rollouts.append(float(info.get("rollouts", 0) or 0))
-            ptimes.append(float(info["planner_time"]))
+            rollouts.append(float(info.rollouts or 0))
+            ptimes.append(float(measured if info.planner_time is None else info.planner_time))
         events = ()
         if drives_ego:
             g = guard if guard_cfg is not None else None
@@ -359,7 +372,8 @@ def run_episode(
                 interventions += 1
             braking = "brake" in events
         else:
-            planner.before_step(conn, ego, obs.ego.speed)  # type: ignore[attr-defined]
+            assert handover is not None
+            handover.before_step(conn, ego, obs.ego.speed)
         for drv in drivers:
             drv.on_step(conn, obs)
         conn.simulationStep()
@@ -386,13 +400,14 @@ def run_episode(
             or elapsed >= cfg.max_time - 1e-9
         )
         outcome = step_outcome(bool(contacts), now_merged, timed_out)
-        if outcome == "merge":
+        if outcome is Outcome.MERGE:
             time_to_merge = merged_at
             end_at = elapsed + cfg.run_on
             if cfg.run_on > 0 and elapsed < cfg.max_time - 1e-9:
                 continue
         if outcome:
             break
+    assert outcome is not None  # the loop ends only on an outcome
     return EpisodeResult(
         scenario=scenario.name,
         seed=seed,
@@ -404,7 +419,7 @@ def run_episode(
         collision_at=None if contact is None else round(contact.time - t0, 3),
         collision_type="" if contact is None else contact.kind,
         collision_with="" if contact is None else contact.other,
-        timeout=outcome == "timeout",
+        timeout=outcome is Outcome.TIMEOUT,
         min_gap=gap,
         decisions=decisions,
         mean_rollouts=float(np.mean(rollouts)) if rollouts else 0.0,

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Protocol
 
 from planner.grid import GridConfig
 from qlk_cosim.sim.mapping import Observation
@@ -27,6 +28,14 @@ class MetricsConfig:
     timeout_distance: float = 10.0
     timeout_stopped: float = 15.0
     stopped_speed: float = 0.1
+
+
+class SumoCollision(Protocol):
+    """What ``simulation.getCollisions()`` returns per collision (libsumo and traci)."""
+
+    collider: str
+    victim: str
+    type: str
 
 
 @dataclass(frozen=True)
@@ -53,7 +62,9 @@ def _kind(raw: str) -> str:
     return {"collision": "rear-end", "frontal": "rear-end", "side": "side"}.get(raw, raw)
 
 
-def ego_contacts(time: float, collisions: Iterable[object], ego_id: str) -> tuple[Contact, ...]:
+def ego_contacts(
+    time: float, collisions: Iterable[SumoCollision], ego_id: str
+) -> tuple[Contact, ...]:
     """Contacts of the ego among SUMO's ``simulation.getCollisions()`` (collider or victim)."""
     out = []
     for c in collisions:

@@ -1,9 +1,10 @@
 """The planner protocol the episode loop drives, scripted planners, and the name registry.
 
-A planner has ``reset()`` and ``act(state: GridState) -> Decision``; ``Decision.info``
-may carry ``rollouts`` (int), ``planner_time`` (s) and ``beliefs`` ({human id: {k: p}}).
-A planner whose ``controls_ego`` is False leaves the ego to SUMO's own models and has
-``setup(conn, ego)`` and ``before_step(conn, ego, speed)`` (see
+A planner (:class:`Planner`) has ``reset()`` and ``act(state: GridState) -> Decision``;
+``Decision.info`` (:class:`planner.decision.DecisionInfo`) carries ``rollouts``,
+``planner_time`` (s) and ``beliefs`` ({human id: {k: p}}). A planner whose
+``controls_ego`` is False leaves the ego to SUMO's own models (:class:`SumoDriven`: it has
+``setup(conn, ego)`` and ``before_step(conn, ego, speed)``; see
 :class:`SumoLaneChangePlanner`).
 Planners are created by name with ``make_planner(name, seed, grid=..., **kw)``; ``grid``
 is the scenario's grid config (``qlk_cosim.sim.geometry.grid_config_for``), and the episode
@@ -23,18 +24,51 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any, ClassVar, Protocol
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
-from planner.agent import Decision
+from planner.decision import Decision, DecisionInfo
 from planner.grid import EgoAction, GridConfig, GridState
 
-__all__ = ["Decision", "Planner", "make_planner", "planner_grid", "planner_names"]
+__all__ = [
+    "Decision",
+    "DecisionInfo",
+    "Planner",
+    "SumoDriven",
+    "make_planner",
+    "planner_grid",
+    "planner_names",
+    "sumo_driven",
+]
 
 
 class Planner(Protocol):
+    """What the episode drives: a fresh start per episode, one decision per period."""
+
     def reset(self) -> None: ...
 
     def act(self, state: GridState) -> Decision: ...
+
+
+@runtime_checkable
+class SumoDriven(Protocol):
+    """A planner that leaves the ego to SUMO's own models (``controls_ego`` False)."""
+
+    controls_ego: bool
+
+    def reset(self) -> None: ...
+
+    def act(self, state: GridState) -> Decision: ...
+
+    def setup(self, conn: Any, ego: str) -> None: ...
+
+    def before_step(self, conn: Any, ego: str, speed: float) -> None: ...
+
+
+def sumo_driven(planner: Planner) -> SumoDriven | None:
+    """``planner`` as a :class:`SumoDriven` planner if SUMO drives its ego, else None."""
+    if isinstance(planner, SumoDriven) and not planner.controls_ego:
+        return planner
+    return None
 
 
 def _speed_action(v: int, cruise: int) -> EgoAction:
@@ -175,7 +209,7 @@ class SumoLaneChangePlanner:
             conn.vehicle.setMaxSpeedLat(ego, max(lat, 1e-3))
 
     def act(self, state: GridState) -> Decision:
-        return Decision(EgoAction.KEEP, {"rollouts": 0})
+        return Decision(EgoAction.KEEP, DecisionInfo(rollouts=0))
 
 
 def _cv_mpc(seed: int, grid: GridConfig, **kw: Any) -> Planner:

@@ -9,15 +9,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
+from planner.agent import QlkPlanner
 from planner.grid import GridConfig, GridState
 from planner.levelk import QTables
 from planner.policy import human_policy
 from qlk_cosim.sim.drivers import Driver, QlkDriver
-from qlk_cosim.sim.planners import Decision, Planner, planner_grid, safety_on
+from qlk_cosim.sim.planners import Decision, planner_grid, safety_on
 from qlk_cosim.sim.randomize import Draw
 from qlk_cosim.sim.scenario import Scenario
 
@@ -65,8 +65,8 @@ class BeliefRecorder:
     observe its action (in the target lane of the grid at this and the previous decision,
     which is when ``QlkPlanner`` updates its belief)."""
 
-    def __init__(self, planner: Any) -> None:
-        self.planner: Planner = planner
+    def __init__(self, planner: QlkPlanner) -> None:
+        self.planner = planner
         self.observed: dict[str, int] = {}
         self._prev: set[str] = set()
 

@@ -56,9 +56,9 @@ def test_changes_lane_at_once_when_the_target_lane_is_empty() -> None:
     d = ConservativeMpcPlanner().act(GridState(ego_v=5, ego_lat=0, obstacle_d=60))
     assert d.action == EgoAction.LANE_CHANGE
     # Plans enumerated (deterministic): 9 target speeds x lane-change steps x crossing speeds.
-    assert d.info["rollouts"] == 144
+    assert d.info.rollouts == 144
     again = ConservativeMpcPlanner().act(GridState(ego_v=5, ego_lat=0, obstacle_d=60))
-    assert (again.action, again.info["cost"]) == (d.action, d.info["cost"])
+    assert (again.action, again.info.cost) == (d.action, d.info.cost)
 
 
 def test_merges_promptly_from_standstill_with_an_empty_target_lane() -> None:
@@ -111,7 +111,7 @@ def test_is_deterministic_and_registered() -> None:
     s = GridState(4, 0, 40, (Human("a", -6, 5), Human("b", 9, 3)))
     a = make_planner("cv-mpc", 0).act(s)
     b = make_planner("cv-mpc", 7).act(s)
-    assert a.action == b.action and a.info["cost"] == b.info["cost"]
+    assert a.action == b.action and a.info.cost == b.info.cost
     assert controls_ego(make_planner("cv-mpc", 0))
     assert not controls_ego(make_planner("sumo-lc", 0))
 

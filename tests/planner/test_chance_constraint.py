@@ -49,13 +49,13 @@ def test_an_action_whose_sampled_collision_probability_exceeds_delta_is_never_ch
     bit = 0
     for state in _states():
         d = _act(tables, state, delta, rollouts=4000)
-        risks = d.info["risks"]
-        tried = [a for a in EgoAction if d.info["visits"][a]]
+        risks = d.info.risks
+        tried = [a for a in EgoAction if d.info.visits[a]]
         if any(risks[a] <= delta for a in tried):
             assert risks[d.action] <= delta, (state, risks, d.action)
         else:  # nothing meets the limit: the least risky action
             assert risks[d.action] == min(risks[a] for a in tried)
-        values = d.info["values"]
+        values = d.info.values
         best = max(tried, key=lambda a: values[a])
         bit += risks[best] > delta  # the unconstrained choice would have broken the limit
     assert bit >= 1  # the test bites: some state's best-valued action is too risky
@@ -65,17 +65,17 @@ def test_the_constraint_turns_a_risky_merge_into_a_wait(tables) -> None:
     free = _act(tables, CONTESTED, None)
     held = _act(tables, CONTESTED, 0.01)
     assert free.action == EgoAction.LANE_CHANGE
-    assert all(math.isnan(r) for r in free.info["risks"])  # off: not computed
-    assert held.info["risks"][EgoAction.LANE_CHANGE] > 0.01
-    assert held.action != EgoAction.LANE_CHANGE and held.info["constrained"]
-    assert held.info["risks"][held.action] <= 0.01
+    assert all(math.isnan(r) for r in free.info.risks)  # off: not computed
+    assert held.info.risks[EgoAction.LANE_CHANGE] > 0.01
+    assert held.action != EgoAction.LANE_CHANGE and held.info.constrained
+    assert held.info.risks[held.action] <= 0.01
     # The values are the same search's (same seed, same rollouts): only the choice moved.
-    assert free.info["values"] == held.info["values"]
+    assert free.info.values == held.info.values
 
 
 def test_a_lane_change_into_a_human_alongside_is_certain_to_collide(tables) -> None:
     d = _act(tables, GridState(3, 1, 60, (Human("a", 0, 3),)), 0.01, rollouts=3000)
-    assert d.info["risks"][EgoAction.LANE_CHANGE] == 1.0
+    assert d.info.risks[EgoAction.LANE_CHANGE] == 1.0
     assert d.action != EgoAction.LANE_CHANGE
 
 
@@ -100,11 +100,11 @@ def test_an_action_is_at_least_as_risky_as_its_next_step(tables) -> None:
     assert 0.0 < nexts[EgoAction.DECEL] < 1.0
     assert math.isclose(nexts[EgoAction.DECEL], float(probs[0]))
     for a in EgoAction:
-        assert d.info["risks"][a] >= nexts[a] - 1e-9
-    assert d.info["risks"][d.action] <= 0.01
+        assert d.info.risks[a] >= nexts[a] - 1e-9
+    assert d.info.risks[d.action] <= 0.01
 
 
 def test_the_risk_pass_is_deterministic(tables) -> None:
     a = _act(tables, CONTESTED, 0.01, rollouts=3000, seed=3)
     b = _act(tables, CONTESTED, 0.01, rollouts=3000, seed=3)
-    assert a.action == b.action and a.info["risks"] == b.info["risks"]
+    assert a.action == b.action and a.info.risks == b.info.risks

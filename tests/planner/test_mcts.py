@@ -14,6 +14,7 @@ from planner.gates import Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, step_raw
 from planner.mcts import MCTS, PHI_MAX, Budget, MctsConfig
 from planner.opponents import select_opponents
+from planner.outcome import Outcome
 from planner.policy import PolicyTable
 from qlk_cosim.experiments.grid_loop import TrueHuman, run_closed_loop
 
@@ -29,7 +30,7 @@ def test_changes_lane_promptly_when_the_target_lane_is_empty(tables) -> None:
     assert d.action == EgoAction.LANE_CHANGE
     r = run_closed_loop(p, (), np.random.default_rng(0), ego_v=0, obstacle_d=60)
     # From rest it must speed up first (no sideways motion at 0 m/s): 5 steps at best.
-    assert r.outcome == "merged" and r.steps <= 6
+    assert r.outcome is Outcome.MERGE and r.steps <= 6
     assert r.records[0].action == EgoAction.ACCEL
 
 
@@ -38,7 +39,7 @@ def test_does_not_change_lane_into_an_occupied_gap(tables) -> None:
     # A human right beside the ego: a lane change now would hit it; waiting is safe.
     d = p.act(GridState(ego_v=3, ego_lat=0, obstacle_d=60, humans=(Human("h", -1, 3),)))
     assert d.action != EgoAction.LANE_CHANGE
-    values = d.info["values"]
+    values = d.info.values
     assert values[EgoAction.LANE_CHANGE] < max(v for v in values if not np.isnan(v))
 
 
@@ -54,7 +55,7 @@ def test_closed_loop_against_ql_k_humans_rarely_collides(tables) -> None:
         r = run_closed_loop(_planner(tables, 1000, seed=seed), humans, rng, obstacle_d=50)
         outcomes.append(r.outcome)
     assert outcomes.count("collision") <= 1
-    assert outcomes.count("merged") >= 10
+    assert outcomes.count(Outcome.MERGE) >= 10
 
 
 def test_search_stops_when_the_clock_passes_its_time_budget(tables, monkeypatch) -> None:
@@ -70,14 +71,14 @@ def test_search_stops_when_the_clock_passes_its_time_budget(tables, monkeypatch)
     state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
     d = p.act(state)
     # t0, then one reading before each rollout: the 100th reading is at t0 + 0.1 s.
-    assert d.info["rollouts"] == 99
-    assert d.info["planner_time"] == pytest.approx(0.1, abs=0.0015)
+    assert d.info.rollouts == 99
+    assert d.info.planner_time == pytest.approx(0.1, abs=0.0015)
 
 
 def test_rollout_budget_is_exact_and_wins_over_a_long_time_budget(tables) -> None:
     p = _planner(tables, rollouts=321, seconds=100.0)
     d = p.act(GridState(2, 0, 40, (Human("a", -6, 3),)))
-    assert d.info["rollouts"] == 321 and sum(d.info["visits"]) == 321
+    assert d.info.rollouts == 321 and sum(d.info.visits) == 321
 
 
 def test_search_is_deterministic_for_a_seed_and_rollout_budget(tables) -> None:
@@ -85,12 +86,12 @@ def test_search_is_deterministic_for_a_seed_and_rollout_budget(tables) -> None:
     a = _planner(tables, 1500, seed=7).act(state)
     b = _planner(tables, 1500, seed=7).act(state)
     c = _planner(tables, 1500, seed=8).act(state)
-    assert (a.action, a.info["values"], a.info["visits"]) == (
+    assert (a.action, a.info.values, a.info.visits) == (
         b.action,
-        b.info["values"],
-        b.info["visits"],
+        b.info.values,
+        b.info.visits,
     )
-    assert a.info["visits"] != c.info["visits"]
+    assert a.info.visits != c.info.visits
 
 
 def test_root_reuse_keeps_the_statistics_of_the_matching_child(tables) -> None:
@@ -224,7 +225,7 @@ def test_standing_nudged_ego_starts_moving_only_with_the_leaf_value(tables, leaf
     )
     state = GridState(0, 1, 96, (Human("h", -12, 0),))
     d = QlkPlanner(cfg, seed=0, tables=tables).act(state)
-    values = d.info["values"]
+    values = d.info.values
     gap = values[EgoAction.ACCEL] - max(v for a, v in enumerate(values) if a != EgoAction.ACCEL)
     if leaf_value:
         assert d.action == EgoAction.ACCEL and gap > 0.5

@@ -184,7 +184,7 @@ def test_nnmpc_never_chooses_a_lane_change_that_breaks_its_constraints() -> None
         probe._states = list(planner._states)
         plans, rollouts = probe.score(seq[-1])
         d = planner.act(seq[-1])
-        plan = d.info["plan"]
+        plan = d.info.plan
         r = rollouts[plans.index(plan)]
         assert d.action == plan.actions[0]
         if plan.lane_change_at is None:
@@ -211,7 +211,7 @@ def test_plan_family_is_what_cv_mpc_scores() -> None:
     c = MpcConfig()
     plans = plan_family(c, 3, 0)
     assert len(plans) == (c.grid.v_max + 1) * (3 * (c.horizon - 1 - c.after_steps) + 1)
-    assert ConservativeMpcPlanner(c).act(_state(3, 0)).info["rollouts"] == len(plans)
+    assert ConservativeMpcPlanner(c).act(_state(3, 0)).info.rollouts == len(plans)
     assert all(p.lane_change_at is None for p in plan_family(c, 3, 2))  # committed: no new LC
     lc = [p for p in plans if p.lane_change_at == 2]
     assert all(p.actions[2] == EgoAction.LANE_CHANGE for p in lc)

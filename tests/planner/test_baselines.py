@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import pytest
 
 from planner.baselines import ConservativeMpcPlanner, MpcConfig
-from planner.grid import EgoAction, GridConfig, GridState, Human, step_raw
+from planner.grid import EgoAction, GridConfig, GridState, Human, step_named
 from qlk_cosim.sim.planners import controls_ego, make_planner
 
 CFG = GridConfig()
@@ -41,9 +41,9 @@ def run_loop(planner, ego_v: int, obstacle_d: int, humans: list[tuple[int, int]]
         )
         a = planner.act(GridState(ev, lat, d, visible)).action
         actions.append(a)
-        ex, ev, lat, d, hx, hv, _r, collision, merged, _f = step_raw(
-            CFG, ex, ev, lat, d, hx, hv, lanes, int(a), (2,) * len(hx)
-        )
+        out = step_named(CFG, ex, ev, lat, d, hx, hv, lanes, int(a), (2,) * len(hx))
+        ex, ev, lat, d, hx, hv = out.ego_x, out.ego_v, out.ego_lat, out.obstacle_d, out.hx, out.hv
+        collision, merged = out.collision, out.merged
         speeds.append(ev)
         ds.append(d)
         if collision or merged:

@@ -80,3 +80,18 @@ def test_fine_lambda_grid_works(tables) -> None:
 def test_policy_table_rejects_bad_lambdas(tables) -> None:
     with pytest.raises(ValueError, match="lambdas"):
         PolicyTable(tables, (1.0, -2.0))
+
+
+def test_measured_update_builds_on_the_prior_over_several_observations() -> None:
+    # Two hypotheses: theta 0 predicts DECEL (index 1), theta 1 predicts KEEP (index 2).
+    rows = ((0.1, 0.8, 0.1), (0.1, 0.1, 0.8))
+    braking = (0.05, 0.9, 0.05)  # a measurement that looks like DECEL
+    once = bl.update_measured(bl.uniform(2), rows, braking)
+    twice = bl.update_measured(once, rows, braking)
+    thrice = bl.update_measured(twice, rows, braking)
+    assert 0.5 < once[0] < twice[0] < thrice[0] < 1.0  # evidence accumulates
+    # The posterior is the prior times the likelihood: a confident prior the other way
+    # survives one measurement.
+    doubtful = bl.update_measured((0.01, 0.99), rows, braking)
+    assert doubtful[0] < 0.5 < once[0]
+    assert doubtful[0] / doubtful[1] == pytest.approx((0.01 / 0.99) * once[0] / once[1])

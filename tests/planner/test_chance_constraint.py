@@ -8,7 +8,7 @@ import numpy as np
 
 from planner import belief as bl
 from planner.agent import PlannerConfig, QlkPlanner
-from planner.grid import EgoAction, GridState, Human, step_raw
+from planner.grid import EgoAction, GridState, Human, step_named
 from planner.mcts import MctsConfig
 
 #: Ego nudged at 3 m/s, 14 m before the obstacle (it must go now or fail), a human 8 m
@@ -95,7 +95,7 @@ def test_an_action_is_at_least_as_risky_as_its_next_step(tables) -> None:
         nexts[a] = sum(
             float(probs[h])
             for h in range(3)
-            if step_raw(cfg, 0, 3, 4, 60, (-7,), (3,), (1,), a, (h,))[7]
+            if step_named(cfg, 0, 3, 4, 60, (-7,), (3,), (1,), a, (h,)).collision
         )
     assert 0.0 < nexts[EgoAction.DECEL] < 1.0
     assert math.isclose(nexts[EgoAction.DECEL], float(probs[0]))

@@ -13,7 +13,7 @@ from planner.grid import (
     HumanAction,
     lane_intervals,
     lateral_rate,
-    step_raw,
+    step_named,
 )
 from planner.pairspace import PairSpace, pair_step
 
@@ -25,42 +25,42 @@ def _step(ego_v, ego_lat, d, humans, ego_action, human_actions):
     hx = tuple(h[0] for h in humans)
     hv = tuple(h[1] for h in humans)
     lanes = tuple(h[2] for h in humans)
-    return step_raw(CFG, 0, ego_v, ego_lat, d, hx, hv, lanes, ego_action, human_actions)
+    return step_named(CFG, 0, ego_v, ego_lat, d, hx, hv, lanes, ego_action, human_actions)
 
 
 def test_fast_car_cannot_pass_through_slow_car_between_grid_instants() -> None:
     # Ego lane: the ego stands; a fast car starts 6 m behind (bodies clear) and would end
     # 7 m ahead (bodies clear): it passed through the ego, which is a collision.
     cfg = GridConfig(v_max=13)
-    out = step_raw(cfg, 0, 0, 0, 100, (-6,), (12,), (0,), EgoAction.KEEP, (A,))
-    assert out[4][0] - out[0] >= cfg.car_length
-    assert out[7]
+    out = step_named(cfg, 0, 0, 0, 100, (-6,), (12,), (0,), EgoAction.KEEP, (A,))
+    assert out.hx[0] - out.ego_x >= cfg.car_length
+    assert out.collision
     # The same car 11 m behind ends 2 m behind the ego's front: overlapping, a collision;
     # From 21 m behind it ends 3 m short of the ego's rear bumper: no collision.
-    assert step_raw(cfg, 0, 0, 0, 100, (-11,), (12,), (0,), EgoAction.KEEP, (A,))[7]
-    assert not step_raw(cfg, 0, 0, 0, 100, (-21,), (12,), (0,), EgoAction.KEEP, (A,))[7]
+    assert step_named(cfg, 0, 0, 0, 100, (-11,), (12,), (0,), EgoAction.KEEP, (A,)).collision
+    assert not step_named(cfg, 0, 0, 0, 100, (-21,), (12,), (0,), EgoAction.KEEP, (A,)).collision
 
 
 def test_tunnelling_is_detected_even_when_both_instants_are_clear() -> None:
     # Ego merged at 0 m/s; human starts 6 m behind (clear) and ends 7 m ahead (clear).
     cfg = GridConfig(v_max=13)
-    out = step_raw(cfg, 0, 0, 7, 100, (-6,), (12,), (1,), EgoAction.KEEP, (A,))
-    start_gap, end_gap = -6 - 0, out[4][0] - out[0]
+    out = step_named(cfg, 0, 0, 7, 100, (-6,), (12,), (1,), EgoAction.KEEP, (A,))
+    start_gap, end_gap = -6 - 0, out.hx[0] - out.ego_x
     assert start_gap <= -cfg.car_length and end_gap >= cfg.car_length
-    assert out[7]
+    assert out.collision
 
 
 def test_crossing_phase_collides_with_target_lane_car_beside_the_ego() -> None:
     out = _step(3, 0, 100, [(-1, 3, 1)], EgoAction.LANE_CHANGE, (K,))
-    assert out[7]
-    assert out[2] == CFG.lat_steps[3]  # mid-crossing (1 m at 3 m/s): in both lanes
-    assert not out[8]
+    assert out.collision
+    assert out.ego_lat == CFG.lat_steps[3]  # mid-crossing (1 m at 3 m/s): in both lanes
+    assert not out.merged
 
 
 def test_nudge_does_not_touch_the_target_lane() -> None:
     out = _step(3, 0, 100, [(-1, 3, 1)], EgoAction.INDICATE, (K,))
-    assert not out[7]
-    assert out[2] == CFG.nudge_units
+    assert not out.collision
+    assert out.ego_lat == CFG.nudge_units
 
 
 def test_lane_change_at_full_lateral_speed_takes_two_steps_and_one_from_the_nudge() -> None:
@@ -77,10 +77,10 @@ def test_lane_change_at_full_lateral_speed_takes_two_steps_and_one_from_the_nudg
 def test_standing_ego_told_to_change_lanes_stays_in_its_lane() -> None:
     for action in (EgoAction.LANE_CHANGE, EgoAction.INDICATE):
         out = _step(0, 0, 100, [], action, ())
-        assert (out[1], out[2], out[8]) == (0, 0, False)
+        assert (out.ego_v, out.ego_lat, out.merged) == (0, 0, False)
     # Committed (past the nudge) but braking to a stop: it stays where it is, straddling.
     out = _step(1, 3, 100, [], EgoAction.DECEL, ())
-    assert (out[1], out[2]) == (0, 3)
+    assert (out.ego_v, out.ego_lat) == (0, 3)
 
 
 def test_lateral_speed_is_bounded_by_the_heading_limit() -> None:
@@ -110,17 +110,17 @@ def test_crossing_time_sets_when_a_slow_ego_enters_the_target_lane() -> None:
 
 def test_stopped_vehicle_is_an_obstacle_in_the_ego_lane() -> None:
     out = _step(5, 0, 3, [], EgoAction.KEEP, ())
-    assert out[7] and out[6] == CFG.ego_collision_reward
+    assert out.collision and out.ego_reward == CFG.ego_collision_reward
 
 
 def test_merged_ego_passes_the_obstacle() -> None:
     out = _step(5, 7, 3, [], EgoAction.KEEP, ())
-    assert not out[7]
+    assert not out.collision
 
 
 def test_unmerged_ego_within_fail_distance_fails() -> None:
     out = _step(2, 0, CFG.d_fail + 1, [], EgoAction.KEEP, ())
-    assert out[9] and out[6] == CFG.ego_fail_reward
+    assert out.failed and out.ego_reward == CFG.ego_fail_reward
 
 
 def test_vectorised_pair_dynamics_match_the_scalar_step() -> None:
@@ -139,7 +139,7 @@ def test_vectorised_pair_dynamics_match_the_scalar_step() -> None:
         for a_h in HumanAction:
             o = pair_step(space, comp, a_e, a_h)
             for i in range(n):
-                ref = step_raw(
+                ref = step_named(
                     CFG,
                     0,
                     int(comp["ve"][i]),
@@ -151,13 +151,41 @@ def test_vectorised_pair_dynamics_match_the_scalar_step() -> None:
                     a_e,
                     (a_h,),
                 )
-                assert (o["ve1"][i], o["lat1"][i], o["d1"][i]) == (ref[1], ref[2], ref[3])
-                assert o["rel1"][i] == ref[4][0] - ref[0]
-                assert bool(o["collision"][i]) == ref[7]
-                assert bool(o["merged1"][i]) == ref[8]
-                assert o["ego_r"][i] == pytest.approx(ref[6])
+                assert (o["ve1"][i], o["lat1"][i], o["d1"][i]) == (
+                    ref.ego_v,
+                    ref.ego_lat,
+                    ref.obstacle_d,
+                )
+                assert o["rel1"][i] == ref.hx[0] - ref.ego_x
+                assert bool(o["collision"][i]) == ref.collision
+                assert bool(o["merged1"][i]) == ref.merged
+                assert o["ego_r"][i] == pytest.approx(ref.ego_reward)
 
 
 def test_invalid_grid_config_names_the_field() -> None:
     with pytest.raises(ValueError, match="gamma"):
         GridConfig(gamma=1.5)
+
+
+KEEP = EgoAction.KEEP
+
+
+@pytest.mark.parametrize("rel", [5, 6])
+def test_bumper_gap_inside_the_collision_margin_is_a_collision(rel) -> None:
+    # A standing car ahead in the ego's lane, its front ``rel`` m ahead of the ego's front:
+    # a bumper gap of rel - 5 m (0 or 1 m). With a 1.5 m margin both are collisions;
+    # without a margin neither is (the bodies do not overlap). Nobody moves.
+    humans, act = (rel,), (K,)
+    with_margin = step_named(
+        GridConfig(collision_margin=1.5), 0, 0, 0, 100, humans, (0,), (0,), 0, act
+    )
+    without = step_named(
+        GridConfig(collision_margin=0.0), 0, 0, 0, 100, humans, (0,), (0,), KEEP, act
+    )
+    assert with_margin.collision and with_margin.ego_reward == CFG.ego_collision_reward
+    assert not without.collision
+
+
+def test_bumper_gap_beyond_the_collision_margin_is_no_collision() -> None:
+    out = step_named(GridConfig(collision_margin=1.5), 0, 0, 0, 100, (7,), (0,), (0,), KEEP, (K,))
+    assert not out.collision  # 2 m bumper gap > 1.5 m

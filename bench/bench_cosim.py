@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from planner.budget import Budget
 from qlk_cosim.sim.episode import EpisodeConfig, run
 from qlk_cosim.sim.geometry import grid_config_for
 from qlk_cosim.sim.planners import make_planner
@@ -87,7 +88,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         "--rollouts", type=int, default=None, help="fixed rollout budget (qlk planners)"
     )
     args = ap.parse_args(argv)
-    kw = {"budget_rollouts": args.rollouts, "budget_seconds": None} if args.rollouts else {}
+    kw = {"budget": Budget(rollouts=args.rollouts)} if args.rollouts else {}
     print(f"raw simulationStep: {raw_steps_per_second(args.backend):.0f} steps/s")
     for row in bench_cosim(args.planner, range(args.seeds), args.backend, planner_kw=kw):
         print(row)

@@ -14,6 +14,7 @@ import time
 from typing import Any
 
 from planner.agent import PlannerConfig, QlkPlanner
+from planner.budget import Budget
 from planner.grid import GridConfig, GridState, Human
 from planner.levelk import build_tables, load_or_build
 
@@ -34,7 +35,7 @@ def rollouts_per_second(
 ) -> list[float]:
     """Best-of-``repeats`` rollouts/s from a fresh tree in each state; ``options``:
     PlannerConfig fields."""
-    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=rollouts, **options)
+    cfg = PlannerConfig(budget=Budget(rollouts=rollouts), **options)
     out = []
     for s in states:
         best = 0.0
@@ -42,7 +43,7 @@ def rollouts_per_second(
             p = QlkPlanner(cfg, seed=seed, tables=tables)
             t0 = time.perf_counter()
             d = p.act(s)
-            best = max(best, d.info.rollouts / (time.perf_counter() - t0))
+            best = max(best, (d.info.rollouts or 0) / (time.perf_counter() - t0))
         out.append(best)
     return out
 
@@ -62,7 +63,7 @@ def value_iteration_times() -> dict[str, float]:
 
 def decision_latency(tables, seconds: float = 0.1, decisions: int = 10) -> dict[str, Any]:
     """Wall time of ``act`` at a time budget, over a short closed sequence of states."""
-    cfg = PlannerConfig(budget_seconds=seconds, budget_rollouts=None)
+    cfg = PlannerConfig(budget=Budget(seconds=seconds))
     p = QlkPlanner(cfg, seed=0, tables=tables)
     walls = []
     for i in range(decisions):

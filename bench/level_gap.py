@@ -99,11 +99,11 @@ def run_one(spec: RunSpec) -> list[HumanGap]:
     scenario = load_scenario(spec.scenario_file)
     planner = spec_planner(spec, scenario)
     if not isinstance(planner, QlkPlanner):
-        raise TypeError(f"planner {spec.planner_name!r} has no ql-k tables and beliefs")
+        raise TypeError(f"planner {spec.registry_name!r} has no ql-k tables and beliefs")
     rec = _Recorder(planner)
     drivers = qlk_drivers(planner.tables, spec.human_k, spec.human_lambda)
     cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)
-    run(scenario, rec, spec.planner, spec.seed, cfg, make_drivers=drivers)
+    run(scenario, rec, spec.label, spec.seed, cfg, make_drivers=drivers)
     space = planner.tables.space
     ks = tuple(k for k, _ in planner.policies.thetas)
     gaps: dict[str, list[float]] = {}
@@ -114,7 +114,7 @@ def run_one(spec: RunSpec) -> list[HumanGap]:
     return [
         HumanGap(
             Belief(
-                spec.planner,
+                spec.label,
                 k,
                 lam,
                 rec.final_belief(vid).get(k, 0.0),
@@ -198,11 +198,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg, scenarios=scenarios, first_seed=args.first_seed, runs_per_combination=args.runs
     )
     keep = cfg.budgets[args.budget]
-    specs = [
-        s
-        for s in cfg.specs()
-        if (s.budget_seconds, s.budget_rollouts) == (keep.seconds, keep.rollouts)
-    ]
+    specs = [s for s in cfg.specs() if s.budget == keep]
     humans: list[HumanGap] = []
     for i, spec in enumerate(specs, 1):
         humans += run_one(spec)

@@ -14,6 +14,7 @@ import time
 
 from bench.bench_planner import ONE_OPPONENT, TWO_OPPONENTS
 from planner.agent import PlannerConfig, QlkPlanner
+from planner.budget import Budget
 from planner.grid import GridConfig, GridState, Human
 from planner.levelk import load_or_build
 from planner.mcts import MCTS, MctsConfig, outcome_probability
@@ -50,7 +51,7 @@ def main() -> int:
     over = {"search": 0, "tree policy": 0}
     total = 0
     for s in STATES:
-        cfg = PlannerConfig(budget_seconds=None, budget_rollouts=8600, mcts=MctsConfig(delta=None))
+        cfg = PlannerConfig(budget=Budget(rollouts=8600), mcts=MctsConfig(delta=None))
         p = QlkPlanner(cfg, seed=0, tables=tables)
         t0 = time.perf_counter()
         p.act(s)

@@ -14,11 +14,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner import belief as bl
+from planner.budget import Budget
 from planner.decision import Decision, DecisionInfo
 from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, target_lane_pairs
 from planner.levelk import QTables, load_or_build
-from planner.mcts import MCTS, Budget, MctsConfig
+from planner.mcts import MCTS, MctsConfig
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
 
@@ -31,8 +32,8 @@ class PlannerConfig:
     mcts: MctsConfig = field(default_factory=MctsConfig)
     k_max: int = 2
     lambdas: tuple[float, ...] = (1.0, 3.0, 5.0)
-    budget_seconds: float | None = 1.0
-    budget_rollouts: int | None = None
+    # Per decision; the paper's T = 1 s of wall clock (a rollout count is reproducible).
+    budget: Budget = field(default_factory=lambda: Budget(seconds=1.0))
     # Spread (m/s) of a measured speed change around each action's (belief.OBS_SIGMA).
     obs_sigma: float = bl.OBS_SIGMA
     # Update beliefs from every decision period, not only where the ego could have
@@ -62,10 +63,6 @@ class PlannerConfig:
                 f"PlannerConfig: invalid field(s) observe_until (got {self.observe_until!r}, "
                 f"want one of {', '.join(OBSERVE_UNTIL)})"
             )
-
-    @property
-    def budget(self) -> Budget:
-        return Budget(self.budget_seconds, self.budget_rollouts)
 
     @property
     def gate(self) -> Gate | None:

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner import belief as bl
+from planner.budget import Budget
 from planner.fields import check_fields
 from planner.gates import Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EGO_ACTIONS, EgoAction, GridConfig, GridState, HumanAction, step_raw
@@ -100,22 +101,6 @@ class MctsConfig:
                 "lagrangian": self.lagrangian >= 0,
             },
         )
-
-
-@dataclass(frozen=True)
-class Budget:
-    """Search budget: wall-clock seconds and/or a count of rollouts (first reached wins)."""
-
-    seconds: float | None = None
-    rollouts: int | None = None
-
-    def __post_init__(self) -> None:
-        if self.seconds is None and self.rollouts is None:
-            raise ValueError("Budget needs seconds or rollouts")
-        if self.seconds is not None and not self.seconds > 0:
-            raise ValueError(f"Budget.seconds must be > 0, got {self.seconds}")
-        if self.rollouts is not None and self.rollouts < 1:
-            raise ValueError(f"Budget.rollouts must be >= 1, got {self.rollouts}")
 
 
 @dataclass(frozen=True)

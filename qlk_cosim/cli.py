@@ -18,6 +18,7 @@ from typing import Any
 
 import yaml
 
+from planner.budget import Budget
 from qlk_cosim.experiments.outputs import check_dir, check_file, check_run_csv
 from qlk_cosim.experiments.records import append_row, write_rows
 from qlk_cosim.experiments.study import add_study_parsers
@@ -154,13 +155,13 @@ def _budget_kwargs(args: argparse.Namespace) -> dict[str, Any] | str:
         return f"--rollouts must be >= 1, got {args.rollouts}"
     if args.seconds is not None and not args.seconds > 0:
         return f"--seconds must be > 0, got {args.seconds}"
-    return {"budget_seconds": args.seconds, "budget_rollouts": args.rollouts}
+    return {"budget": Budget(seconds=args.seconds, rollouts=args.rollouts)}
 
 
 def _budget_label(args: argparse.Namespace) -> str:
-    if args.rollouts is not None:
-        return f"{args.rollouts} rollouts"
-    return "" if args.seconds is None else f"{args.seconds:g} s"
+    if args.rollouts is None and args.seconds is None:
+        return ""
+    return Budget(seconds=args.seconds, rollouts=args.rollouts).label()
 
 
 def _run(args: argparse.Namespace) -> int:

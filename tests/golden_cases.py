@@ -13,6 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from planner.budget import Budget
 from qlk_cosim.experiments.runs import RunSpec
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
@@ -57,14 +58,12 @@ def _spec(
         kind=kind,
         scenario_file=f"sumo_scenarios/{scenario}.sumocfg",
         n_humans=n_humans,
-        planner=planner,
-        planner_name=planner,
+        label=planner,
+        registry_name=planner,
         planner_kwargs=(),
         seed=seed,
         yielding=yielding,
-        budget_seconds=None,
-        budget_rollouts=rollouts if qlk else None,
-        budget_t=None,
+        budget=Budget(rollouts=rollouts) if qlk and rollouts else None,
         max_time=max_time,
         human_k=human_k,
         human_lambda=human_lambda,

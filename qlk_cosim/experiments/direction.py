@@ -21,6 +21,7 @@ from typing import Any
 import yaml
 
 from planner.agent import QlkPlanner
+from planner.budget import Budget
 from planner.decision import Decision
 from planner.grid import GridConfig, GridState
 from qlk_cosim.sim.episode import EpisodeConfig, run
@@ -126,8 +127,7 @@ def check_run(
         "qlk",
         seed,
         grid=grid_config_for(sc, base),
-        budget_rollouts=rollouts,
-        budget_seconds=None,
+        budget=Budget(rollouts=rollouts),
         **planner_kw,
     )
     assert isinstance(qlk, QlkPlanner)

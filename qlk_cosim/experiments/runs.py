@@ -14,11 +14,12 @@ import platform
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from planner.agent import QlkPlanner
+from planner.budget import Budget
 from qlk_cosim.experiments.provenance import code_commit
 from qlk_cosim.sim.episode import EpisodeConfig, RunResult, run
 from qlk_cosim.sim.geometry import grid_config_for
@@ -26,40 +27,72 @@ from qlk_cosim.sim.planners import Planner, make_planner
 from qlk_cosim.sim.qlk_humans import BeliefRecorder, qlk_drivers
 from qlk_cosim.sim.scenario import Scenario, load_scenario
 
-KINDS = ("lane-change", "belief")
+#: A lane-change run (Table II) or a belief run (Table I: ql-k humans of given k, lambda).
+RunKind = Literal["lane-change", "belief"]
+KINDS: tuple[RunKind, ...] = ("lane-change", "belief")
 
 
 @dataclass(frozen=True)
 class RunSpec:
     """The full config of one run (s, m/s); ``human_k``/``human_lambda`` for belief runs."""
 
-    kind: str
+    kind: RunKind
     scenario_file: str
     n_humans: int
-    planner: str  # column label
-    planner_name: str  # registry name for make_planner
+    label: str  # the planner's column label in tables (CSV column "planner")
+    registry_name: str  # the planner's name for make_planner (CSV column "planner_name")
     planner_kwargs: tuple[tuple[str, Any], ...]
     seed: int
     yielding: bool
-    budget_seconds: float | None
-    budget_rollouts: int | None
-    budget_t: float | None  # nominal T (s): seconds, or what a rollout count stands for
+    budget: Budget | None  # None: the planner takes no search budget
     max_time: float
     human_k: tuple[int, ...] = ()
     human_lambda: tuple[float, ...] = ()
 
     @property
+    def budget_seconds(self) -> float | None:
+        return None if self.budget is None else self.budget.seconds
+
+    @property
+    def budget_rollouts(self) -> int | None:
+        return None if self.budget is None else self.budget.rollouts
+
+    @property
+    def budget_t(self) -> float | None:
+        """The nominal T (s): seconds, or what a rollout count stands for."""
+        return None if self.budget is None else self.budget.t
+
+    def id_fields(self) -> dict[str, Any]:
+        """What ``run_id`` hashes: the spec under the runs CSV's column names (so the ids
+        of every committed runs file stay what they were when it was written)."""
+        return {
+            "kind": self.kind,
+            "scenario_file": self.scenario_file,
+            "n_humans": self.n_humans,
+            "planner": self.label,
+            "planner_name": self.registry_name,
+            "planner_kwargs": self.planner_kwargs,
+            "seed": self.seed,
+            "yielding": self.yielding,
+            "budget_seconds": self.budget_seconds,
+            "budget_rollouts": self.budget_rollouts,
+            "budget_t": self.budget_t,
+            "max_time": self.max_time,
+            "human_k": self.human_k,
+            "human_lambda": self.human_lambda,
+        }
+
+    @property
     def run_id(self) -> str:
         """16 hex digits of the SHA-256 of the spec (stable across processes and machines)."""
-        blob = json.dumps(asdict(self), sort_keys=True, default=str)
+        blob = json.dumps(self.id_fields(), sort_keys=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
     def planner_kw(self) -> dict[str, Any]:
         """Keyword arguments of make_planner: the entry's kwargs plus the budget."""
         kw = dict(self.planner_kwargs)
-        if self.budget_seconds is not None or self.budget_rollouts is not None:
-            kw["budget_seconds"] = self.budget_seconds
-            kw["budget_rollouts"] = self.budget_rollouts
+        if self.budget is not None:
+            kw["budget"] = self.budget
         return kw
 
 
@@ -125,8 +158,8 @@ def _base_row(spec: RunSpec) -> dict[str, Any]:
         "scenario": Path(spec.scenario_file).stem,
         "scenario_file": spec.scenario_file,
         "n_humans": spec.n_humans,
-        "planner": spec.planner,
-        "planner_name": spec.planner_name,
+        "planner": spec.label,
+        "planner_name": spec.registry_name,
         "planner_kwargs": json.dumps(dict(spec.planner_kwargs), sort_keys=True),
         "seed": spec.seed,
         "yielding": spec.yielding,
@@ -146,14 +179,14 @@ TraceSink = Callable[[RunSpec, RunResult], None]
 def spec_planner(spec: RunSpec, scenario: Scenario) -> Planner:
     """The planner of ``spec`` on ``scenario``'s grid, with the spec's kwargs and budget."""
     grid = grid_config_for(scenario)
-    return make_planner(spec.planner_name, spec.seed, grid=grid, **spec.planner_kw())
+    return make_planner(spec.registry_name, spec.seed, grid=grid, **spec.planner_kw())
 
 
 def _lane_change(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]:
     scenario = load_scenario(spec.scenario_file)
     planner = spec_planner(spec, scenario)
     cfg = EpisodeConfig(max_time=spec.max_time, yielding=spec.yielding, trace=sink is not None)
-    result = run(scenario, planner, spec.planner, spec.seed, cfg)
+    result = run(scenario, planner, spec.label, spec.seed, cfg)
     if sink is not None:
         sink(spec, result)
     return result.row()
@@ -163,11 +196,11 @@ def _belief(spec: RunSpec) -> dict[str, Any]:
     scenario = load_scenario(spec.scenario_file)
     planner = spec_planner(spec, scenario)
     if not isinstance(planner, QlkPlanner):
-        raise TypeError(f"planner {spec.planner_name!r} has no ql-k tables and beliefs")
+        raise TypeError(f"planner {spec.registry_name!r} has no ql-k tables and beliefs")
     probe = BeliefRecorder(planner)
     drivers = qlk_drivers(planner.tables, spec.human_k, spec.human_lambda)
     cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)
-    row = run(scenario, probe, spec.planner, spec.seed, cfg, make_drivers=drivers).row()
+    row = run(scenario, probe, spec.label, spec.seed, cfg, make_drivers=drivers).row()
     ids = scenario.human_ids
     p_true = [probe.final_belief(v).get(k, 0.0) for v, k in zip(ids, spec.human_k, strict=True)]
     row.update(

@@ -133,7 +133,7 @@ def add_study_parsers(sub: Any) -> None:
 def warm_cache(specs: list[RunSpec]) -> None:
     """Build or load the Q tables of every scenario's grid once, before the workers start
     (no two workers build the same tables)."""
-    files = sorted({s.scenario_file for s in specs if s.planner_name.startswith("qlk")})
+    files = sorted({s.scenario_file for s in specs if s.registry_name.startswith("qlk")})
     if not files:
         return
     from planner.levelk import load_or_build
@@ -157,14 +157,14 @@ def only_planners(specs: list[RunSpec], labels: str, path: Path) -> list[RunSpec
     """The specs of the planner columns ``labels`` (comma-separated); ConfigError naming
     ``path`` for a label the config does not have."""
     want = [x.strip() for x in labels.split(",") if x.strip()]
-    have = list(dict.fromkeys(s.planner for s in specs))
+    have = list(dict.fromkeys(s.label for s in specs))
     unknown = [x for x in want if x not in have]
     if unknown or not want:
         raise ConfigError(
             f"--planners: {', '.join(map(repr, unknown)) or 'no label'} not a planner of "
             f"{path} ({', '.join(have)})"
         )
-    return [s for s in specs if s.planner in want]
+    return [s for s in specs if s.label in want]
 
 
 def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:

@@ -13,11 +13,12 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
-from qlk_cosim.experiments.runs import RunSpec
+from planner.budget import Budget
+from qlk_cosim.experiments.runs import RunKind, RunSpec
 from qlk_cosim.experiments.yaml_safe import YamlError, load_yaml
 from qlk_cosim.sim.planners import (
     QLK_PLANNERS,
@@ -27,7 +28,9 @@ from qlk_cosim.sim.planners import (
 )
 from qlk_cosim.sim.scenario import ScenarioError, load_scenario
 
-YIELDING_MODES = ("even-seeds", "both", "yes", "no")
+#: Which humans yield, per seed: on even seeds, both ways per seed, always, never.
+YieldingMode = Literal["even-seeds", "both", "yes", "no"]
+YIELDING_MODES: tuple[YieldingMode, ...] = ("even-seeds", "both", "yes", "no")
 #: Planners that take a search budget unless a config says otherwise.
 DEFAULT_BUDGETED = ("qlk", "qlk-noig")
 #: Seeds are < 2**31 (SUMO's --seed is a C int).
@@ -41,24 +44,6 @@ class ConfigError(ValueError):
 
 
 @dataclass(frozen=True)
-class BudgetSpec:
-    """A planner budget: wall-clock ``seconds`` or a ``rollouts`` count (reproducible).
-
-    ``equivalent_seconds`` is the wall-clock T a rollout count stands for on the
-    measuring machine; it only labels tables.
-    """
-
-    seconds: float | None = None
-    rollouts: int | None = None
-    equivalent_seconds: float | None = None
-
-    @property
-    def t(self) -> float | None:
-        """The nominal T (s) of this budget, if known."""
-        return self.seconds if self.seconds is not None else self.equivalent_seconds
-
-
-@dataclass(frozen=True)
 class PlannerEntry:
     """A planner of a sweep: registry name, column label, extra ``make_planner`` kwargs."""
 
@@ -68,8 +53,9 @@ class PlannerEntry:
 
 
 @dataclass(frozen=True)
-class SweepConfig:
-    """A lane-change sweep (Table II, anytime curve): scenarios x planners x budgets x seeds."""
+class StudyConfig:
+    """What a sweep and a belief study share: the file, where the runs go, the scenarios,
+    planners and budgets (a budget None: the planner takes none)."""
 
     path: Path
     name: str
@@ -77,17 +63,23 @@ class SweepConfig:
     runs_file: str
     scenarios: tuple[str, ...]
     planners: tuple[PlannerEntry, ...]
-    budgets: tuple[BudgetSpec, ...]
-    budgeted: tuple[str, ...]
-    seeds: tuple[int, ...]
-    yielding: str
-    max_time: float
-    workers: int
-    plots: int = 0  # pictures of the first N runs per cell and of every failed run
+    budgets: tuple[Budget | None, ...]
 
     @property
     def runs_path(self) -> Path:
         return self.out / self.runs_file
+
+
+@dataclass(frozen=True)
+class SweepConfig(StudyConfig):
+    """A lane-change sweep (Table II, anytime curve): scenarios x planners x budgets x seeds."""
+
+    budgeted: tuple[str, ...]
+    seeds: tuple[int, ...]
+    yielding: YieldingMode
+    max_time: float
+    workers: int
+    plots: int = 0  # pictures of the first N runs per cell and of every failed run
 
     def specs(self) -> list[RunSpec]:
         """Every run of the sweep, in a fixed order."""
@@ -113,26 +105,15 @@ class SweepConfig:
 
 
 @dataclass(frozen=True)
-class BeliefConfig:
+class BeliefConfig(StudyConfig):
     """The Table I study: ql-k humans of every k combination, lambda drawn per run."""
 
-    path: Path
-    name: str
-    out: Path
-    runs_file: str
-    scenarios: tuple[str, ...]
-    planners: tuple[PlannerEntry, ...]
-    budgets: tuple[BudgetSpec, ...]
     k_max: int
     lambdas: tuple[float, ...]
     runs_per_combination: int
     first_seed: int
     max_time: float
     workers: int
-
-    @property
-    def runs_path(self) -> Path:
-        return self.out / self.runs_file
 
     def specs(self) -> list[RunSpec]:
         """Every run: scenario x k combination x run x budget x planner.
@@ -155,13 +136,13 @@ class BeliefConfig:
 
 
 def _spec(
-    kind: str,
+    kind: RunKind,
     scenario: str,
     n_humans: int,
     pl: PlannerEntry,
     seed: int,
     yielding: bool,
-    budget: BudgetSpec | None,
+    budget: Budget | None,
     max_time: float,
 ) -> RunSpec:
     """One run's spec; ``budget`` None = the planner takes no budget."""
@@ -169,19 +150,17 @@ def _spec(
         kind=kind,
         scenario_file=scenario,
         n_humans=n_humans,
-        planner=pl.label,
-        planner_name=pl.name,
+        label=pl.label,
+        registry_name=pl.name,
         planner_kwargs=pl.kwargs,
         seed=seed,
         yielding=yielding,
-        budget_seconds=None if budget is None else budget.seconds,
-        budget_rollouts=None if budget is None else budget.rollouts,
-        budget_t=None if budget is None else budget.t,
+        budget=budget,
         max_time=max_time,
     )
 
 
-def _yielding_values(mode: str, seed: int) -> tuple[bool, ...]:
+def _yielding_values(mode: YieldingMode, seed: int) -> tuple[bool, ...]:
     if mode == "even-seeds":
         return (seed % 2 == 0,)
     if mode == "both":
@@ -260,7 +239,7 @@ def _load_yaml(path: str | Path) -> tuple[Path, _Reader]:
     return p, _Reader(p, data)
 
 
-def _budget(r: _Reader, field: str, value: Any) -> BudgetSpec:
+def _budget(r: _Reader, field: str, value: Any) -> Budget:
     b = r.sub(field, value)
     b.check_keys(("seconds", "rollouts", "equivalent_seconds"))
     has_s, has_r = b.get("seconds", None) is not None, b.get("rollouts", None) is not None
@@ -269,15 +248,15 @@ def _budget(r: _Reader, field: str, value: Any) -> BudgetSpec:
     if has_s:
         if b.get("equivalent_seconds", None) is not None:
             raise b.fail("equivalent_seconds", "only with rollouts")
-        return BudgetSpec(seconds=b.number("seconds"))
+        return Budget(seconds=b.number("seconds"))
     eq = b.get("equivalent_seconds", None)
-    return BudgetSpec(
+    return Budget(
         rollouts=b.integer("rollouts", minimum=1),
         equivalent_seconds=None if eq is None else b.number("equivalent_seconds"),
     )
 
 
-def _budgets(r: _Reader, single_ok: bool) -> tuple[BudgetSpec, ...]:
+def _budgets(r: _Reader, single_ok: bool) -> tuple[Budget | None, ...]:
     if single_ok and "budget" in r.data:
         if "budgets" in r.data:
             raise r.fail("budgets", "give budget or budgets, not both")
@@ -290,11 +269,12 @@ def _budgets(r: _Reader, single_ok: bool) -> tuple[BudgetSpec, ...]:
 
 def _sweep_budgets(
     r: _Reader, planners: tuple[PlannerEntry, ...], budgeted: tuple[str, ...]
-) -> tuple[BudgetSpec, ...]:
-    """budget/budgets; optional only when no planner of the sweep takes a budget."""
+) -> tuple[Budget | None, ...]:
+    """budget/budgets; optional only when no planner of the sweep takes a budget (then
+    the one budget None: the planner takes none)."""
     if "budget" in r.data or "budgets" in r.data or any(p.name in budgeted for p in planners):
         return _budgets(r, single_ok=True)
-    return (BudgetSpec(),)
+    return (None,)
 
 
 def _planners(r: _Reader) -> tuple[PlannerEntry, ...]:
@@ -390,40 +370,38 @@ def _budgeted(r: _Reader, planners: tuple[PlannerEntry, ...]) -> tuple[str, ...]
     return tuple(raw)
 
 
-def _yielding(r: _Reader) -> str:
+def _yielding(r: _Reader) -> YieldingMode:
     """yielding: a mode, or a YAML boolean (yes/no/true/false) for the modes yes and no."""
     v = r.get("yielding", "even-seeds")
     if isinstance(v, bool):
         return "yes" if v else "no"
-    if v not in YIELDING_MODES:
-        raise r.fail("yielding", f"must be one of {', '.join(YIELDING_MODES)}, got {v!r}")
-    return v
+    for mode in YIELDING_MODES:
+        if v == mode:
+            return mode
+    raise r.fail("yielding", f"must be one of {', '.join(YIELDING_MODES)}, got {v!r}")
 
 
 def _workers(r: _Reader) -> int:
     return r.integer("workers", os.cpu_count() or 1, minimum=1)
 
 
+#: Fields of both a sweep and a belief config.
+COMMON_KEYS = (
+    "name",
+    "out",
+    "runs_file",
+    "scenarios",
+    "planners",
+    "budgets",
+    "max_time",
+    "workers",
+)
+
+
 def load_sweep(path: str | Path) -> SweepConfig:
     """Read and validate a sweep config (raises ConfigError)."""
     p, r = _load_yaml(path)
-    r.check_keys(
-        (
-            "name",
-            "out",
-            "runs_file",
-            "scenarios",
-            "planners",
-            "budget",
-            "budgets",
-            "budgeted_planners",
-            "seeds",
-            "yielding",
-            "max_time",
-            "workers",
-            "plots",
-        )
-    )
+    r.check_keys((*COMMON_KEYS, "budget", "budgeted_planners", "seeds", "yielding", "plots"))
     planners = _planners(r)
     budgeted = _budgeted(r, planners)
     yielding = _yielding(r)
@@ -462,22 +440,7 @@ def _check_belief_planners(r: _Reader, planners: tuple[PlannerEntry, ...], k_max
 def load_belief(path: str | Path) -> BeliefConfig:
     """Read and validate a belief-study config (raises ConfigError)."""
     p, r = _load_yaml(path)
-    r.check_keys(
-        (
-            "name",
-            "out",
-            "runs_file",
-            "scenarios",
-            "planners",
-            "budgets",
-            "k_max",
-            "lambdas",
-            "runs_per_combination",
-            "first_seed",
-            "max_time",
-            "workers",
-        )
-    )
+    r.check_keys((*COMMON_KEYS, "k_max", "lambdas", "runs_per_combination", "first_seed"))
     lambdas = r.get("lambdas", [1.0, 3.0, 5.0])
     if (
         not isinstance(lambdas, list)

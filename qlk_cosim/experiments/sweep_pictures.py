@@ -27,7 +27,7 @@ from qlk_cosim.sim.episode import RunResult
 
 def cell_key(spec: RunSpec) -> tuple[Any, ...]:
     """The table cell of a run: scenario, planner label, budget."""
-    return (spec.scenario_file, spec.planner, spec.budget_seconds, spec.budget_rollouts)
+    return (spec.scenario_file, spec.label, spec.budget_seconds, spec.budget_rollouts)
 
 
 def first_per_cell(specs: Sequence[RunSpec], n: int) -> frozenset[str]:
@@ -44,9 +44,7 @@ def first_per_cell(specs: Sequence[RunSpec], n: int) -> frozenset[str]:
 
 def budget_label(spec: RunSpec) -> str:
     """The budget of a run for a picture's title ("" when the planner takes none)."""
-    if spec.budget_rollouts is not None:
-        return f"{spec.budget_rollouts} rollouts"
-    return "" if spec.budget_seconds is None else f"{spec.budget_seconds:g} s"
+    return "" if spec.budget is None else spec.budget.label()
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,7 @@ from qlk_cosim.sim.mapping import Observation, to_grid
 from qlk_cosim.sim.planners import AlwaysMergePlanner, GapMergePlanner
 from qlk_cosim.sim.randomize import Draw
 from qlk_cosim.sim.scenario import Scenario, load_scenario
+from qlk_cosim.sim.session import STEP_LENGTH
 
 #: Seeds of the protocols are 0..99; data and tuning use these and up.
 TUNING_SEED_MIN = 1000
@@ -166,7 +167,7 @@ def episode_rows(
     behaviour = BEHAVIOURS[int(rng.integers(len(BEHAVIOURS)))]
     ego = MixedEgo(behaviour, rng, grid)
     ecfg = EpisodeConfig(max_time=cfg.max_time, run_on=cfg.run_on)
-    per_decision = int(round(ecfg.decision_period / 0.1))
+    per_decision = max(1, int(round(grid.dt / STEP_LENGTH)))
     recorder = Recorder(grid, per_decision)
 
     def drivers(sc: Scenario, d: Draw) -> list[Driver]:

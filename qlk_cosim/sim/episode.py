@@ -60,10 +60,10 @@ class EpisodeConfig:
 
     ``grid`` is the base of the episode's grid config: its geometry (lane width, car
     size, v_max) is replaced by the scenario's (:func:`qlk_cosim.sim.geometry.grid_config_for`).
+    The planner decides every ``grid.dt`` s (the grid's decision period, its one source).
     """
 
     max_time: float = 60.0
-    decision_period: float = 1.0
     grid: GridConfig = field(default_factory=GridConfig)
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
     pid: control.PidGains = field(default_factory=control.PidGains)
@@ -285,7 +285,7 @@ def run_episode(
         )
     width = scenario.lane_width
     step = STEP_LENGTH
-    per_decision = max(1, int(round(cfg.decision_period / step)))
+    per_decision = max(1, int(round(grid.dt / step)))
 
     t0 = insert_all(conn, scenario)
     ego = scenario.ego_id

@@ -251,7 +251,7 @@ def _sumo_lc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
 def _qlk(phi: float | None) -> Callable[..., Planner]:
     """ql-k planner factory; ``phi=None`` keeps the default information-gain weight.
 
-    Keyword arguments: ``budget_seconds`` (s), ``budget_rollouts`` (count), and any
+    Keyword arguments: ``budget`` (a :class:`planner.budget.Budget`), and any
     ``MctsConfig`` field (``horizon``, ``gamma``, ``c_uct``, ``phi``...).
     """
 
@@ -297,7 +297,7 @@ def _factories() -> dict[str, Callable[..., Planner]]:
 #: Planners that take the option ``safety`` (every one the episode drives).
 SAFETY_PLANNERS = ("qlk", "qlk-noig", "keep-lane", "always-merge", "scripted", "cv-mpc", "nnmpc")
 
-#: Planners that take a search budget (``budget_seconds``/``budget_rollouts``) and hold
+#: Planners that take a search budget (``budget``, a :class:`planner.budget.Budget`) and hold
 #: beliefs over the humans' levels.
 QLK_PLANNERS = ("qlk", "qlk-noig")
 
@@ -380,7 +380,7 @@ def planner_options(name: str) -> dict[str, Any]:
         hints = typing.get_type_hints(cls)
         for f in fields(cls):
             hint = hints[f.name]
-            if is_dataclass(hint) or f.name.startswith("budget_"):
+            if is_dataclass(hint):
                 continue
             out[f.name] = hint
     if name == "qlk-noig":

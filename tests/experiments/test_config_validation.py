@@ -90,7 +90,7 @@ def test_yielding_accepts_yaml_booleans(tmp_path, word, mode) -> None:
 def test_budgeted_planner_given_by_label_gets_the_budget(tmp_path) -> None:
     body = "planners: [scripted, {name: qlk, label: deep, kwargs: {horizon: 6}}]\n"
     cfg = _write(tmp_path, SWEEP + body + "budgeted_planners: [deep]\n")
-    specs = {s.planner: s for s in load_sweep(cfg).specs()}
+    specs = {s.label: s for s in load_sweep(cfg).specs()}
     assert specs["deep"].budget_rollouts == 10 and specs["scripted"].budget_rollouts is None
 
 

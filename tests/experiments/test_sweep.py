@@ -261,9 +261,9 @@ def test_fault_config_has_fifty_runs_per_planner_with_the_safety_ablation(monkey
     monkeypatch.chdir(root)
     cfg = load_sweep(root / "configs" / "faults.yaml")
     specs = cfg.specs()
-    per = {p: sum(s.planner == p for s in specs) for p in {s.planner for s in specs}}
+    per = {p: sum(s.label == p for s in specs) for p in {s.label for s in specs}}
     assert set(per.values()) == {50} and "qlk-nosafety" in per
-    off = next(s for s in specs if s.planner == "qlk-nosafety")
+    off = next(s for s in specs if s.label == "qlk-nosafety")
     assert dict(off.planner_kwargs) == {"safety": False} and off.budget_rollouts == 86000
 
 
@@ -282,14 +282,14 @@ def test_phi_tuning_config_sweeps_phi_on_tuning_seeds_only(monkeypatch) -> None:
     from planner.mcts import PHI_MAX
 
     specs = _tuning_specs(monkeypatch, "phi_tuning.yaml", 4 * 5 * 20)
-    phis = {dict(s.planner_kwargs).get("phi") for s in specs if s.planner != "qlk-noig"}
+    phis = {dict(s.planner_kwargs).get("phi") for s in specs if s.label != "qlk-noig"}
     assert phis == {1.0, 2.0, 5.0, 10.0} and max(phis) <= PHI_MAX
-    assert any(s.planner == "qlk-noig" for s in specs)
+    assert any(s.label == "qlk-noig" for s in specs)
 
 
 def test_delta_tuning_config_sweeps_delta_on_tuning_seeds_only(monkeypatch) -> None:
     specs = _tuning_specs(monkeypatch, "delta_tuning.yaml", 4 * 5 * 20)
-    kws = {dict(s.planner_kwargs).get("delta", "-") for s in specs if s.planner != "qlk-nosafety"}
+    kws = {dict(s.planner_kwargs).get("delta", "-") for s in specs if s.label != "qlk-nosafety"}
     assert kws == {None, 0.05, 0.01, 0.002}
     assert {s.budget_rollouts for s in specs} == {86000}
 
@@ -304,7 +304,7 @@ def test_safety_parts_config_switches_one_part_per_column_on_tuning_seeds_only(
     monkeypatch,
 ) -> None:
     specs = _tuning_specs(monkeypatch, "safety_parts.yaml", 3 * 4 * 20)
-    kws = {s.planner: dict(s.planner_kwargs) for s in specs}
+    kws = {s.label: dict(s.planner_kwargs) for s in specs}
     assert kws == {
         "qlk": {},
         "qlk-margin0": {"collision_margin": 0.0},

@@ -9,12 +9,13 @@ import pytest
 
 from planner import belief as bl
 from planner.agent import PlannerConfig, QlkPlanner
+from planner.budget import Budget
 from planner.grid import GridState, Human, HumanAction
 
 
 @pytest.fixture
 def planner(tables) -> QlkPlanner:
-    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=50)
+    cfg = PlannerConfig(budget=Budget(rollouts=50))
     return QlkPlanner(cfg, seed=0, tables=tables)
 
 
@@ -120,7 +121,7 @@ def test_observe_skips_a_human_slower_than_the_ego_which_pulls_away_from_it(plan
 def test_observe_until_overlap_skips_the_period_in_which_the_ego_enters_the_lane(
     tables, lat_now, until, read
 ) -> None:
-    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=50, observe_until=until)
+    cfg = PlannerConfig(budget=Budget(rollouts=50), observe_until=until)
     planner = QlkPlanner(cfg, tables=tables)
     prev = GridState(4, 1, 40, (Human("h", -12, 5),))
     now = GridState(4, lat_now, 36, (Human("h", -11, 4),))
@@ -129,7 +130,7 @@ def test_observe_until_overlap_skips_the_period_in_which_the_ego_enters_the_lane
 
 
 def test_observe_alongside_false_reads_only_humans_behind_the_ego(tables) -> None:
-    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=50, observe_alongside=False)
+    cfg = PlannerConfig(budget=Budget(rollouts=50), observe_alongside=False)
     planner = QlkPlanner(cfg, tables=tables)
     prev = GridState(4, 1, 40, (Human("beside", -2, 5), Human("behind", -9, 5)))
     now = GridState(4, 1, 36, (Human("beside", -1, 5), Human("behind", -8, 5)))

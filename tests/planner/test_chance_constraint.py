@@ -8,6 +8,7 @@ import numpy as np
 
 from planner import belief as bl
 from planner.agent import PlannerConfig, QlkPlanner
+from planner.budget import Budget
 from planner.grid import EgoAction, GridState, Human, step_named
 from planner.mcts import MctsConfig
 
@@ -18,7 +19,7 @@ CONTESTED = GridState(3, 1, 14, (Human("a", -8, 4), Human("b", 6, 3)))
 
 
 def _act(tables, state: GridState, delta: float | None, rollouts: int = 8600, seed: int = 0):
-    cfg = PlannerConfig(mcts=MctsConfig(delta=delta), budget_seconds=None, budget_rollouts=rollouts)
+    cfg = PlannerConfig(mcts=MctsConfig(delta=delta), budget=Budget(rollouts=rollouts))
     return QlkPlanner(cfg, seed=seed, tables=tables).act(state)
 
 
@@ -86,7 +87,7 @@ def test_an_action_is_at_least_as_risky_as_its_next_step(tables) -> None:
     # risk is at least the model probability that its own next step collides.
     state = GridState(3, 4, 60, (Human("a", -7, 3),))
     d = _act(tables, state, 0.01, rollouts=6000)
-    p = QlkPlanner(PlannerConfig(budget_seconds=None, budget_rollouts=10), tables=tables)
+    p = QlkPlanner(PlannerConfig(budget=Budget(rollouts=10)), tables=tables)
     rows = p.policies.rows(p.tables.space.index(4, 3, -7, 3, 60))
     probs = bl.mixture(bl.uniform(len(rows)), rows)
     cfg = p.config.grid

@@ -17,6 +17,7 @@ from __future__ import annotations
 import pytest
 
 from planner.agent import PlannerConfig, QlkPlanner
+from planner.budget import Budget
 from planner.mcts import PHI_MAX, MctsConfig
 from qlk_cosim.experiments.grid_belief_trials import StudyStart, belief_study
 
@@ -24,9 +25,7 @@ START = StudyStart(human_x=(-14, -8), human_v=(3, 5), ego_v=(2, 4), obstacle_d=6
 
 
 def _study(tables, phi: float, trials: int = 20):
-    cfg = PlannerConfig(
-        mcts=MctsConfig(phi=phi), budget_seconds=None, budget_rollouts=500, observe_all=True
-    )
+    cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget=Budget(rollouts=500), observe_all=True)
     return belief_study(QlkPlanner(cfg, tables=tables), trials, seed=1, start=START)
 
 

@@ -20,7 +20,7 @@ from qlk_cosim.experiments.grid_loop import TrueHuman, run_closed_loop
 
 
 def _planner(tables, rollouts=2000, seconds=None, phi=10.0, seed=0) -> QlkPlanner:
-    cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget_seconds=seconds, budget_rollouts=rollouts)
+    cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget=Budget(seconds, rollouts))
     return QlkPlanner(cfg, seed=seed, tables=tables)
 
 
@@ -221,7 +221,7 @@ def test_standing_nudged_ego_starts_moving_only_with_the_leaf_value(tables, leaf
     # a standing ego may wait forever (a 15 s timeout in SUMO); the leaf value makes
     # speeding up clearly best.
     cfg = PlannerConfig(
-        mcts=MctsConfig(phi=0.0, leaf_value=leaf_value), budget_seconds=None, budget_rollouts=4000
+        mcts=MctsConfig(phi=0.0, leaf_value=leaf_value), budget=Budget(rollouts=4000)
     )
     state = GridState(0, 1, 96, (Human("h", -12, 0),))
     d = QlkPlanner(cfg, seed=0, tables=tables).act(state)

@@ -9,6 +9,7 @@ import matplotlib.image as mpimg
 import pytest
 from cosim_helpers import SCENARIOS, Scripted, copy_scenario
 
+from planner.budget import Budget
 from planner.grid import EgoAction
 from qlk_cosim.cli import main
 from qlk_cosim.experiments.runs import RunSpec
@@ -172,14 +173,12 @@ def _spec(scenario: str, planner: str, seed: int, rollouts: int | None = None) -
         kind="lane-change",
         scenario_file=scenario,
         n_humans=1,
-        planner=planner,
-        planner_name=planner,
+        label=planner,
+        registry_name=planner,
         planner_kwargs=(),
         seed=seed,
         yielding=False,
-        budget_seconds=None,
-        budget_rollouts=rollouts,
-        budget_t=None,
+        budget=None if rollouts is None else Budget(rollouts=rollouts),
         max_time=60.0,
     )
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 from cosim_helpers import SCENARIOS, Scripted
 
+from planner.budget import Budget
 from planner.grid import EgoAction, GridConfig
 from qlk_cosim.sim.episode import EpisodeConfig, run_episode
 from qlk_cosim.sim.planners import Planner, make_planner
@@ -59,7 +60,7 @@ PLANNERS = {
     "cv-mpc": lambda: make_planner("cv-mpc", 0),
     "nnmpc": lambda: make_planner("nnmpc", 0),
     "sumo-lc": lambda: make_planner("sumo-lc", 0),
-    "qlk": lambda: make_planner("qlk", 0, budget_seconds=None, budget_rollouts=300),
+    "qlk": lambda: make_planner("qlk", 0, budget=Budget(rollouts=300)),
     "indicate-at-rest": lambda: Scripted(EgoAction.INDICATE, 0),
     "change-at-rest": lambda: Scripted(EgoAction.LANE_CHANGE, 0),
 }

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from planner.budget import Budget
 from planner.mcts import MctsConfig
 from qlk_cosim.sim.planners import make_planner
 
@@ -18,7 +19,7 @@ def test_qlk_noig_has_no_information_gain_even_when_phi_is_passed() -> None:
 
 
 def test_qlk_kwargs_reach_the_mcts_and_budget_config() -> None:
-    p = make_planner("qlk", 3, phi=5.0, horizon=3, budget_rollouts=77, budget_seconds=None)
+    p = make_planner("qlk", 3, phi=5.0, horizon=3, budget=Budget(rollouts=77))
     assert (p.config.mcts.phi, p.config.mcts.horizon) == (5.0, 3)
     assert (p.config.budget.rollouts, p.config.budget.seconds) == (77, None)
     assert p.seed == 3

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from planner.budget import Budget
 from planner.grid import GridConfig, GridState, Human
 from planner.mcts import MctsConfig
 from qlk_cosim.sim.mapping import Observation, VehicleObs
@@ -105,7 +106,7 @@ def test_safety_false_is_an_option_of_the_planners_the_episode_drives() -> None:
         assert planner_options(name)["safety"] is bool
         check_planner_kwargs(name, {"safety": False})
     assert "safety" not in planner_options("sumo-lc")
-    p = make_planner("qlk", 0, safety=False, budget_rollouts=10, budget_seconds=None)
+    p = make_planner("qlk", 0, safety=False, budget=Budget(rollouts=10))
     assert p.safety is False and BeliefRecorder(p).safety is False  # Table I's wrapper too
     assert p.config.mcts.delta is None and p.config.grid.collision_margin == 0.0
     q = make_planner("cv-mpc", 0, safety=False)
@@ -115,7 +116,7 @@ def test_safety_false_is_an_option_of_the_planners_the_episode_drives() -> None:
 
 
 def test_collision_margin_alone_changes_the_grid_margin_and_nothing_else_of_safety() -> None:
-    p = make_planner("qlk", 0, collision_margin=0.0, budget_rollouts=10, budget_seconds=None)
+    p = make_planner("qlk", 0, collision_margin=0.0, budget=Budget(rollouts=10))
     assert p.config.grid.collision_margin == 0.0 and p.config.mcts.delta == MctsConfig().delta
     assert getattr(p, "safety", True) is True  # the controller layer stays on
     assert make_planner("cv-mpc", 0, collision_margin=0.5).config.grid.collision_margin == 0.5

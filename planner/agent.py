@@ -17,7 +17,8 @@ from planner import belief as bl
 from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, target_lane_pairs
 from planner.levelk import QTables, load_or_build
-from planner.mcts import MCTS, Budget, MctsConfig
+from planner.mcts import Budget, MctsConfig
+from planner.mcts_compiled import make_tree
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
 
@@ -134,7 +135,7 @@ class QlkPlanner:
         self.rng = np.random.default_rng(self.seed)
         cfg = self.config
         gate = cfg.gate if cfg.gate_in_tree else None
-        self.tree = MCTS(cfg.grid, self.policies, cfg.mcts, self.rng, gate)
+        self.tree = make_tree(cfg.grid, self.policies, cfg.mcts, self.rng, gate)
         self.beliefs: dict[str, bl.Belief] = {}
         self._prev: GridState | None = None
         self._prev_action: EgoAction | None = None

@@ -49,6 +49,9 @@ _KEEP = int(HumanAction.KEEP)
 _N_EGO = len(EGO_ACTIONS)
 
 
+#: Values of ``MctsConfig.engine``.
+ENGINES = ("compiled", "python")
+
 #: Largest information-gain weight: half the ego's collision penalty (20), so that the
 #: information bonus of a whole rollout (at most phi, see ``MCTS``) cannot buy a collision.
 PHI_MAX = 10.0
@@ -86,6 +89,9 @@ class MctsConfig:
     # choice already count its risk (a wait beside a gap that stays too risky is worth
     # less than dropping back to open it). Only with delta set.
     lagrangian: float = 0.0
+    # Search engine: "compiled" (planner.mcts_compiled, the default) or "python" (this
+    # module's MCTS, the reference); equal seeds and rollout budgets give the same tree.
+    engine: str = "compiled"
 
     def __post_init__(self) -> None:
         check_fields(
@@ -98,6 +104,7 @@ class MctsConfig:
                 "likelihood_floor": 0 <= self.likelihood_floor < 1,
                 "delta": self.delta is None or 0 <= self.delta < 1,
                 "lagrangian": self.lagrangian >= 0,
+                "engine": self.engine in ENGINES,
             },
         )
 

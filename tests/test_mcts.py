@@ -18,8 +18,9 @@ from planner.opponents import select_opponents
 from planner.policy import PolicyTable
 
 
-def _planner(tables, rollouts=2000, seconds=None, phi=10.0, seed=0) -> QlkPlanner:
-    cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget_seconds=seconds, budget_rollouts=rollouts)
+def _planner(tables, rollouts=2000, seconds=None, phi=10.0, seed=0, engine="compiled"):
+    mcts = MctsConfig(phi=phi, engine=engine)
+    cfg = PlannerConfig(mcts=mcts, budget_seconds=seconds, budget_rollouts=rollouts)
     return QlkPlanner(cfg, seed=seed, tables=tables)
 
 
@@ -66,7 +67,7 @@ def test_search_stops_when_the_clock_passes_its_time_budget(tables, monkeypatch)
         return now[0]
 
     monkeypatch.setattr(mcts_mod.time, "perf_counter", tick)
-    p = _planner(tables, rollouts=None, seconds=0.1)
+    p = _planner(tables, rollouts=None, seconds=0.1, engine="python")
     state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
     d = p.act(state)
     # t0, then one reading before each rollout: the 100th reading is at t0 + 0.1 s.

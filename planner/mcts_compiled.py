@@ -1,0 +1,1007 @@
+"""The compiled search engine: the same Algorithm 1 as ``planner.mcts.MCTS``, in arrays.
+
+``CompiledMCTS`` has the reference engine's interface (``search``, ``advance``,
+``reset``) and makes the same choices: unsampled ego actions first (at random), then UCT;
+opponents' actions sampled from the belief-weighted quantal level-k policy; the Bayes
+update of each child's beliefs (through the in-tree gate); the bounded information gain;
+the leaf value; the Lagrangian collision cost and the chance constraint's risk pass;
+root reuse; budgets in seconds or rollouts. It consumes the random stream the same way
+(blocks of 4096 uniforms, a new block once 4000 are used, checked at each step), so for
+equal seeds and rollout budgets both engines give the same tree, bit for bit
+(``tests/test_mcts_engines.py``); the arithmetic is done in the same order.
+
+Storage: a pool of nodes in preallocated arrays (``_Tree``), grown by doubling; the
+children of a node are a table keyed by ego action and joint opponent action (``-1``:
+not expanded). A child's index is larger than its parent's, and the children of one
+(node, ego action) were created in increasing index order, which is the reference's
+insertion order (the risk pass sums over them in that order). After a reused root, the
+pool is compacted only when it is full. Rollouts run in compiled batches; a seconds
+budget is checked between batches, each sized to about 1 ms.
+
+The compiled functions are cached on disk (``cache=True``): the first process compiles
+them (seconds), later ones load them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import namedtuple
+
+import numpy as np
+from numba import njit
+
+from planner import belief as bl
+from planner.gates import Gate
+from planner.grid import (
+    EGO_ACTIONS,
+    EGO_DV,
+    HUMAN_DV,
+    EgoAction,
+    GridConfig,
+    GridState,
+    lateral_target,
+)
+from planner.mcts import MCTS, Budget, MctsConfig, SearchResult
+from planner.pairspace import PairSpace
+from planner.policy import PolicyTable
+
+_N_EGO = len(EGO_ACTIONS)
+_KEEP_H = 2
+#: Uniforms per block and the index past which a new block starts (as ``mcts._Uniforms``).
+_BLOCK = 4096
+_REFILL_AT = 4000
+_N_BLOCKS = 16
+#: Wall time (s) a batch of rollouts aims at under a seconds budget.
+_BATCH_SECONDS = 0.001
+
+# Integer parameters (``_Model.ip``).
+(
+    IP_H,
+    IP_NOPP,
+    IP_NH,
+    IP_NTHETA,
+    IP_NLAM,
+    IP_NGROUPS,
+    IP_MERGE,
+    IP_NUDGE,
+    IP_VMAX,
+    IP_VDES,
+    IP_GATE,
+    IP_GATE_OVERLAP,
+    IP_GATE_ALONGSIDE,
+    IP_GATE_SLOWER,
+    IP_WINDOW,
+    IP_NV,
+    IP_NREL,
+    IP_ND,
+    IP_NJOINT,
+    IP_LEAF,
+    IP_SIZE,
+) = range(21)
+# Float parameters (``_Model.fp``).
+(
+    FP_GAMMA,
+    FP_C,
+    FP_PHI,
+    FP_FLOOR,
+    FP_LAGR,
+    FP_SCALE,
+    FP_LAT_UNIT,
+    FP_Y_IN,
+    FP_Y_OUT,
+    FP_CONTACT,
+    FP_D_FAIL,
+    FP_STEP_R,
+    FP_COLL_R,
+    FP_FAIL_R,
+    FP_CAR_LENGTH,
+    FP_SIZE,
+) = range(16)
+# Integer columns of a node (``_Tree.ints``).
+C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
+# Search state (``_Tree.state``): nodes in use, current uniform block and index, root.
+S_COUNT, S_BLOCK, S_UI, S_ROOT = range(4)
+
+#: The model: parameters and lookup tables (read-only in the compiled code).
+_Model = namedtuple(
+    "_Model",
+    [
+        "ip",  # int64[IP_SIZE]
+        "fp",  # float64[FP_SIZE]
+        "lat_next",  # int64[lat, ego action, v]: grid.lateral_target
+        "lat_reach",  # float64[v]: grid.lat_reach
+        "moved",  # int64[v]: int(round(v * dt))
+        "leaf",  # float64[lat, v]: the leaf value
+        "lat_lookup",  # int64[lat]: PairSpace.lat_lookup
+        "ego_dv",  # int64[5]
+        "human_dv",  # int64[3]
+        "qh",  # float32[k_max, n_states, 3]: the humans' Q, levels 1..k_max
+        "lams",  # float64[n_lambda]
+        "theta_group",  # int64[n_theta]: index of each hypothesis's level
+        "lanes",  # int64[n_humans]
+        "opp",  # int64[n_opp]: indices of the opponents among the humans
+    ],
+)
+#: The tree: a node pool, per-node statistics and the random stream (mutated in place).
+_Tree = namedtuple(
+    "_Tree",
+    [
+        "ints",  # int32[N, C_SIZE]
+        "na",  # int32[N, 5]: visits per ego action
+        "uns",  # int8[N, 5]: unsampled ego actions (first ints[C_NUNS] in use)
+        "hx",  # int32[N, n_humans]
+        "hv",  # int32[N, n_humans]
+        "child",  # int32[N, 5 * 3^n_opp]
+        "r",  # float64[N]: reward of the step into the node (with the gain)
+        "q",  # float64[N, 5]
+        "bel",  # float64[N, n_opp, n_theta]
+        "ent",  # float64[N, n_opp]: normalised k-entropy over the number of opponents
+        "cums",  # float64[N, n_opp, 2]: cumulative ACCEL, ACCEL+DECEL probabilities
+        "ubuf",  # float64[_N_BLOCKS, _BLOCK]
+        "state",  # int64[4]
+    ],
+)
+
+
+# --------------------------------------------------------------------- compiled kernels
+@njit(cache=True)
+def _overlap_in(r0, r1, t0, t1, lo, hi):
+    """grid.overlap_in."""
+    t0 = max(t0, 0.0)
+    t1 = min(t1, 1.0)
+    if t0 > t1:
+        return False
+    a = r0 + (r1 - r0) * t0
+    b = r0 + (r1 - r0) * t1
+    if a > b:
+        a, b = b, a
+    return a < hi and b > lo
+
+
+@njit(cache=True)
+def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
+    """grid.step_raw into ``nhx``/``nhv``; returns (x1, v1, lat1, d1, reward, collision,
+    merged, failed)."""
+    ip = m.ip
+    fp = m.fp
+    merge = ip[IP_MERGE]
+    vmax = ip[IP_VMAX]
+    if elat >= merge:
+        vdes = ip[IP_VDES]
+        dv = (1 if vdes > ev else 0) - (1 if vdes < ev else 0)
+    else:
+        dv = m.ego_dv[a]
+    v1 = min(max(ev + dv, 0), vmax)
+    x1 = ex + m.moved[v1]
+    lat1 = m.lat_next[elat, a, v1]
+    lat_unit = fp[FP_LAT_UNIT]
+    rate = max(m.lat_reach[v1], abs(lat1 - elat) * lat_unit)
+    y0 = elat * lat_unit
+    y1 = lat1 * lat_unit
+    y_in = fp[FP_Y_IN]
+    y_out = fp[FP_Y_OUT]
+    if y0 > y_in:
+        tau_in = -1.0
+    elif y1 > y_in:
+        tau_in = (y_in - y0) / rate
+    else:
+        tau_in = 2.0
+    if y0 >= y_out:
+        tau_out = -1.0
+    elif y1 >= y_out:
+        tau_out = (y_out - y0) / rate
+    else:
+        tau_out = 2.0
+    d1 = d - (x1 - ex)
+    collision = elat < merge and tau_out > 0.0 and _overlap_in(d, d1, 0.0, tau_out, -np.inf, 0.0)
+    big_l = fp[FP_CONTACT]
+    for i in range(hx.shape[0]):
+        v2 = min(max(hv[i] + m.human_dv[acts[i]], 0), vmax)
+        x2 = hx[i] + m.moved[v2]
+        if not collision:
+            if m.lanes[i] == 1:
+                collision = _overlap_in(hx[i] - ex, x2 - x1, tau_in, 1.0, -big_l, big_l)
+            else:
+                collision = _overlap_in(hx[i] - ex, x2 - x1, 0.0, tau_out, -big_l, big_l)
+        nhx[i] = x2
+        nhv[i] = v2
+    merged = lat1 >= merge
+    failed = (not merged) and (not collision) and d1 < fp[FP_D_FAIL]
+    if elat >= merge:
+        reward = 0.0
+    elif collision:
+        reward = fp[FP_COLL_R]
+    elif merged:
+        reward = 0.0
+    elif failed:
+        reward = fp[FP_FAIL_R]
+    else:
+        reward = fp[FP_STEP_R]
+    return x1, v1, lat1, d1, reward, collision, merged, failed
+
+
+@njit(cache=True)
+def _pair_index(m, lat, ve, rel, hv, d):
+    """PairSpace.index."""
+    ip = m.ip
+    n_look = m.lat_lookup.shape[0]
+    li = m.lat_lookup[min(max(lat, 0), n_look - 1)]
+    n_v = ip[IP_NV]
+    ve = min(max(ve, 0), n_v - 1)
+    hv = min(max(hv, 0), n_v - 1)
+    window = ip[IP_WINDOW]
+    ri = ip[IP_NREL] - 1 if abs(rel) > window else rel + window
+    n_d = ip[IP_ND]
+    di = min(max(d, 0), n_d - 1)
+    return (((li * n_v + ve) * ip[IP_NREL] + ri) * n_v + hv) * n_d + di
+
+
+@njit(cache=True)
+def _policy_rows(m, index, rows):
+    """PolicyTable.rows into ``rows`` (n_theta, 3): quantal_row per (k, lambda)."""
+    n_lam = m.ip[IP_NLAM]
+    for k in range(m.qh.shape[0]):
+        q0 = np.float64(m.qh[k, index, 0])
+        q1 = np.float64(m.qh[k, index, 1])
+        q2 = np.float64(m.qh[k, index, 2])
+        top = q0
+        if q1 > top:
+            top = q1
+        if q2 > top:
+            top = q2
+        for j in range(n_lam):
+            lam = m.lams[j]
+            e0 = math.exp(lam * (q0 - top))
+            e1 = math.exp(lam * (q1 - top))
+            e2 = math.exp(lam * (q2 - top))
+            s = 0.0 + e0 + e1 + e2
+            th = k * n_lam + j
+            rows[th, 0] = e0 / s
+            rows[th, 1] = e1 / s
+            rows[th, 2] = e2 / s
+
+
+@njit(cache=True)
+def _node_rows(m, t, node, j, rows):
+    """The policy rows of opponent ``j`` at ``node``."""
+    i = m.opp[j]
+    ex = t.ints[node, C_EX]
+    idx = _pair_index(
+        m,
+        t.ints[node, C_ELAT],
+        t.ints[node, C_EV],
+        t.hx[node, i] - ex,
+        t.hv[node, i],
+        t.ints[node, C_D],
+    )
+    _policy_rows(m, idx, rows)
+
+
+@njit(cache=True)
+def _opponent_cums(m, t, node, rows):
+    """MCTS._opponent_rows: the belief-weighted action distribution of each opponent."""
+    n_theta = m.ip[IP_NTHETA]
+    for j in range(m.ip[IP_NOPP]):
+        _node_rows(m, t, node, j, rows)
+        p0 = 0.0
+        p1 = 0.0
+        for th in range(n_theta):
+            p0 += t.bel[node, j, th] * rows[th, 0]
+        for th in range(n_theta):
+            p1 += t.bel[node, j, th] * rows[th, 1]
+        t.cums[node, j, 0] = p0
+        t.cums[node, j, 1] = p0 + p1
+    t.ints[node, C_CUMS] = 1
+
+
+@njit(cache=True)
+def _k_entropy(m, bel, node, j, acc):
+    """belief.k_entropy of ``bel[node, j]`` times the info scale (``acc``: scratch)."""
+    n_groups = m.ip[IP_NGROUPS]
+    if n_groups < 2:
+        return 0.0
+    acc[:] = 0.0
+    for th in range(m.ip[IP_NTHETA]):
+        acc[m.theta_group[th]] += bel[node, j, th]
+    h = 0.0
+    for g in range(n_groups):
+        p = acc[g]
+        if p > 0:
+            h -= p * math.log(p)
+    return h / math.log(n_groups) * m.fp[FP_SCALE]
+
+
+@njit(cache=True)
+def _update(bel, parent, child, j, rows, action, floor):
+    """belief.update of ``bel[parent, j]`` into ``bel[child, j]`` (min_prob 1e-6)."""
+    n = bel.shape[2]
+    lik_floor = floor / 3
+    total = 0.0
+    for th in range(n):
+        p = bel[parent, j, th] * ((1.0 - floor) * rows[th, action] + lik_floor)
+        bel[child, j, th] = p
+        total += p
+    if not total > 0 or math.isnan(total):
+        for th in range(n):
+            bel[child, j, th] = 1.0 / n
+        return
+    total2 = 0.0
+    for th in range(n):
+        p = max(bel[child, j, th] / total, 1e-6)
+        bel[child, j, th] = p
+        total2 += p
+    for th in range(n):
+        bel[child, j, th] = bel[child, j, th] / total2
+
+
+@njit(cache=True)
+def _init_node(t, node, r, term, coll):
+    ints = t.ints
+    ints[node, C_TERM] = term
+    ints[node, C_COLL] = coll
+    ints[node, C_HIT] = 0
+    ints[node, C_VISITS] = 0
+    ints[node, C_NUNS] = 5
+    ints[node, C_CUMS] = 0
+    for a in range(5):
+        t.na[node, a] = 0
+        t.q[node, a] = 0.0
+        t.uns[node, a] = a
+    t.child[node, :] = -1
+    t.r[node] = r
+
+
+@njit(cache=True)
+def _expand(m, t, node, a, oa, acts, rows, acc):
+    """MCTS._expand: a new child of ``node`` under (a, oa); returns its index."""
+    ip = m.ip
+    fp = m.fp
+    n_opp = ip[IP_NOPP]
+    st = t.state
+    c = st[S_COUNT]
+    st[S_COUNT] = c + 1
+    acts[:] = _KEEP_H
+    for j in range(n_opp):
+        acts[m.opp[j]] = oa[j]
+    ints = t.ints
+    ex = ints[node, C_EX]
+    ev = ints[node, C_EV]
+    elat = ints[node, C_ELAT]
+    x1, v1, lat1, d1, reward, collision, merged, failed = _step(
+        m, ex, ev, elat, ints[node, C_D], t.hx[node], t.hv[node], a, acts, t.hx[c], t.hv[c]
+    )
+    ints[c, C_EX] = x1
+    ints[c, C_EV] = v1
+    ints[c, C_ELAT] = lat1
+    ints[c, C_D] = d1
+    floor = fp[FP_FLOOR]
+    gated = ip[IP_GATE] != 0
+    ego_ok = True
+    if gated:
+        if max(elat, lat1) < ip[IP_NUDGE]:
+            ego_ok = False
+        elif ip[IP_GATE_OVERLAP] != 0:
+            ego_ok = lat1 * fp[FP_LAT_UNIT] <= fp[FP_Y_IN]
+        else:
+            ego_ok = elat < ip[IP_MERGE]
+    car = fp[FP_CAR_LENGTH]
+    for j in range(n_opp):
+        upd = ego_ok
+        if gated and ego_ok:
+            i = m.opp[j]
+            x = t.hx[node, i] - ex
+            near = x < car if ip[IP_GATE_ALONGSIDE] != 0 else x <= -car
+            upd = near and (ip[IP_GATE_SLOWER] != 0 or t.hv[node, i] >= ev)
+        if upd:
+            _node_rows(m, t, node, j, rows)
+            _update(t.bel, node, c, j, rows, oa[j], floor)
+        else:
+            t.bel[c, j, :] = t.bel[node, j, :]
+    s0 = 0.0
+    s1 = 0.0
+    for j in range(n_opp):
+        e = _k_entropy(m, t.bel, c, j, acc)
+        t.ent[c, j] = e
+        s0 += t.ent[node, j]
+        s1 += e
+    r = reward + fp[FP_PHI] * (s0 - s1)
+    _init_node(t, c, r, 1 if (collision or merged or failed) else 0, 1 if collision else 0)
+    return c
+
+
+@njit(cache=True)
+def _rollout(m, t, path, path_a, oa, acts, rows, acc):
+    """MCTS._rollout from the root."""
+    ip = m.ip
+    fp = m.fp
+    horizon = ip[IP_H]
+    n_opp = ip[IP_NOPP]
+    n_joint = ip[IP_NJOINT]
+    c_uct = fp[FP_C]
+    st = t.state
+    ints = t.ints
+    ubuf = t.ubuf
+    node = st[S_ROOT]
+    depth = 0
+    while depth < horizon and ints[node, C_TERM] == 0:
+        if st[S_UI] >= _REFILL_AT:
+            st[S_BLOCK] += 1
+            st[S_UI] = 0
+        blk = st[S_BLOCK]
+        nu = ints[node, C_NUNS]
+        if nu > 0:
+            j = int(ubuf[blk, st[S_UI]] * nu)
+            st[S_UI] += 1
+            a = t.uns[node, j]
+            for k in range(j, nu - 1):
+                t.uns[node, k] = t.uns[node, k + 1]
+            ints[node, C_NUNS] = nu - 1
+        else:
+            logn = math.log(ints[node, C_VISITS])
+            a = 0
+            best = -np.inf
+            for k in range(_N_EGO):
+                s = t.q[node, k] + c_uct * math.sqrt(logn / t.na[node, k])
+                if s > best:
+                    best = s
+                    a = k
+        if ints[node, C_CUMS] == 0:
+            _opponent_cums(m, t, node, rows)
+        code = 0
+        for j in range(n_opp):
+            x = ubuf[blk, st[S_UI]]
+            st[S_UI] += 1
+            if x < t.cums[node, j, 0]:
+                o = 0
+            elif x < t.cums[node, j, 1]:
+                o = 1
+            else:
+                o = 2
+            oa[j] = o
+            code = code * 3 + o
+        key = a * n_joint + code
+        child = t.child[node, key]
+        if child < 0:
+            child = _expand(m, t, node, a, oa, acts, rows, acc)
+            t.child[node, key] = child
+        path[depth] = node
+        path_a[depth] = a
+        node = child
+        depth += 1
+    path[depth] = node
+    ret = 0.0
+    if depth == horizon and ints[node, C_TERM] == 0:
+        if ip[IP_LEAF] != 0:
+            ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
+    elif ints[node, C_COLL] != 0:
+        ret = fp[FP_LAGR]
+        for i in range(depth):
+            ints[path[i], C_HIT] |= 1 << path_a[i]
+    gamma = fp[FP_GAMMA]
+    for i in range(depth - 1, -1, -1):
+        n = path[i]
+        a = path_a[i]
+        ret = t.r[path[i + 1]] + gamma * ret
+        ints[n, C_VISITS] += 1
+        k = t.na[n, a] + 1
+        t.na[n, a] = k
+        t.q[n, a] += (ret - t.q[n, a]) / k
+
+
+@njit(cache=True)
+def run_rollouts(m, t, count):
+    """Up to ``count`` rollouts; returns how many ran (fewer when the node pool or the
+    uniform blocks could run out in the next one: the caller makes room)."""
+    ip = m.ip
+    horizon = ip[IP_H]
+    n_opp = ip[IP_NOPP]
+    path = np.empty(horizon + 1, np.int64)
+    path_a = np.empty(horizon + 1, np.int64)
+    oa = np.empty(max(n_opp, 1), np.int64)
+    acts = np.empty(max(ip[IP_NH], 1), np.int64)
+    rows = np.empty((ip[IP_NTHETA], 3), np.float64)
+    acc = np.empty(max(ip[IP_NGROUPS], 1), np.float64)
+    st = t.state
+    cap = t.ints.shape[0]
+    n_blocks = t.ubuf.shape[0]
+    done = 0
+    while done < count:
+        if st[S_COUNT] + horizon > cap or st[S_BLOCK] + horizon + 1 >= n_blocks:
+            break
+        _rollout(m, t, path, path_a, oa, acts, rows, acc)
+        done += 1
+    return done
+
+
+@njit(cache=True)
+def root_entropies(m, t, node):
+    """Entropies of the beliefs at ``node`` (after the caller wrote them)."""
+    acc = np.empty(max(m.ip[IP_NGROUPS], 1), np.float64)
+    for j in range(m.ip[IP_NOPP]):
+        t.ent[node, j] = _k_entropy(m, t.bel, node, j, acc)
+
+
+@njit(cache=True)
+def _outcome_p(t, node, code, n_opp):
+    """outcome_probability of the joint action ``code`` (first opponent most
+    significant) at ``node``."""
+    p = 1.0
+    div = 1
+    for _ in range(n_opp - 1):
+        div *= 3
+    for j in range(n_opp):
+        o = (code // div) % 3
+        div //= 3
+        lo = t.cums[node, j, 0]
+        hi = t.cums[node, j, 1]
+        p *= lo if o == 0 else (hi - lo if o == 1 else 1.0 - hi)
+    return p
+
+
+@njit(cache=True)
+def _step_risk(m, t, node, a):
+    """MCTS._step_risk: probability that ego action ``a`` collides in the next step."""
+    n_opp = m.ip[IP_NOPP]
+    nh = m.ip[IP_NH]
+    acts = np.empty(max(nh, 1), np.int64)
+    acts[:] = _KEEP_H
+    nhx = np.empty(max(nh, 1), np.int32)
+    nhv = np.empty(max(nh, 1), np.int32)
+    ints = t.ints
+    total = 0.0
+    for code in range(m.ip[IP_NJOINT]):
+        p = _outcome_p(t, node, code, n_opp)
+        if p <= 0.0:
+            continue
+        div = m.ip[IP_NJOINT] // 3
+        for j in range(n_opp):
+            acts[m.opp[j]] = (code // div) % 3
+            div //= 3
+        out = _step(
+            m,
+            ints[node, C_EX],
+            ints[node, C_EV],
+            ints[node, C_ELAT],
+            ints[node, C_D],
+            t.hx[node],
+            t.hv[node],
+            a,
+            acts,
+            nhx,
+            nhv,
+        )
+        if out[5]:
+            total += p
+    return total
+
+
+@njit(cache=True)
+def action_risk(m, t, node, a, depth):
+    """MCTS._action_risk (with MCTS._node_risk of each child inlined)."""
+    ints = t.ints
+    if not (ints[node, C_HIT] >> a) & 1:
+        return 0.0
+    n_joint = m.ip[IP_NJOINT]
+    n_opp = m.ip[IP_NOPP]
+    horizon = m.ip[IP_H]
+    kids = np.empty(n_joint, np.int64)
+    codes = np.empty(n_joint, np.int64)
+    n_kids = 0
+    for code in range(n_joint):  # children in creation (= index) order
+        ch = t.child[node, a * n_joint + code]
+        if ch < 0:
+            continue
+        k = n_kids
+        while k > 0 and kids[k - 1] > ch:
+            kids[k] = kids[k - 1]
+            codes[k] = codes[k - 1]
+            k -= 1
+        kids[k] = ch
+        codes[k] = code
+        n_kids += 1
+    num = 0.0
+    den = 0.0
+    for i in range(n_kids):
+        ch = kids[i]
+        p = _outcome_p(t, node, codes[i], n_opp)
+        if ints[ch, C_COLL] != 0:
+            risk = 1.0
+        elif ints[ch, C_TERM] != 0 or depth + 1 >= horizon or ints[ch, C_HIT] == 0:
+            risk = 0.0
+        else:
+            clean = False
+            for b in range(_N_EGO):
+                if t.na[ch, b] > 0 and not (ints[ch, C_HIT] >> b) & 1:
+                    clean = True
+            if clean:
+                risk = 0.0
+            else:
+                risk = np.inf
+                tried = False
+                for b in range(_N_EGO):
+                    if t.na[ch, b] > 0:
+                        tried = True
+                        risk = min(risk, action_risk(m, t, ch, b, depth + 1))
+                if not tried:
+                    risk = 0.0
+                for u in range(ints[ch, C_NUNS]):
+                    if risk <= 0.0:
+                        break
+                    risk = min(risk, _step_risk(m, t, ch, t.uns[ch, u]))
+        num += p * risk
+        den += p
+    return num / den if den > 0 else 0.0
+
+
+@njit(cache=True)
+def compact(t, keep):
+    """Move the subtree under the root to the front of the pool, keeping the nodes'
+    order; returns the new node count. ``keep``: scratch (int64, pool size)."""
+    st = t.state
+    root = st[S_ROOT]
+    count = st[S_COUNT]
+    keep[:count] = -1
+    keep[root] = 0
+    new = 0
+    # children have larger indices than parents: one ascending pass finds the subtree
+    for n in range(root, count):
+        if keep[n] < 0:
+            continue
+        keep[n] = new
+        new += 1
+        for c in range(t.child.shape[1]):
+            ch = t.child[n, c]
+            if ch >= 0:
+                keep[ch] = 0
+    for n in range(root, count):
+        dst = keep[n]
+        if dst < 0:
+            continue
+        t.ints[dst] = t.ints[n]
+        t.na[dst] = t.na[n]
+        t.uns[dst] = t.uns[n]
+        t.hx[dst] = t.hx[n]
+        t.hv[dst] = t.hv[n]
+        t.r[dst] = t.r[n]
+        t.q[dst] = t.q[n]
+        t.bel[dst] = t.bel[n]
+        t.ent[dst] = t.ent[n]
+        t.cums[dst] = t.cums[n]
+        for c in range(t.child.shape[1]):
+            ch = t.child[n, c]
+            t.child[dst, c] = keep[ch] if ch >= 0 else -1
+    st[S_ROOT] = 0
+    st[S_COUNT] = new
+    return new
+
+
+# --------------------------------------------------------------------- Python side
+def _new_tree(capacity: int, n_humans: int, n_opp: int, n_theta: int, ubuf, state) -> _Tree:
+    n_joint = 3**n_opp
+    return _Tree(
+        np.zeros((capacity, C_SIZE), np.int32),
+        np.zeros((capacity, _N_EGO), np.int32),
+        np.zeros((capacity, _N_EGO), np.int8),
+        np.zeros((capacity, n_humans), np.int32),
+        np.zeros((capacity, n_humans), np.int32),
+        np.full((capacity, _N_EGO * n_joint), -1, np.int32),
+        np.zeros(capacity, np.float64),
+        np.zeros((capacity, _N_EGO), np.float64),
+        np.zeros((capacity, n_opp, n_theta), np.float64),
+        np.zeros((capacity, n_opp), np.float64),
+        np.zeros((capacity, n_opp, 2), np.float64),
+        ubuf,
+        state,
+    )
+
+
+def _grown(t: _Tree, capacity: int) -> _Tree:
+    """``t`` with a pool of ``capacity`` nodes (the nodes in use copied)."""
+    n = int(t.state[S_COUNT])
+    out = _new_tree(capacity, t.hx.shape[1], t.bel.shape[1], t.bel.shape[2], t.ubuf, t.state)
+    for name in _Tree._fields[:-2]:
+        getattr(out, name)[:n] = getattr(t, name)[:n]
+    return out
+
+
+class CompiledMCTS:
+    """The search tree over one set of opponents, compiled (module docstring); the same
+    interface and results as ``planner.mcts.MCTS``."""
+
+    #: Nodes of a fresh pool; the pool grows (or is compacted) to leave room for at
+    #: least ``room_rollouts`` more rollouts; uniform blocks held at a time.
+    initial_capacity = 1 << 14
+    room_rollouts = 256
+    n_blocks = _N_BLOCKS
+
+    def __init__(
+        self,
+        grid: GridConfig,
+        policies: PolicyTable,
+        config: MctsConfig | None = None,
+        rng: np.random.Generator | None = None,
+        gate: Gate | None = None,
+    ):
+        self.grid = grid
+        self.gate = gate
+        self.cfg = config or MctsConfig()
+        self.policies = policies
+        self.space: PairSpace = policies.tables.space
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        tables = policies.tables
+        self._qh = np.ascontiguousarray(
+            np.stack([tables.human[k] for k in range(1, tables.k_max + 1)]), dtype=np.float32
+        )
+        self._lams = np.asarray(policies.lambdas, dtype=np.float64)
+        groups = bl.k_groups(policies.thetas)
+        self._theta_group = np.zeros(len(policies.thetas), np.int64)
+        for g, members in enumerate(groups):
+            self._theta_group[list(members)] = g
+        self._n_groups = len(groups)
+        cfg = self.cfg
+        target = grid.lat_target_units
+        n_v = grid.v_max + 1
+        self._lat_next = np.array(
+            [
+                [[lateral_target(grid, lat, a, v) for v in range(n_v)] for a in range(_N_EGO)]
+                for lat in range(target + 1)
+            ],
+            dtype=np.int64,
+        )
+        g, step = cfg.gamma, grid.ego_step_reward
+        self._leaf = np.array(
+            [[step * sum(g**t for t in range(n - 1)) for n in row] for row in grid.steps_to_merge],
+            dtype=np.float64,
+        )
+        self._moved = np.array([int(round(v * grid.dt)) for v in range(n_v)], dtype=np.int64)
+        self._lat_reach = np.array(grid.lat_reach, dtype=np.float64)
+        self._lat_lookup = np.asarray(self.space.lat_lookup, dtype=np.int64)
+        n_blocks = max(self.n_blocks, self.cfg.horizon + 3)  # a rollout spans <= H blocks
+        self._ubuf = np.empty((n_blocks, _BLOCK), np.float64)
+        for b in range(n_blocks):
+            self._ubuf[b] = self.rng.random(_BLOCK)
+        self._state = np.zeros(4, np.int64)
+        self._model: _Model | None = None
+        self._tree: _Tree | None = None
+        self._has_root = False
+        self._ids: tuple[str, ...] = ()
+        self._lanes: tuple[int, ...] = ()
+        self._opp: tuple[int, ...] = ()
+        self._pending: int | None = None
+        self._keep: np.ndarray | None = None
+
+    # ----------------------------------------------------------------- public API
+    def search(
+        self,
+        state: GridState,
+        opponents: tuple[str, ...],
+        beliefs: dict[str, bl.Belief],
+        budget: Budget,
+    ) -> SearchResult:
+        """Run rollouts from ``state`` until the budget is spent; pick the best action."""
+        clock = time.perf_counter
+        t0 = clock()
+        reused = self._try_reuse(state, opponents)
+        if not reused:
+            self._new_root(state, opponents, beliefs)
+        m, t = self._model, self._tree
+        root = int(t.state[S_ROOT])
+        for j, v in enumerate(opponents):
+            t.bel[root, j] = beliefs[v]
+        root_entropies(m, t, root)
+        deadline = None if budget.seconds is None else t0 + budget.seconds
+        left = budget.rollouts
+        done = 0
+        batch = 32
+        while left is None or left > 0:
+            if deadline is not None and clock() >= deadline:
+                break
+            want = batch if left is None else min(batch, left)
+            tb = clock()
+            got = run_rollouts(m, t, want)
+            if got < want:
+                self._make_room()
+                t = self._tree
+            done += got
+            if left is not None:
+                left -= got
+            if deadline is not None and got:
+                per = (clock() - tb) / got
+                batch = max(1, min(4096, int(_BATCH_SECONDS / max(per, 1e-9))))
+        root = int(t.state[S_ROOT])
+        na = t.na[root]
+        q = t.q[root]
+        visits = tuple(int(x) for x in na)
+        values = tuple(float(q[a]) if na[a] else math.nan for a in range(_N_EGO))
+        tried = [a for a in range(_N_EGO) if na[a]]
+        best = max(tried, key=lambda a: q[a], default=int(EgoAction.KEEP))
+        risks: tuple[float, ...] = (math.nan,) * _N_EGO
+        chosen = best
+        if self.cfg.delta is not None and tried:
+            risks = tuple(
+                float(action_risk(m, t, root, a, 0)) if na[a] else math.nan for a in range(_N_EGO)
+            )
+            feasible = [a for a in tried if risks[a] <= self.cfg.delta]
+            if feasible:
+                chosen = max(feasible, key=lambda a: q[a])
+            else:
+                chosen = min(tried, key=lambda a: (risks[a], -q[a]))
+        return SearchResult(
+            EgoAction(chosen),
+            values,
+            visits,
+            done,
+            clock() - t0,
+            reused,
+            int(t.ints[root, C_VISITS]),
+            risks,
+            chosen != best,
+        )
+
+    def advance(self, ego_action: int, opponent_actions: tuple[int, ...]) -> None:
+        """Remember the child reached by a real step; ``search`` reuses it if it matches."""
+        self._pending = None
+        if not self._has_root:
+            return
+        n_opp = len(self._opp)
+        if len(opponent_actions) != n_opp or not all(0 <= o <= 2 for o in opponent_actions):
+            return
+        code = 0
+        for o in opponent_actions:
+            code = code * 3 + int(o)
+        t = self._tree
+        child = int(t.child[int(t.state[S_ROOT]), int(ego_action) * 3**n_opp + code])
+        self._pending = child if child >= 0 else None
+
+    def reset(self) -> None:
+        self._has_root = False
+        self._pending = None
+
+    # ----------------------------------------------------------------- tree set-up
+    def _model_for(self, n_humans: int, n_opp: int) -> _Model:
+        grid, cfg, gate = self.grid, self.cfg, self.gate
+        ip = np.zeros(IP_SIZE, np.int64)
+        ip[IP_H] = cfg.horizon
+        ip[IP_NOPP] = n_opp
+        ip[IP_NH] = n_humans
+        ip[IP_NTHETA] = len(self.policies.thetas)
+        ip[IP_NLAM] = len(self._lams)
+        ip[IP_NGROUPS] = self._n_groups
+        ip[IP_MERGE] = grid.merge_units
+        ip[IP_NUDGE] = grid.nudge_units
+        ip[IP_VMAX] = grid.v_max
+        ip[IP_VDES] = grid.v_des
+        ip[IP_GATE] = gate is not None
+        ip[IP_GATE_OVERLAP] = gate is not None and gate.until == "overlap"
+        ip[IP_GATE_ALONGSIDE] = gate is not None and gate.alongside
+        ip[IP_GATE_SLOWER] = gate is not None and gate.slower
+        ip[IP_WINDOW] = self.space.window
+        ip[IP_NV] = self.space.n_v
+        ip[IP_NREL] = self.space.n_rel
+        ip[IP_ND] = self.space.n_d
+        ip[IP_NJOINT] = 3**n_opp
+        ip[IP_LEAF] = cfg.leaf_value
+        fp = np.zeros(FP_SIZE, np.float64)
+        fp[FP_GAMMA] = cfg.gamma
+        fp[FP_C] = cfg.c_uct
+        fp[FP_PHI] = cfg.phi
+        fp[FP_FLOOR] = cfg.likelihood_floor
+        fp[FP_LAGR] = -cfg.lagrangian if cfg.delta is not None else 0.0
+        fp[FP_SCALE] = 1.0 / max(n_opp, 1)
+        fp[FP_LAT_UNIT] = grid.lat_unit
+        fp[FP_Y_IN] = grid.y_enter_target
+        fp[FP_Y_OUT] = grid.y_leave_ego
+        fp[FP_CONTACT] = grid.contact_length
+        fp[FP_D_FAIL] = grid.d_fail
+        fp[FP_STEP_R] = grid.ego_step_reward
+        fp[FP_COLL_R] = grid.ego_collision_reward
+        fp[FP_FAIL_R] = grid.ego_fail_reward
+        fp[FP_CAR_LENGTH] = grid.car_length
+        return _Model(
+            ip,
+            fp,
+            self._lat_next,
+            self._lat_reach,
+            self._moved,
+            self._leaf,
+            self._lat_lookup,
+            np.asarray(EGO_DV, np.int64),
+            np.asarray(HUMAN_DV, np.int64),
+            self._qh,
+            self._lams,
+            self._theta_group,
+            np.asarray(self._lanes, np.int64),
+            np.asarray(self._opp, np.int64),
+        )
+
+    def _new_root(self, state: GridState, opponents, beliefs) -> None:
+        ids = tuple(h.vid for h in state.humans)
+        missing = [v for v in opponents if v not in ids]
+        if missing:
+            raise ValueError(f"opponents {missing} are not humans of the state")
+        self._ids = ids
+        self._lanes = tuple(h.lane for h in state.humans)
+        self._opp = tuple(ids.index(v) for v in opponents)
+        n_h, n_opp, n_theta = len(ids), len(opponents), len(self.policies.thetas)
+        self._model = self._model_for(n_h, n_opp)
+        t = self._tree
+        if t is None or t.hx.shape[1] != n_h or t.bel.shape[1] != n_opp:
+            cap = self.initial_capacity if t is None else t.ints.shape[0]
+            t = _new_tree(cap, n_h, n_opp, n_theta, self._ubuf, self._state)
+            self._tree = t
+        self._state[S_COUNT] = 1
+        self._state[S_ROOT] = 0
+        _init_node(t, 0, 0.0, 0, 0)
+        t.ints[0, C_EX] = 0
+        t.ints[0, C_EV] = state.ego_v
+        t.ints[0, C_ELAT] = state.ego_lat
+        t.ints[0, C_D] = state.obstacle_d
+        t.hx[0] = [h.x for h in state.humans]
+        t.hv[0] = [h.v for h in state.humans]
+        self._has_root = True
+        self._pending = None
+
+    def _try_reuse(self, state: GridState, opponents) -> bool:
+        node = self._pending
+        self._pending = None
+        if node is None:
+            return False
+        t = self._tree
+        ints = t.ints[node]
+        if ints[C_TERM]:
+            return False
+        if tuple(self._ids[i] for i in self._opp) != tuple(opponents):
+            return False
+        if (int(ints[C_EV]), int(ints[C_ELAT]), int(ints[C_D])) != (
+            state.ego_v,
+            state.ego_lat,
+            state.obstacle_d,
+        ):
+            return False
+        ex = int(ints[C_EX])
+        w = self.grid.window_cells
+        have = {
+            vid: (int(x) - ex, int(v), lane)
+            for vid, x, v, lane in zip(self._ids, t.hx[node], t.hv[node], self._lanes, strict=True)
+            if abs(int(x) - ex) <= w
+        }
+        seen = {h.vid: (h.x, h.v, h.lane) for h in state.humans}
+        if have != seen:
+            return False
+        self._state[S_ROOT] = node
+        return True
+
+    def _make_room(self) -> None:
+        """Fresh uniform blocks and nodes for at least one more rollout."""
+        st = self._state
+        b = int(st[S_BLOCK])
+        n_blocks = self._ubuf.shape[0]
+        if b + self.cfg.horizon + 1 >= n_blocks:
+            keep = n_blocks - b
+            self._ubuf[:keep] = self._ubuf[b:].copy()
+            for i in range(keep, n_blocks):
+                self._ubuf[i] = self.rng.random(_BLOCK)
+            st[S_BLOCK] = 0
+        t = self._tree
+        cap = t.ints.shape[0]
+        need = self.cfg.horizon * self.room_rollouts
+        if int(st[S_COUNT]) + need > cap and int(st[S_ROOT]) > 0:
+            if self._keep is None or self._keep.shape[0] < cap:
+                self._keep = np.empty(cap, np.int64)
+            compact(t, self._keep)
+        if int(st[S_COUNT]) + need > cap:
+            self._tree = _grown(t, max(2 * cap, int(st[S_COUNT]) + need))
+
+
+def make_tree(
+    grid: GridConfig,
+    policies: PolicyTable,
+    config: MctsConfig | None = None,
+    rng: np.random.Generator | None = None,
+    gate: Gate | None = None,
+) -> MCTS | CompiledMCTS:
+    """The search tree of the engine ``config.engine`` ("compiled" or "python")."""
+    config = config or MctsConfig()
+    cls = CompiledMCTS if config.engine == "compiled" else MCTS
+    return cls(grid, policies, config, rng, gate)

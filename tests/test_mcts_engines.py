@@ -1,0 +1,167 @@
+"""The compiled search engine against the Python reference, bit for bit.
+
+Both engines draw their uniforms from the same seeded stream in the same order (blocks
+of 4096, a new one after 4000, checked at every step) and do the arithmetic in the same
+order, so for equal seeds and rollout budgets they build the same tree: the same chosen
+action, per-action visit counts, values (exactly equal floats) and risks. A difference
+in any rule (sampling, UCT, belief update, gate, gain, leaf value, backup, risk pass,
+root reuse) shows up as unequal visits or values within a few hundred rollouts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import planner.mcts_compiled as mc
+from planner import belief as bl
+from planner.agent import PlannerConfig, QlkPlanner
+from planner.gates import Gate
+from planner.grid import GridState, Human, step
+from planner.mcts import MCTS, Budget, MctsConfig
+from planner.mcts_compiled import CompiledMCTS, make_tree
+from planner.opponents import select_opponents
+from planner.policy import PolicyTable, human_policy
+
+STATES = {
+    "one, behind": GridState(2, 0, 40, (Human("a", -6, 3),)),
+    "one, nudged": GridState(3, 1, 30, (Human("a", -3, 4),)),
+    "one, from rest": GridState(0, 0, 100, (Human("a", -8, 3),)),
+    "two": GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3))),
+    "two and a third": GridState(
+        3, 1, 30, (Human("a", -4, 4), Human("b", 8, 4), Human("c", -16, 3))
+    ),
+    "two, ego-lane leader": GridState(
+        4, 0, 60, (Human("a", -5, 4), Human("b", 6, 3), Human("l", 12, 2, lane=0))
+    ),
+}
+#: Beliefs over the 6 hypotheses (k = 1, 2 times lambda = 1, 3, 5): uniform, mostly
+#: level 1, mostly level 2.
+BELIEFS = {
+    "uniform": bl.uniform(6),
+    "level 1": (0.3, 0.3, 0.3, 0.04, 0.03, 0.03),
+    "level 2": (0.02, 0.02, 0.06, 0.3, 0.3, 0.3),
+}
+CONFIGS = {
+    "default": MctsConfig(),
+    "lagrangian, no leaf value": MctsConfig(lagrangian=5.0, leaf_value=False, phi=3.0),
+    "unconstrained, phi 0, H 6": MctsConfig(delta=None, phi=0.0, horizon=6),
+}
+GATE = Gate("overlap", True, False)
+
+
+def _pair(tables, config, seed, gate):
+    pt = PolicyTable(tables, (1.0, 3.0, 5.0))
+    py = MCTS(tables.cfg, pt, config, np.random.default_rng(seed), gate)
+    cc = CompiledMCTS(tables.cfg, pt, config, np.random.default_rng(seed), gate)
+    return py, cc
+
+
+def _same(a, b) -> None:
+    assert a.action == b.action
+    assert a.visits == b.visits
+    assert a.root_visits == b.root_visits and a.rollouts == b.rollouts
+    assert a.reused == b.reused and a.constrained == b.constrained
+    for x, y in zip(a.values + a.risks, b.values + b.risks, strict=True):
+        assert (math.isnan(x) and math.isnan(y)) or x == y
+
+
+@pytest.mark.parametrize("config", list(CONFIGS), ids=list(CONFIGS))
+@pytest.mark.parametrize("state", list(STATES), ids=list(STATES))
+def test_engines_build_the_same_tree(tables, state, config) -> None:
+    s = STATES[state]
+    opp = select_opponents(s)
+    for i, (belief, gate) in enumerate(
+        ((BELIEFS["uniform"], GATE), (BELIEFS["level 1"], None), (BELIEFS["level 2"], GATE))
+    ):
+        py, cc = _pair(tables, CONFIGS[config], 11 + i, gate)
+        beliefs = {v: belief for v in opp}
+        a = py.search(s, opp, beliefs, Budget(rollouts=1200))
+        b = cc.search(s, opp, beliefs, Budget(rollouts=1200))
+        _same(a, b)
+
+
+def test_engines_agree_on_the_chance_constraint(tables) -> None:
+    # A human right beside a nudged ego: the lane change is risky; the constraint binds
+    # when the best-valued action is over delta (a large lagrangian-free search).
+    s = GridState(4, 1, 40, (Human("a", -2, 4), Human("b", 9, 3)))
+    opp = select_opponents(s)
+    py, cc = _pair(tables, MctsConfig(delta=0.0), 5, GATE)
+    a = py.search(s, opp, {v: bl.uniform(6) for v in opp}, Budget(rollouts=3000))
+    b = cc.search(s, opp, {v: bl.uniform(6) for v in opp}, Budget(rollouts=3000))
+    _same(a, b)
+    assert any(r > 0 for r in a.risks if not math.isnan(r))
+
+
+def _episode(planner: QlkPlanner, tables, seed: int, steps: int = 12) -> list:
+    """Decisions of ``planner`` in a grid episode against two ql-k humans (levels 1, 2)."""
+    rng = np.random.default_rng(seed)
+    cfg = tables.cfg
+    state = GridState(2, 0, 50, (Human("a", -7, 3), Human("b", 6, 3)))
+    levels = {"a": 1 + seed % 2, "b": 2 - seed % 2}
+    out = []
+    for _ in range(steps):
+        d = planner.act(state)
+        info = d.info
+        out.append((d.action, info["visits"], info["values"], info["risks"], info["reused"]))
+        acts = tuple(
+            int(rng.choice(3, p=human_policy(tables, state, h.vid, levels[h.vid], 3.0)))
+            for h in state.humans
+        )
+        o = step(cfg, 0, state.ego_v, state.ego_lat, state.obstacle_d, state.humans, d.action, acts)
+        if o.collision or o.merged or o.failed:
+            break
+        humans = tuple(Human(h.vid, h.x - o.ego_x, h.v, h.lane) for h in o.humans)
+        state = GridState(o.ego_v, o.ego_lat, o.obstacle_d, humans)
+    return out
+
+
+def test_engines_agree_over_episodes_with_root_reuse(tables, monkeypatch) -> None:
+    # A small pool and few uniform blocks, so growth, compaction after reused roots
+    # and block refills all happen within the episodes.
+    monkeypatch.setattr(CompiledMCTS, "initial_capacity", 64)
+    monkeypatch.setattr(CompiledMCTS, "room_rollouts", 8)
+    monkeypatch.setattr(CompiledMCTS, "n_blocks", 7)
+    reused = 0
+    for seed in range(3):
+        runs = []
+        for engine in ("python", "compiled"):
+            cfg = PlannerConfig(
+                mcts=MctsConfig(engine=engine), budget_seconds=None, budget_rollouts=700
+            )
+            runs.append(_episode(QlkPlanner(cfg, seed=seed, tables=tables), tables, seed))
+        assert len(runs[0]) == len(runs[1])
+        for a, b in zip(*runs, strict=True):
+            assert a[0] == b[0] and a[1] == b[1] and a[4] == b[4]
+            assert np.array_equal(a[2], b[2], equal_nan=True)
+            assert np.array_equal(a[3], b[3], equal_nan=True)
+        reused += sum(r[4] for r in runs[0])
+    assert reused >= 3
+
+
+def test_engine_option_selects_the_engine(tables) -> None:
+    pt = PolicyTable(tables, (1.0,))
+    assert isinstance(make_tree(tables.cfg, pt, MctsConfig(engine="python")), MCTS)
+    assert isinstance(make_tree(tables.cfg, pt, MctsConfig()), CompiledMCTS)
+    with pytest.raises(ValueError, match="engine"):
+        MctsConfig(engine="fast")
+
+
+def test_compiled_search_stops_when_the_clock_passes_its_time_budget(tables, monkeypatch):
+    # A fake clock that advances 1 ms per reading: the search checks it between batches
+    # of rollouts, so it stops at the first reading past t0 + 0.1 s.
+    now = [0.0]
+
+    def tick() -> float:
+        now[0] += 0.001
+        return now[0]
+
+    monkeypatch.setattr(mc.time, "perf_counter", tick)
+    cfg = PlannerConfig(budget_seconds=0.1, budget_rollouts=None)
+    d = QlkPlanner(cfg, seed=0, tables=tables).act(
+        GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
+    )
+    assert d.info["rollouts"] > 0
+    assert d.info["planner_time"] == pytest.approx(0.1, abs=0.0035)

@@ -1,21 +1,30 @@
 """Planner benchmark: rollouts per second, value-iteration time, decision latency.
 
 Run: ``.venv/bin/python -m bench.bench_planner``. Rollouts/s are measured from a fresh
-tree (budget by count, H = 4) in a set of contested states, one and two opponents; the
+tree (budget by count, H = 4) in a set of contested states, one and two opponents, for
+both search engines in the same run (``MctsConfig.engine``) with their ratio; the
 figure depends on the state (terminal nodes end rollouts early), so each state is shown.
+Also: the first decision's extra cost in a fresh process (the compiled engine loaded from
+its on-disk cache, and compiled from cold), and the decision latency at T = 0.1 s.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.grid import GridConfig, GridState, Human
 from planner.levelk import build_tables, load_or_build
+from planner.mcts import MctsConfig
 
 ONE_OPPONENT = (
     GridState(0, 0, 100, (Human("a", -8, 3),)),
@@ -30,11 +39,13 @@ TWO_OPPONENTS = (
 
 
 def rollouts_per_second(
-    tables, states, rollouts: int, repeats: int = 3, **options: Any
+    tables, states, rollouts: int, repeats: int = 3, engine: str = "compiled", **options: Any
 ) -> list[float]:
-    """Best-of-``repeats`` rollouts/s from a fresh tree in each state; ``options``:
-    PlannerConfig fields."""
-    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=rollouts, **options)
+    """Best-of-``repeats`` rollouts/s from a fresh tree in each state with search engine
+    ``engine``; ``options``: PlannerConfig fields."""
+    cfg = PlannerConfig(
+        mcts=MctsConfig(engine=engine), budget_seconds=None, budget_rollouts=rollouts, **options
+    )
     out = []
     for s in states:
         best = 0.0
@@ -60,10 +71,17 @@ def value_iteration_times() -> dict[str, float]:
     return {"cold_s": cold, "warm_s": warm}
 
 
-def decision_latency(tables, seconds: float = 0.1, decisions: int = 10) -> dict[str, Any]:
-    """Wall time of ``act`` at a time budget, over a short closed sequence of states."""
-    cfg = PlannerConfig(budget_seconds=seconds, budget_rollouts=None)
+def decision_latency(
+    tables, seconds: float = 0.1, decisions: int = 10, engine: str = "compiled"
+) -> dict[str, Any]:
+    """Wall time of ``act`` at a time budget, over a short closed sequence of states (one
+    decision first, untimed, so the compiled engine is loaded)."""
+    cfg = PlannerConfig(
+        mcts=MctsConfig(engine=engine), budget_seconds=seconds, budget_rollouts=None
+    )
     p = QlkPlanner(cfg, seed=0, tables=tables)
+    p.act(GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3))))
+    p.reset()
     walls = []
     for i in range(decisions):
         s = GridState(2, 0, 40, (Human("a", -6 + i % 3, 3), Human("b", 7, 3)))
@@ -74,7 +92,50 @@ def decision_latency(tables, seconds: float = 0.1, decisions: int = 10) -> dict[
         "budget_s": seconds,
         "mean_s": statistics.mean(walls),
         "max_s": max(walls),
+        "max_overshoot_s": max(walls) - seconds,
     }
+
+
+def first_decisions(rollouts: int = 2000, decisions: int = 4) -> list[float]:
+    """Wall times (s) of the first ``decisions`` decisions of a planner in this process
+    (fresh trees, rollout budget): the first pays for loading (or compiling) the
+    compiled engine."""
+    tables = load_or_build(GridConfig(), 2)
+    cfg = PlannerConfig(budget_seconds=None, budget_rollouts=rollouts)
+    state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
+    walls = []
+    for seed in range(decisions):
+        p = QlkPlanner(cfg, seed=seed, tables=tables)
+        t0 = time.perf_counter()
+        p.act(state)
+        walls.append(time.perf_counter() - t0)
+    return walls
+
+
+def fresh_process_first_decision(cache_dir: str | None = None) -> dict[str, float]:
+    """``first_decisions`` in a new Python process: the extra cost (s) of its first
+    decision over the mean of the later ones (the import of the engine module included),
+    with the engine's on-disk cache (``cache_dir``: a NUMBA_CACHE_DIR, e.g. an empty one
+    for a cold compile; None: the default cache)."""
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    code = (
+        "import json, time; t0 = time.perf_counter(); import planner.mcts_compiled; "
+        "imp = time.perf_counter() - t0; from bench.bench_planner import first_decisions; "
+        "print(json.dumps([imp] + first_decisions()))"
+    )
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, cwd=root, capture_output=True, text=True, check=True
+    )
+    imp, first, *later = json.loads(out.stdout.strip().splitlines()[-1])
+    return {"extra_s": imp + first - statistics.mean(later), "later_s": statistics.mean(later)}
+
+
+def _rates(label: str, rates: list[float]) -> str:
+    shown = ", ".join(f"{r:,.0f}" for r in rates)
+    return f"{label}: min {min(rates):,.0f} (per state: {shown})"
 
 
 def main(argv=None) -> int:
@@ -85,27 +146,42 @@ def main(argv=None) -> int:
     print(
         f"value iteration (k_max=2): cold {vi['cold_s']:.2f} s, warm (cache) {vi['warm_s']:.3f} s"
     )
-    tables = load_or_build(GridConfig(), 2)
-    for name, states in (("1 opponent", ONE_OPPONENT), ("2 opponents", TWO_OPPONENTS)):
-        # side by side: the in-tree belief gate on (the default) and off, interleaved
-        rates = {True: [], False: []}
-        for s in states:
-            for gated in (True, False):
-                rates[gated] += rollouts_per_second(tables, (s,), args.rollouts, gate_in_tree=gated)
-        for gated in (True, False):
-            shown = ", ".join(f"{r:,.0f}" for r in rates[gated])
-            label = "in-tree gate on " if gated else "in-tree gate off"
-            print(
-                f"rollouts/s, H=4, {name}, {label}: min {min(rates[gated]):,.0f} "
-                f"(per state: {shown})"
-            )
-        ratio = [a / b for a, b in zip(rates[True], rates[False], strict=True)]
-        print(f"  on/off per state: {', '.join(f'{r:.2f}' for r in ratio)}")
-    lat = decision_latency(tables)
+    with tempfile.TemporaryDirectory() as d:
+        cold = fresh_process_first_decision(d)
+    warm = fresh_process_first_decision()
     print(
-        f"decision latency at T={lat['budget_s']} s: mean {lat['mean_s'] * 1000:.1f} ms, "
-        f"max {lat['max_s'] * 1000:.1f} ms"
+        f"first decision in a fresh process (2,000 rollouts, later ones "
+        f"{warm['later_s'] * 1000:.1f} ms): {warm['extra_s']:.2f} s more with the engine "
+        f"cached on disk, {cold['extra_s']:.2f} s more with a cold compile"
     )
+    tables = load_or_build(GridConfig(), 2)
+    rollouts_per_second(tables, ONE_OPPONENT[:1], 100)  # load the compiled engine
+    for name, states in (("1 opponent", ONE_OPPONENT), ("2 opponents", TWO_OPPONENTS)):
+        # side by side: both engines on each state, interleaved; then the in-tree belief
+        # gate off (compiled engine)
+        rates: dict[str, list[float]] = {"python": [], "compiled": [], "gate off": []}
+        for s in states:
+            for engine in ("python", "compiled"):
+                rates[engine] += rollouts_per_second(tables, (s,), args.rollouts, engine=engine)
+            rates["gate off"] += rollouts_per_second(
+                tables, (s,), args.rollouts, gate_in_tree=False
+            )
+        print(f"rollouts/s, H=4, {name}:")
+        print("  " + _rates("python engine  ", rates["python"]))
+        print("  " + _rates("compiled engine", rates["compiled"]))
+        ratio = [c / p for c, p in zip(rates["compiled"], rates["python"], strict=True)]
+        print(
+            f"  compiled/python: min {min(ratio):.1f}x "
+            f"(per state: {', '.join(f'{r:.1f}x' for r in ratio)})"
+        )
+        print("  " + _rates("compiled, in-tree gate off", rates["gate off"]))
+    for engine in ("python", "compiled"):
+        lat = decision_latency(tables, engine=engine)
+        print(
+            f"decision latency at T={lat['budget_s']} s, {engine} engine: "
+            f"mean {lat['mean_s'] * 1000:.1f} ms, max {lat['max_s'] * 1000:.1f} ms "
+            f"(max overshoot {lat['max_overshoot_s'] * 1000:.1f} ms)"
+        )
     return 0
 
 

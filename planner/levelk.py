@@ -12,12 +12,14 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 from planner.grid import EgoAction, GridConfig
 from planner.pairspace import PairSpace, Transitions, build_transitions
@@ -66,24 +68,51 @@ def _solve(
     policy. Returns Q of shape (n, n_own).
     """
     n_own, n_opp, n = reward.shape
-    exp_r = np.einsum("aon,on->an", reward, weights)  # expected immediate reward
-    wc = cont * weights[None]  # discount times opponent probability
+    exp_r = np.ascontiguousarray(np.einsum("aon,on->an", reward, weights))  # expected reward
+    wc = np.ascontiguousarray(cont * weights[None])  # discount times opponent probability
+    nxt = np.ascontiguousarray(nxt)
     v = np.zeros(n, dtype=np.float32)
+    new_v = np.empty(n, dtype=np.float32)
     q = np.empty((n_own, n), dtype=np.float32)
     for _ in range(max_iter):
-        for a in range(n_own):
-            acc = exp_r[a].copy()
-            for o in range(n_opp):
-                acc += wc[a, o] * v[nxt[a, o]]
-            q[a] = acc
-        new_v = q.max(axis=0)
-        delta = float(np.max(np.abs(new_v - v)))
-        v = new_v
+        delta = float(_sweep(exp_r, wc, nxt, v, q, new_v))
+        v, new_v = new_v, v
         if delta < tol:
             break
     else:
         raise RuntimeError(f"value iteration did not reach tol={tol} in {max_iter} iterations")
     return np.ascontiguousarray(q.T)
+
+
+@njit(cache=True)
+def _sweep(exp_r, wc, nxt, v, q, new_v):
+    """One synchronous Bellman sweep in float32: ``q[a] = exp_r[a] + sum_o wc[a, o] *
+    v[nxt[a, o]]``, the terms added in o order (as the numpy loop before it did), so the
+    tables are the same bit for bit; ``new_v = max_a q`` (a NaN wins, as numpy's max);
+    returns max |new_v - v|. A zero-weight term (the opponent's greedy level-k policy
+    never takes o there, or the game ends) adds a signed zero, which changes the sum
+    only if it is a zero itself, so it is skipped (no look-up of v) unless it is."""
+    n_own, n_opp, n = wc.shape
+    for a in range(n_own):
+        qa = q[a]
+        qa[:] = exp_r[a]
+        for o in range(n_opp):
+            w = wc[a, o]
+            nx = nxt[a, o]
+            for s in range(n):
+                if w[s] != 0 or qa[s] == 0:
+                    qa[s] += w[s] * v[nx[s]]
+    delta = np.float32(0.0)
+    for s in range(n):
+        best = q[0, s]
+        for a in range(1, n_own):
+            if q[a, s] > best or math.isnan(q[a, s]):
+                best = q[a, s]
+        new_v[s] = best
+        d = abs(best - v[s])
+        if d > delta or math.isnan(d):
+            delta = d
+    return delta
 
 
 def _ego_view(t: Transitions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -166,3 +166,55 @@ def test_precompute_rebuilds_a_corrupt_cache(tmp_path, capsys) -> None:
     assert capsys.readouterr().out.startswith("built ql-k Q tables")
     assert main(["precompute", "--cache-dir", str(tmp_path)]) == 0
     assert capsys.readouterr().out.startswith("loaded ql-k Q tables")
+
+
+def _numpy_solve(reward, cont, nxt, weights, tol, max_iter=2000):
+    """The value iteration as it was in numpy (the reference of the compiled sweep)."""
+    n_own, n_opp, n = reward.shape
+    exp_r = np.einsum("aon,on->an", reward, weights)
+    wc = cont * weights[None]
+    v = np.zeros(n, dtype=np.float32)
+    q = np.empty((n_own, n), dtype=np.float32)
+    for _ in range(max_iter):
+        for a in range(n_own):
+            acc = exp_r[a].copy()
+            for o in range(n_opp):
+                acc += wc[a, o] * v[nxt[a, o]]
+            q[a] = acc
+        new_v = q.max(axis=0)
+        delta = float(np.max(np.abs(new_v - v)))
+        v = new_v
+        if delta < tol:
+            break
+    return np.ascontiguousarray(q.T)
+
+
+def test_compiled_value_iteration_equals_the_numpy_loop_bit_for_bit() -> None:
+    # A random game with greedy (0/1) and mixed opponent weights, ended games (cont 0)
+    # and -0.0 rewards: every Q entry has the same bits as the numpy loop's.
+    rng = np.random.default_rng(3)
+    n_own, n_opp, n = 4, 3, 500
+    reward = rng.normal(size=(n_own, n_opp, n)).astype(np.float32)
+    reward[:, :, :50] = np.float32(-0.0)
+    cont = np.where(rng.random((n_own, n_opp, n)) < 0.2, 0.0, 0.9).astype(np.float32)
+    cont[:, :, :50] = 0.0
+    nxt = rng.integers(0, n, size=(n_own, n_opp, n)).astype(np.int32)
+    weights = np.zeros((n_opp, n), np.float32)
+    weights[rng.integers(0, n_opp, n), np.arange(n)] = 1.0
+    weights[:, 400:] = rng.dirichlet(np.ones(n_opp), 100).T.astype(np.float32)
+    got = levelk._solve(reward, cont, nxt, weights, 1e-5, 2000)
+    want = _numpy_solve(reward, cont, nxt, weights, 1e-5)
+    assert got.dtype == want.dtype == np.float32
+    assert np.array_equal(got.view(np.uint32), want.view(np.uint32))
+    # One sweep from -0.0 expected rewards: a skipped zero-weight term must still turn
+    # -0.0 into +0.0 where the numpy loop's does (v >= 0 there), and keep it elsewhere.
+    exp_r = np.full((n_own, n), -0.0, np.float32)
+    v = np.where(np.arange(n) % 2 == 0, 1.0, -1.0).astype(np.float32)
+    wc = np.zeros((n_own, n_opp, n), np.float32)
+    q = np.empty((n_own, n), np.float32)
+    levelk._sweep(exp_r, wc, nxt, v, q, np.empty(n, np.float32))
+    ref = exp_r.copy()
+    for o in range(n_opp):
+        ref += wc[:, o] * v[nxt[:, o]]
+    assert np.array_equal(q.view(np.uint32), ref.view(np.uint32))
+    assert np.signbit(ref).any() and not np.signbit(ref).all()

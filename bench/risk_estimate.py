@@ -28,17 +28,17 @@ def tree_policy_risk(tree: MCTS, node, a: int, depth: int = 0) -> float:
     for (ca, oa), child in node.children.items():
         if ca != a:
             continue
-        p = outcome_probability(node.cums, oa)
-        if child.coll:
+        p = outcome_probability(node.cum_probs, oa)
+        if child.collided:
             r = 1.0
-        elif child.terminal or depth + 1 >= tree.cfg.horizon or not sum(child.na):
+        elif child.terminal or depth + 1 >= tree.cfg.horizon or not sum(child.action_visits):
             r = 0.0
         else:
-            tot = sum(child.na)
+            tot = sum(child.action_visits)
             r = sum(
-                child.na[b] / tot * tree_policy_risk(tree, child, b, depth + 1)
+                child.action_visits[b] / tot * tree_policy_risk(tree, child, b, depth + 1)
                 for b in range(5)
-                if child.na[b]
+                if child.action_visits[b]
             )
         num += p * r
         den += p
@@ -50,14 +50,18 @@ def main() -> int:
     over = {"search": 0, "tree policy": 0}
     total = 0
     for s in STATES:
-        cfg = PlannerConfig(budget_seconds=None, budget_rollouts=8600, mcts=MctsConfig(delta=None))
+        cfg = PlannerConfig(
+            budget_seconds=None, budget_rollouts=8600, mcts=MctsConfig(delta=None, engine="python")
+        )
         p = QlkPlanner(cfg, seed=0, tables=tables)
         t0 = time.perf_counter()
         p.act(s)
         search = time.perf_counter() - t0
         tree, root = p.tree, p.tree._root
         t0 = time.perf_counter()
-        ours = [tree._action_risk(root, a, 0) if root.na[a] else math.nan for a in range(5)]
+        ours = [
+            tree._action_risk(root, a, 0) if root.action_visits[a] else math.nan for a in range(5)
+        ]
         cost = time.perf_counter() - t0
         tp = [tree_policy_risk(tree, root, a) for a in range(5)]
         over["search"] += sum(r > 0.01 for r in ours)

@@ -153,47 +153,61 @@ def outcome_probability(cums, oa) -> float:
 
 class _Node:
     __slots__ = (
-        "ex",
-        "ev",
-        "elat",
-        "d",
-        "hx",
-        "hv",
+        "ego_x",
+        "ego_v",
+        "ego_lat",
+        "obstacle_d",
+        "human_x",
+        "human_v",
         "terminal",
-        "coll",
-        "hit",
+        "collided",
+        "collided_actions",
         "beliefs",
-        "ents",
-        "r",
-        "n",
-        "na",
-        "q",
+        "entropies",
+        "reward",
+        "node_visits",
+        "action_visits",
+        "action_values",
         "children",
         "unsampled",
-        "rows",
-        "cums",
+        "policy_rows",
+        "cum_probs",
     )
 
-    def __init__(self, ex, ev, elat, d, hx, hv, terminal, beliefs, ents, r, coll=False):
-        self.ex = ex
-        self.ev = ev
-        self.elat = elat
-        self.d = d
-        self.hx = hx
-        self.hv = hv
+    def __init__(
+        self,
+        ego_x: int,
+        ego_v: int,
+        ego_lat: int,
+        obstacle_d: int,
+        human_x: tuple[int, ...],
+        human_v: tuple[int, ...],
+        terminal: bool,
+        beliefs: tuple[bl.Belief, ...],
+        entropies: tuple[float, ...],
+        reward: float,
+        collided: bool = False,
+    ):
+        self.ego_x = ego_x
+        self.ego_v = ego_v
+        self.ego_lat = ego_lat
+        self.obstacle_d = obstacle_d
+        self.human_x = human_x
+        self.human_v = human_v
         self.terminal = terminal
-        self.coll = coll  # this node was reached by a collision
-        self.hit = 0  # bit a: a rollout through (this node, ego action a) collided
+        self.collided = collided  # this node was reached by a collision
+        # bit a: a rollout through (this node, ego action a) collided
+        self.collided_actions = 0
         self.beliefs = beliefs
-        self.ents = ents
-        self.r = r
-        self.n = 0
-        self.na = [0] * _N_EGO
-        self.q = [0.0] * _N_EGO
+        self.entropies = entropies
+        self.reward = reward  # of the step into this node, with the information gain
+        self.node_visits = 0
+        self.action_visits = [0] * _N_EGO
+        self.action_values = [0.0] * _N_EGO
         self.children: dict = {}
         self.unsampled = list(range(_N_EGO))
-        self.rows = None
-        self.cums = None
+        self.policy_rows = None
+        self.cum_probs = None
 
 
 class _Uniforms:
@@ -265,7 +279,7 @@ class MCTS:
         else:
             root = self._root
             root.beliefs = tuple(beliefs[v] for v in opponents)
-            root.ents = self._entropies(root.beliefs)
+            root.entropies = self._entropies(root.beliefs)
         root = self._root
         deadline = None if budget.seconds is None else t0 + budget.seconds
         max_r = budget.rollouts
@@ -285,17 +299,20 @@ class MCTS:
                     break
                 rollout(root)
                 done += 1
-            visits = tuple(root.na)
-            values = tuple(root.q[a] if root.na[a] else math.nan for a in range(_N_EGO))
-            tried = [a for a in range(_N_EGO) if root.na[a]]
-            best = max(tried, key=lambda a: root.q[a], default=int(EgoAction.KEEP))
+            visits = tuple(root.action_visits)
+            values = tuple(
+                root.action_values[a] if root.action_visits[a] else math.nan for a in range(_N_EGO)
+            )
+            tried = [a for a in range(_N_EGO) if root.action_visits[a]]
+            best = max(tried, key=lambda a: root.action_values[a], default=int(EgoAction.KEEP))
             risks: tuple[float, ...] = (math.nan,) * _N_EGO
             chosen = best
             if self.cfg.delta is not None and tried:
                 risks = tuple(
-                    self._action_risk(root, a, 0) if root.na[a] else math.nan for a in range(_N_EGO)
+                    self._action_risk(root, a, 0) if root.action_visits[a] else math.nan
+                    for a in range(_N_EGO)
                 )
-                chosen = self._constrained_choice(tried, root.q, risks, self.cfg.delta)
+                chosen = self._constrained_choice(tried, root.action_values, risks, self.cfg.delta)
             return SearchResult(
                 EgoAction(chosen),
                 values,
@@ -303,7 +320,7 @@ class MCTS:
                 done,
                 clock() - t0,
                 reused,
-                root.n,
+                root.node_visits,
                 risks,
                 chosen != best,
             )
@@ -354,12 +371,18 @@ class MCTS:
             return False
         if tuple(self._ids[i] for i in self._opp) != tuple(opponents):
             return False
-        if (node.ev, node.elat, node.d) != (state.ego_v, state.ego_lat, state.obstacle_d):
+        if (node.ego_v, node.ego_lat, node.obstacle_d) != (
+            state.ego_v,
+            state.ego_lat,
+            state.obstacle_d,
+        ):
             return False
         have = {
-            vid: (x - node.ex, v, lane)
-            for vid, x, v, lane in zip(self._ids, node.hx, node.hv, self._lanes, strict=True)
-            if abs(x - node.ex) <= self.grid.window_cells
+            vid: (x - node.ego_x, v, lane)
+            for vid, x, v, lane in zip(
+                self._ids, node.human_x, node.human_v, self._lanes, strict=True
+            )
+            if abs(x - node.ego_x) <= self.grid.window_cells
         }
         seen = {h.vid: (h.x, h.v, h.lane) for h in state.humans}
         if have != seen:
@@ -388,12 +411,12 @@ class MCTS:
     def _node_risk(self, node: _Node, depth: int) -> float:
         """Collision probability within the horizon from ``node`` when the ego takes its
         least risky visited action at every node (0 beyond the horizon or the tree)."""
-        if node.coll:
+        if node.collided:
             return 1.0
-        if node.terminal or depth >= self.cfg.horizon or not node.hit:
+        if node.terminal or depth >= self.cfg.horizon or not node.collided_actions:
             return 0.0
-        tried = [a for a in range(_N_EGO) if node.na[a]]
-        if any(not (node.hit >> a) & 1 for a in tried):
+        tried = [a for a in range(_N_EGO) if node.action_visits[a]]
+        if any(not (node.collided_actions >> a) & 1 for a in tried):
             return 0.0  # an action none of whose rollouts collided
         best = min((self._action_risk(node, a, depth) for a in tried), default=0.0)
         for a in node.unsampled:  # untried here: judged by its next step alone
@@ -406,21 +429,21 @@ class MCTS:
         """Probability, under the opponents' model at ``node``, that ego action ``a``
         collides in the next step (every joint opponent action, by ``step_raw``)."""
         total = 0.0
-        acts = [_KEEP] * len(node.hx)
+        acts = [_KEEP] * len(node.human_x)
         for oa in itertools.product(range(3), repeat=len(self._opp)):
-            p = outcome_probability(node.cums, oa)
+            p = outcome_probability(node.cum_probs, oa)
             if p <= 0.0:
                 continue
             for i, o in zip(self._opp, oa, strict=True):
                 acts[i] = o
             out = step_raw(
                 self.grid,
-                node.ex,
-                node.ev,
-                node.elat,
-                node.d,
-                node.hx,
-                node.hv,
+                node.ego_x,
+                node.ego_v,
+                node.ego_lat,
+                node.obstacle_d,
+                node.human_x,
+                node.human_v,
                 self._lanes,
                 a,
                 tuple(acts),
@@ -433,14 +456,14 @@ class MCTS:
         """Collision probability within the horizon of ego action ``a`` at ``node``: the
         children's risks weighted by the model probability of the opponents' actions that
         lead to them, normalised over the expanded children."""
-        if not (node.hit >> a) & 1:
+        if not (node.collided_actions >> a) & 1:
             return 0.0
         num = 0.0
         den = 0.0
         for (ca, oa), child in node.children.items():
             if ca != a:
                 continue
-            p = outcome_probability(node.cums, oa)
+            p = outcome_probability(node.cum_probs, oa)
             num += p * self._node_risk(child, depth + 1)
             den += p
         return num / den if den > 0 else 0.0
@@ -452,13 +475,19 @@ class MCTS:
         cums = []
         for i, b in zip(self._opp, node.beliefs, strict=True):
             r = self.policies.rows(
-                idx(node.elat, node.ev, node.hx[i] - node.ex, node.hv[i], node.d)
+                idx(
+                    node.ego_lat,
+                    node.ego_v,
+                    node.human_x[i] - node.ego_x,
+                    node.human_v[i],
+                    node.obstacle_d,
+                )
             )
             rows.append(r)
             p = bl.mixture(b, r)
             cums.append((p[0], p[0] + p[1]))
-        node.rows = rows
-        node.cums = cums
+        node.policy_rows = rows
+        node.cum_probs = cums
 
     def _rollout(self, root: _Node) -> None:
         cfg = self.cfg
@@ -478,9 +507,9 @@ class MCTS:
                 u.i += 1
                 a = node.unsampled.pop(j)
             else:
-                logn = math.log(node.n)
-                na = node.na
-                q = node.q
+                logn = math.log(node.node_visits)
+                na = node.action_visits
+                q = node.action_values
                 a = 0
                 best = -math.inf
                 for k in range(_N_EGO):
@@ -488,10 +517,10 @@ class MCTS:
                     if s > best:
                         best = s
                         a = k
-            if node.cums is None:
+            if node.cum_probs is None:
                 self._opponent_rows(node)
             oa = []
-            for lo, hi in node.cums:
+            for lo, hi in node.cum_probs:
                 x = buf[u.i]
                 u.i += 1
                 oa.append(0 if x < lo else (1 if x < hi else 2))
@@ -500,49 +529,60 @@ class MCTS:
             if child is None:
                 child = self._expand(node, a, oa)
                 node.children[key] = child
-            path.append((node, a, child.r))
+            path.append((node, a, child.reward))
             node = child
             depth += 1
         ret = 0.0
         if depth == horizon and not node.terminal:
-            ret = self._leaf[node.elat][node.ev]
-        elif node.coll:  # flag the path for the chance constraint's risk pass
+            ret = self._leaf[node.ego_lat][node.ego_v]
+        elif node.collided:  # flag the path for the chance constraint's risk pass
             ret = self._lagrangian
             for n, a, _ in path:
-                n.hit |= 1 << a
+                n.collided_actions |= 1 << a
         for n, a, r in reversed(path):
             ret = r + gamma * ret
-            n.n += 1
-            k = n.na[a] + 1
-            n.na[a] = k
-            n.q[a] += (ret - n.q[a]) / k
+            n.node_visits += 1
+            k = n.action_visits[a] + 1
+            n.action_visits[a] = k
+            n.action_values[a] += (ret - n.action_values[a]) / k
 
     def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:
-        acts = [_KEEP] * len(node.hx)
+        acts = [_KEEP] * len(node.human_x)
         for i, ai in zip(self._opp, oa, strict=True):
             acts[i] = ai
         x1, v1, lat1, d1, hx1, hv1, reward, collision, merged, failed = step_raw(
-            self.grid, node.ex, node.ev, node.elat, node.d, node.hx, node.hv, self._lanes, a, acts
+            self.grid,
+            node.ego_x,
+            node.ego_v,
+            node.ego_lat,
+            node.obstacle_d,
+            node.human_x,
+            node.human_v,
+            self._lanes,
+            a,
+            acts,
         )
         floor = self.cfg.likelihood_floor
         gate = self.gate
         if gate is None:
             beliefs = tuple(
                 bl.update(b, rows, ai, floor)
-                for b, rows, ai in zip(node.beliefs, node.rows, oa, strict=True)
+                for b, rows, ai in zip(node.beliefs, node.policy_rows, oa, strict=True)
             )
-        elif not ego_can_influence(self.grid, gate, node.elat, lat1):
+        elif not ego_can_influence(self.grid, gate, node.ego_lat, lat1):
             beliefs = node.beliefs
         else:
-            grid, ex, ev = self.grid, node.ex, node.ev
+            grid, ex, ev = self.grid, node.ego_x, node.ego_v
             beliefs = tuple(
                 bl.update(b, rows, ai, floor)
-                if human_can_be_influenced(grid, gate, node.hx[i] - ex, node.hv[i], ev)
+                if human_can_be_influenced(grid, gate, node.human_x[i] - ex, node.human_v[i], ev)
                 else b
-                for i, b, rows, ai in zip(self._opp, node.beliefs, node.rows, oa, strict=True)
+                for i, b, rows, ai in zip(
+                    self._opp, node.beliefs, node.policy_rows, oa, strict=True
+                )
             )
         ents = self._entropies(beliefs)
-        gain = sum(node.ents) - sum(ents)
+        gain = sum(node.entropies) - sum(ents)
         r = reward + self.cfg.phi * gain
         terminal = collision or merged or failed
         return _Node(x1, v1, lat1, d1, hx1, hv1, terminal, beliefs, ents, r, collision)

@@ -22,8 +22,8 @@ M = [
     (
         "2 info gain first opponent only",
         "planner/mcts.py",
-        "gain = sum(node.ents) - sum(ents)",
-        "gain = sum(node.ents[:1]) - sum(ents[:1])",
+        "gain = sum(node.entropies) - sum(ents)",
+        "gain = sum(node.entropies[:1]) - sum(ents[:1])",
     ),
     (
         "3 QlkDriver DECEL as +1",
@@ -41,7 +41,7 @@ M = [
         "5 root reuse zeroes values",
         "planner/mcts.py",
         "        self._root = node\n        return True",
-        "        node.q = [0.0] * _N_EGO\n        self._root = node\n        return True",
+        "        node.action_values = [0.0] * _N_EGO\n        self._root = node\n        return True",
     ),
     ("6 min_gap always 0", "qlk_cosim/metrics.py", "best = min(best, max(gap, 0.0))", "best = 0.0"),
     (

@@ -105,11 +105,18 @@ def test_root_reuse_keeps_the_statistics_of_the_matching_child(tables) -> None:
     root = tree._root
     (key, child) = max(
         ((k, c) for k, c in root.children.items() if k[0] == first.action),
-        key=lambda kc: kc[1].n,
+        key=lambda kc: kc[1].node_visits,
     )
-    visits_before, values_before, na_before = child.n, list(child.q), list(child.na)
+    visits_before, values_before, na_before = (
+        child.node_visits,
+        list(child.action_values),
+        list(child.action_visits),
+    )
     new_state = GridState(
-        child.ev, child.elat, child.d, (Human("a", child.hx[0] - child.ex, child.hv[0]),)
+        child.ego_v,
+        child.ego_lat,
+        child.obstacle_d,
+        (Human("a", child.human_x[0] - child.ego_x, child.human_v[0]),),
     )
     tree.advance(key[0], key[1])
     new_beliefs = {"a": child.beliefs[0]}
@@ -161,14 +168,23 @@ def test_information_gain_reward_is_the_mean_drop_of_the_k_marginal_entropy(tabl
     second_moved = False
     for (a, oa), child in root.children.items():
         *_, reward, collision, merged, failed = step_raw(
-            tables.cfg, 0, root.ev, root.elat, root.d, root.hx, root.hv, (1, 1), a, oa
+            tables.cfg,
+            0,
+            root.ego_v,
+            root.ego_lat,
+            root.obstacle_d,
+            root.human_x,
+            root.human_v,
+            (1, 1),
+            a,
+            oa,
         )
         drops = [
             _k_entropy_bits(b0, pt.thetas) - _k_entropy_bits(b1, pt.thetas)
             for b0, b1 in zip(root.beliefs, child.beliefs, strict=True)
         ]
-        assert child.r == pytest.approx(reward + phi * sum(drops) / 2, abs=1e-9)
-        assert abs(child.r - reward) <= phi  # at most phi per step
+        assert child.reward == pytest.approx(reward + phi * sum(drops) / 2, abs=1e-9)
+        assert abs(child.reward - reward) <= phi  # at most phi per step
         second_moved |= abs(drops[1]) > 1e-3
     assert second_moved  # the second opponent's belief changes the reward too
 
@@ -191,9 +207,18 @@ def test_information_gain_ignores_lambda_and_is_bounded_by_phi_per_rollout(table
         assert bonus <= phi + 1e-9
         for (a, oa), child in node.children.items():
             *_, reward, _, _, _ = step_raw(
-                cfg, node.ex, node.ev, node.elat, node.d, node.hx, node.hv, (1,), a, oa
+                cfg,
+                node.ego_x,
+                node.ego_v,
+                node.ego_lat,
+                node.obstacle_d,
+                node.human_x,
+                node.human_v,
+                (1,),
+                a,
+                oa,
             )
-            walk(child, bonus + 0.9**depth * (child.r - reward), depth + 1)
+            walk(child, bonus + 0.9**depth * (child.reward - reward), depth + 1)
 
     walk(tree._root, 0.0, 0)
 
@@ -241,8 +266,10 @@ def _belief_moves(tree: MCTS) -> list[tuple[bool, bool, bool]]:
 
     def walk(node):
         for child in node.children.values():
-            ego = ego_can_influence(grid, gate, node.elat, child.elat)
-            human = human_can_be_influenced(grid, gate, node.hx[0] - node.ex, node.hv[0], node.ev)
+            ego = ego_can_influence(grid, gate, node.ego_lat, child.ego_lat)
+            human = human_can_be_influenced(
+                grid, gate, node.human_x[0] - node.ego_x, node.human_v[0], node.ego_v
+            )
             out.append((ego, human, child.beliefs[0] != node.beliefs[0]))
             walk(child)
 

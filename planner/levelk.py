@@ -243,7 +243,8 @@ def cache_path(cfg: GridConfig, k_max: int, cache_dir: Path | str = DEFAULT_CACH
 
 
 def precompute(k_max: int = 2, cache_dir: Path | str = DEFAULT_CACHE) -> str:
-    """Build (or load) the default grid's tables; returns a one-line report."""
+    """Build (or load) the default grid's tables and compile (or load) the search
+    engine; returns a one-line report."""
     cfg = GridConfig()
     path = cache_path(cfg, k_max, cache_dir)
     n = PairSpace.build(cfg).size
@@ -252,7 +253,10 @@ def precompute(k_max: int = 2, cache_dir: Path | str = DEFAULT_CACHE) -> str:
     t0 = time.perf_counter()
     tables = load_or_build(cfg, k_max, cache_dir)
     dt = time.perf_counter() - t0
+    from planner.mcts_compiled import warm_up
+
+    engine = warm_up(tables)
     return (
         f"{what} ql-k Q tables (k_max={k_max}, {tables.space.size} pair states) "
-        f"in {dt:.2f} s: {path}"
+        f"in {dt:.2f} s: {path}; search engine ready in {engine:.2f} s"
     )

@@ -40,8 +40,10 @@ from planner.grid import (
     EgoAction,
     GridConfig,
     GridState,
+    Human,
     lateral_target,
 )
+from planner.levelk import QTables
 from planner.mcts import MCTS, Budget, MctsConfig, SearchResult
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
@@ -1005,3 +1007,17 @@ def make_tree(
     config = config or MctsConfig()
     cls = CompiledMCTS if config.engine == "compiled" else MCTS
     return cls(grid, policies, config, rng, gate)
+
+
+def warm_up(tables: QTables) -> float:
+    """Compile (or load from the on-disk cache) every kernel of the engine with a small
+    search and a compaction; returns the seconds it took."""
+    t0 = time.perf_counter()
+    policies = PolicyTable(tables, (1.0,))
+    tree = CompiledMCTS(tables.cfg, policies, MctsConfig(), None, Gate())
+    state = GridState(3, 1, 40, (Human("a", -3, 3), Human("b", 6, 3)))
+    beliefs = {v: bl.uniform(len(policies.thetas)) for v in ("a", "b")}
+    tree.search(state, ("a", "b"), beliefs, Budget(rollouts=200))
+    t = tree._tree
+    compact(t, np.empty(t.ints.shape[0], np.int64))
+    return time.perf_counter() - t0

@@ -26,6 +26,7 @@ from planner.opponents import select_opponents
 from planner.policy import PolicyTable, human_policy
 
 STATES = {
+    "no opponent": GridState(3, 0, 60, (Human("l", 14, 2, lane=0),)),
     "one, behind": GridState(2, 0, 40, (Human("a", -6, 3),)),
     "one, nudged": GridState(3, 1, 30, (Human("a", -3, 4),)),
     "one, from rest": GridState(0, 0, 100, (Human("a", -8, 3),)),

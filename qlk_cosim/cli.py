@@ -18,7 +18,13 @@ from typing import Any
 
 import yaml
 
-from qlk_cosim.experiments.outputs import check_dir, check_file, check_run_csv
+from qlk_cosim.experiments.outputs import (
+    check_dir,
+    check_distinct,
+    check_file,
+    check_kind,
+    check_run_csv,
+)
 from qlk_cosim.experiments.records import append_row, write_rows
 from qlk_cosim.experiments.study import add_study_parsers
 from qlk_cosim.experiments.sweep_config import DEFAULT_BUDGETED
@@ -249,6 +255,13 @@ def _plot(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {bad}", file=sys.stderr)
         return EXIT_USAGE
     try:
+        check_distinct({"trace": args.trace, "-o": out})
+        check_file(out, "-o")
+        check_kind(out, "-o", ("image",))
+    except ValueError as exc:
+        print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
         path = save_episode_plot(args.trace, out)
     except TraceError as exc:
         print(f"qlk-cosim: error: {exc}", file=sys.stderr)
@@ -289,13 +302,24 @@ def _check_run_args(args: argparse.Namespace) -> None:
         raise ValueError(f"--gui-delay must be a finite number of ms >= 0, got {args.gui_delay}")
     if args.gui and gui_display_error():
         raise ValueError(f"--gui: {gui_display_error()}")
+    check_distinct(
+        {
+            "--csv": args.csv,
+            "--trace": args.trace,
+            "--plot": args.plot,
+            "--screenshot": args.screenshot,
+        }
+    )
     check_run_csv(args.csv)
     if args.trace:
         check_file(args.trace, "--trace")
+        check_kind(args.trace, "--trace", ("trace",))
     if args.screenshot:
         check_file(args.screenshot, "--screenshot")
+        check_kind(args.screenshot, "--screenshot", ("image",))
     if args.plot:
         check_file(args.plot, "--plot")
+        check_kind(args.plot, "--plot", ("image",))
 
 
 def _write_run_outputs(args: argparse.Namespace, row: dict, trace: Sequence[dict]) -> str:
@@ -305,6 +329,7 @@ def _write_run_outputs(args: argparse.Namespace, row: dict, trace: Sequence[dict
         append_row(path, row)
         if args.trace:
             path = args.trace
+            check_kind(path, "--trace", ("trace",))  # made since the check before the run?
             write_rows(path, list(trace))
     except (OSError, ValueError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)

@@ -14,7 +14,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from qlk_cosim.experiments.outputs import OutputError, check_dir, check_file
+from qlk_cosim.experiments.outputs import (
+    OutputError,
+    check_dir,
+    check_file,
+    check_kind,
+    check_report_outputs,
+)
 from qlk_cosim.experiments.report import read_runs, write_report
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
@@ -181,6 +187,20 @@ def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
     return EpisodePlots(str(folder), first_per_cell(specs, plots))
 
 
+def check_sweep_outputs(config: Path, runs: Path, out: Path, kind: str, plots: int) -> None:
+    """The runs file is writable and is a runs file (or new), the tables overwrite
+    neither it nor a file of another kind, and with ``plots`` > 0 the pictures' folder
+    can be made; OutputError naming the field."""
+    from qlk_cosim.experiments.sweep_pictures import plots_folder
+
+    what = f"{config}: runs_file"
+    check_file(runs, what)
+    check_kind(runs, what, ("runs file",))
+    check_report_outputs(out, kind, {what: runs})
+    if plots > 0:
+        check_dir(plots_folder(runs), "--plots: the pictures' folder")
+
+
 def _sweep(args: argparse.Namespace) -> int:
     try:
         cfg = args.loader(args.config)
@@ -208,7 +228,7 @@ def _sweep(args: argparse.Namespace) -> int:
     workers = args.workers or cfg.workers
     try:
         check_dir(out, "--out" if args.out else f"{cfg.path}: out")
-        check_file(runs, "runs file")
+        check_sweep_outputs(cfg.path, runs, out, args.report_kind, plots)
     except OutputError as exc:
         _err(str(exc))
         return EXIT_USAGE
@@ -257,6 +277,7 @@ def _report(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else path.parent
     try:
         check_dir(out, "--out")
+        check_report_outputs(out, args.kind, {"runs CSV": path})
         rows = read_runs(path)
         paths = write_report(rows, out, args.kind, args.paired)
     except OutputError as exc:

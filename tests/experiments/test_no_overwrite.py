@@ -1,0 +1,176 @@
+"""No command overwrites finished results: colliding or foreign output paths exit 2 first.
+
+Also: writability is tried by creating (and removing) the file, so /proc and /sys fail
+before any episode runs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from cosim_helpers import SCENARIOS
+
+from qlk_cosim.cli import main
+
+ONE = str(SCENARIOS / "one_vehicle.sumocfg")
+RUN = ["run", "--scenario", ONE, "--planner", "scripted", "--max-time", "3"]
+RUNS_FILE = b"run_id,status,error\r\nabc,ok,\r\ndef,ok,\r\n"
+
+
+def _sweep_config(tmp: Path, extra: str = "") -> Path:
+    cfg = tmp / "cfg.yaml"
+    cfg.write_text(
+        f"out: {tmp / 'out'}\nscenarios: [{ONE}]\nplanners: [scripted]\nmax_time: 3\n"
+        f"seeds: [0]\nworkers: 1\n{extra}"
+    )
+    return cfg
+
+
+def test_run_trace_onto_a_sweeps_runs_file_exits_2_and_keeps_it(tmp_path, capsys) -> None:
+    runs = tmp_path / "runs.csv"
+    runs.write_bytes(RUNS_FILE)
+    code = main([*RUN, "--csv", str(tmp_path / "s.csv"), "--trace", str(runs)])
+    assert code == 2
+    assert f"--trace: {runs} exists and is a sweep's runs file" in capsys.readouterr().err
+    assert runs.read_bytes() == RUNS_FILE
+    assert not (tmp_path / "s.csv").exists()
+
+
+def test_run_trace_equal_to_its_csv_exits_2_and_keeps_the_rows(tmp_path, capsys) -> None:
+    rows = tmp_path / "r.csv"
+    rows.write_text("scenario,planner,seed,outcome\none_vehicle,scripted,0,merge\n")
+    before = rows.read_bytes()
+    assert main([*RUN, "--csv", str(rows), "--trace", str(rows)]) == 2
+    assert f"--trace: {rows} is also the --csv of this command" in capsys.readouterr().err
+    assert rows.read_bytes() == before
+
+
+def test_run_trace_equal_to_a_new_csv_through_a_symlinked_folder_exits_2(tmp_path) -> None:
+    (tmp_path / "d").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "d")
+    out = [str(tmp_path / "d" / "r.csv"), str(tmp_path / "link" / "r.csv")]
+    assert main([*RUN, "--csv", out[0], "--trace", out[1]]) == 2
+    assert not (tmp_path / "d" / "r.csv").exists()
+
+
+def test_run_trace_over_a_table_exits_2(tmp_path, capsys) -> None:
+    table = tmp_path / "table2.csv"
+    table.write_text("scenario,metric,qlk\ntwo,merge,1\n")
+    assert main([*RUN, "--csv", str(tmp_path / "r.csv"), "--trace", str(table)]) == 2
+    assert f"--trace: {table} exists and is a file of another kind" in capsys.readouterr().err
+
+
+@pytest.mark.sumo
+def test_run_trace_over_an_earlier_trace_is_allowed(tmp_path) -> None:
+    trace = tmp_path / "t.csv"
+    assert main([*RUN, "--csv", str(tmp_path / "r.csv"), "--trace", str(trace)]) == 0
+    assert main([*RUN, "--csv", str(tmp_path / "r.csv"), "--trace", str(trace)]) == 0
+    assert trace.read_text().startswith("time,ego_x")
+
+
+def test_run_csv_onto_a_trace_exits_2_and_keeps_it(tmp_path, capsys) -> None:
+    trace = tmp_path / "t.csv"
+    trace.write_text("time,ego_x,ego_speed,ego_lat,outcome,planner\n0.1,1,1,0,merge,qlk\n")
+    before = trace.read_bytes()
+    assert main([*RUN, "--csv", str(trace)]) == 2
+    assert f"--csv: {trace} exists and is an episode trace" in capsys.readouterr().err
+    assert trace.read_bytes() == before
+
+
+def test_run_plot_over_a_csv_exits_2(tmp_path, capsys) -> None:
+    fake = tmp_path / "p.png"
+    fake.write_bytes(RUNS_FILE)
+    assert main([*RUN, "--csv", str(tmp_path / "r.csv"), "--plot", str(fake)]) == 2
+    assert f"--plot: {fake} exists and is a sweep's runs file" in capsys.readouterr().err
+    assert fake.read_bytes() == RUNS_FILE
+
+
+def test_sweep_whose_runs_file_is_its_table_exits_2_before_any_run(tmp_path, capsys) -> None:
+    cfg = _sweep_config(tmp_path, "runs_file: table2.csv\n")
+    assert main(["sweep", str(cfg), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert (
+        f"table table2.csv: {tmp_path / 'out' / 'table2.csv'} is also the {cfg}: runs_file" in err
+    )
+    assert not (tmp_path / "out" / "table2.csv").exists()
+
+
+def test_sweep_runs_file_that_is_a_trace_exits_2(tmp_path, capsys) -> None:
+    cfg = _sweep_config(tmp_path)
+    (tmp_path / "out").mkdir()
+    trace = tmp_path / "out" / "runs.csv"
+    trace.write_text("time,ego_x,ego_lat\n0,0,0\n")
+    assert main(["sweep", str(cfg), "--no-progress"]) == 2
+    assert f"{cfg}: runs_file: {trace} exists and is an episode trace" in capsys.readouterr().err
+
+
+def test_sweep_table_path_holding_a_runs_file_exits_2(tmp_path, capsys) -> None:
+    cfg = _sweep_config(tmp_path)
+    (tmp_path / "out").mkdir()
+    other = tmp_path / "out" / "table2.csv"
+    other.write_bytes(RUNS_FILE)
+    assert main(["sweep", str(cfg), "--no-progress"]) == 2
+    assert f"{other} exists and is a sweep's runs file" in capsys.readouterr().err
+    assert other.read_bytes() == RUNS_FILE
+
+
+def test_report_of_a_runs_file_named_like_its_table_exits_2(tmp_path, capsys) -> None:
+    runs = tmp_path / "table2.csv"
+    runs.write_bytes(RUNS_FILE)
+    assert main(["report", str(runs)]) == 2
+    assert "is also the runs CSV of this command" in capsys.readouterr().err
+    assert runs.read_bytes() == RUNS_FILE
+
+
+def test_sweep_plots_folder_that_is_a_file_exits_2_before_any_run(tmp_path, capsys) -> None:
+    cfg = _sweep_config(tmp_path)
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "plots").write_text("x")
+    assert main(["sweep", str(cfg), "--no-progress", "--plots", "1"]) == 2
+    err = capsys.readouterr().err
+    assert f"--plots: the pictures' folder: {tmp_path / 'out' / 'plots'} exists and is not" in err
+    assert not (tmp_path / "out" / "runs.csv").exists()
+
+
+@pytest.mark.parametrize(
+    "flag,path",
+    [
+        ("--csv", "/proc/x.csv"),
+        ("--csv", "/sys/x.csv"),
+        ("--trace", "/proc/t.csv"),
+        ("--plot", "/proc/p.png"),
+        ("--csv", "/proc/new/x.csv"),
+    ],
+)
+def test_run_output_in_proc_or_sys_exits_2_before_running(tmp_path, capsys, flag, path) -> None:
+    args = [*RUN, flag, path]
+    if flag != "--csv":
+        args += ["--csv", str(tmp_path / "r.csv")]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert f"{flag}: {path}" in err and "one_vehicle planner=" not in err
+    assert not (tmp_path / "r.csv").exists()
+
+
+def test_plot_into_proc_exits_2_naming_the_path(tmp_path, capsys) -> None:
+    trace = tmp_path / "t.csv"
+    trace.write_text("time,ego_x,ego_lat\n0,0,0\n")
+    assert main(["plot", str(trace), "-o", "/proc/p.png"]) == 2
+    assert "-o: /proc/p.png cannot be created" in capsys.readouterr().err
+
+
+def test_sweep_out_in_proc_exits_2(tmp_path, capsys) -> None:
+    cfg = _sweep_config(tmp_path)
+    assert main(["sweep", str(cfg), "--no-progress", "--out", "/proc/qlk-out"]) == 2
+    assert "--out: /proc/qlk-out: /proc is not writable" in capsys.readouterr().err
+
+
+def test_write_checks_leave_nothing_behind(tmp_path) -> None:
+    from qlk_cosim.experiments.outputs import check_dir, check_file
+
+    check_file(tmp_path / "a" / "b" / "c.csv", "x")
+    check_file(tmp_path / "d.csv", "x")
+    check_dir(tmp_path / "e" / "f", "x")
+    check_dir(tmp_path, "x")
+    assert list(tmp_path.iterdir()) == []

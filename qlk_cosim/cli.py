@@ -210,9 +210,20 @@ def _run(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {bad}", file=sys.stderr)
         return EXIT_USAGE
     view = GuiOptions(delay_ms=args.gui_delay, screenshot=args.screenshot)
-    result = run(
-        scenario, planner, args.planner, args.seed, cfg, args.backend, args.gui, gui_options=view
-    )
+    try:
+        result = run(
+            scenario,
+            planner,
+            args.planner,
+            args.seed,
+            cfg,
+            args.backend,
+            args.gui,
+            gui_options=view,
+        )
+    except ScenarioError as exc:  # e.g. SUMO could not insert a vehicle: nothing was planned
+        print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     row = result.row()
     trace = result.trace_rows(budget=_budget_label(args))
     failed = _write_run_outputs(args, row, trace)

@@ -37,7 +37,7 @@ from qlk_cosim.sim.metrics import (
 )
 from qlk_cosim.sim.planners import Planner, controls_ego, planner_grid, safety_on
 from qlk_cosim.sim.randomize import Draw, depart_speeds, draw, platoon_positions
-from qlk_cosim.sim.scenario import Scenario, load_scenario
+from qlk_cosim.sim.scenario import DEPART_MAX, Scenario, ScenarioError, load_scenario
 from qlk_cosim.sim.session import STEP_LENGTH, TimedConnection, open_session
 
 OUTCOMES = ("merge", "collision", "timeout")
@@ -74,10 +74,11 @@ class EpisodeConfig:
 class EpisodeResult:
     """Outcome and measurements of one episode (s, m).
 
-    Times are counted from the ego's first simulation step (SUMO's time after the step
-    that inserted it): ``time_to_merge`` for outcome "merge"; ``merged_at`` whenever the
-    ego merged, also in the step of a collision (outcome "collision"); ``collision_at``
-    the step of the ego's first contact. ``interventions``: how many times the safety
+    Times are counted from the episode's start (SUMO's time after the step that
+    inserted its last vehicle; the ego's first step when all depart together):
+    ``time_to_merge`` for outcome "merge"; ``merged_at`` whenever the ego merged, also
+    in the step of a collision (outcome "collision"); ``collision_at`` the step of the
+    ego's first contact. ``interventions``: how many times the safety
     layer stepped in (a lane change aborted, or a braking spell begun).
     """
 
@@ -130,24 +131,56 @@ def default_drivers(scenario: Scenario, d: Draw) -> list[Driver]:
     return out
 
 
-def insert_all(conn: Any, scenario: Scenario, max_steps: int = 50) -> float:
+#: How long (s of SUMO time) an episode waits for the scenario's vehicles to be inserted;
+#: ``load_scenario`` refuses a later ``depart``.
+INSERT_WAIT = DEPART_MAX
+
+
+class InsertionError(ScenarioError):
+    """SUMO did not insert every vehicle of the scenario in time; names file and vehicle."""
+
+
+def hold_ego(conn: Any, ego: str, step: float = STEP_LENGTH) -> None:
+    """Keep the ego under our control while the episode waits: SUMO's lane changing and
+    safety checks off (``control.take_over``), its speed held for the next step."""
+    control.take_over(conn, ego)
+    conn.vehicle.setAcceleration(ego, 0.0, step)
+
+
+def insert_all(conn: Any, scenario: Scenario, max_steps: int | None = None) -> float:
     """Step until every vehicle of the scenario is in the network.
 
-    Returns the ego's start time: SUMO's time (s) after the step in which it was
-    inserted, so that times measured from it equal SUMO's output times (fcd writes the
-    state after a step under the time the step began) minus the ego's first record.
+    From the step that inserts it the ego is held (:func:`hold_ego`: in its lane, at
+    its speed), so SUMO's own models never move it before the planner's first decision.
+    Returns the episode's start time: SUMO's time (s) after the step in which the last
+    vehicle was inserted (when all depart together, the ego's first step), so that times
+    measured from it equal SUMO's output times (fcd writes the state after a step under
+    the time the step began) minus the ego's first record. ``max_steps`` defaults to
+    INSERT_WAIT; a vehicle still missing then is an :class:`InsertionError`.
     """
+    if max_steps is None:
+        max_steps = int(round(INSERT_WAIT / STEP_LENGTH)) + 1
     wanted = {scenario.ego_id, *scenario.human_ids, *scenario.obstacle_ids}
-    start: float | None = None
     for _ in range(max_steps):
         conn.simulationStep()
         present = set(conn.vehicle.getIDList())
-        if start is None and scenario.ego_id in present:
-            start = conn.simulation.getTime()
-        if wanted <= present and start is not None:
-            return start
-    missing = wanted - set(conn.vehicle.getIDList())
-    raise RuntimeError(f"{scenario.sumocfg.name}: vehicles not inserted: {sorted(missing)}")
+        if scenario.ego_id in present:
+            hold_ego(conn, scenario.ego_id)
+        if wanted <= present:
+            return float(conn.simulation.getTime())
+    missing = sorted(wanted - set(conn.vehicle.getIDList()))
+    raise InsertionError(not_inserted_message(scenario, missing, max_steps * STEP_LENGTH))
+
+
+def not_inserted_message(scenario: Scenario, missing: Sequence[str], waited: float) -> str:
+    """Why the episode cannot start: which vehicles SUMO did not insert, and where."""
+    rou = ", ".join(p.name for p in scenario.route_files)
+    return (
+        f"{scenario.sumocfg.name}: SUMO did not insert {', '.join(missing)} within "
+        f"{waited:g} s (the episode starts only when every vehicle is on the road): its "
+        f"depart place is taken by another vehicle, or it cannot depart there; move it "
+        f"(departPos / departLane / depart in {rou})"
+    )
 
 
 def place_humans(conn: Any, scenario: Scenario, d: Draw) -> None:

@@ -54,6 +54,9 @@ DEPART_SPEED_KEY = "qlk.departSpeed"
 DEPART_SPEEDS = ("route", "target")
 FAULT_KEY = "qlk.fault"
 FAULTS = ("brake", "accelerate")
+#: Latest ``depart`` (s) of a vehicle with a role: an episode waits this long for SUMO
+#: to insert them (``qlk_cosim.sim.episode.INSERT_WAIT``) and starts when all are in.
+DEPART_MAX = 5.0
 
 
 class ScenarioError(ValueError):
@@ -131,8 +134,22 @@ class Scenario:
         return f"{self.edge_id}_{index}"
 
 
+def _resolve(path: Path) -> Path:
+    """``path`` made absolute with its links followed; ScenarioError on a symlink loop."""
+    try:
+        return path.resolve()
+    except (RuntimeError, OSError) as exc:  # Python 3.11: RuntimeError "Symlink loop"
+        raise ScenarioError(f"{path}: cannot resolve the path ({exc})") from None
+
+
 def _parse(path: Path) -> ET.Element:
     if not path.is_file():
+        if path.is_dir():
+            raise ScenarioError(f"{path}: is a directory, not a file")
+        if path.exists():
+            raise ScenarioError(f"{path}: not a regular file (a device or a pipe?)")
+        if path.is_symlink():
+            raise ScenarioError(f"{path}: a broken symbolic link")
         raise ScenarioError(f"{path}: file not found")
     try:
         return ET.parse(path).getroot()
@@ -269,6 +286,32 @@ def _human_spec(
     return spec
 
 
+def _check_depart(path: Path, vid: str, veh: ET.Element, tid: str, max_speed: float) -> None:
+    """``depart`` within DEPART_MAX s; a numeric departSpeed at most ``max_speed`` m/s
+    (SUMO refuses to insert a faster vehicle, a fatal error inside the episode)."""
+    where = f"{path.name}: vehicle {vid}"
+    text = veh.get("depart", "0")
+    try:
+        t = float(text)
+    except ValueError:
+        t = math.nan
+    if not (math.isfinite(t) and 0 <= t <= DEPART_MAX):
+        raise ScenarioError(
+            f"{where} depart: {text!r}: need a number of seconds in 0..{DEPART_MAX:g} (an "
+            f"episode waits {DEPART_MAX:g} s for its vehicles to be inserted, then starts)"
+        )
+    speed = veh.get("departSpeed")
+    try:
+        v = float(speed) if speed is not None else math.nan
+    except ValueError:
+        return  # a keyword, or not a number: scenario_checks names it
+    if math.isfinite(v) and v > max_speed + 1e-9:
+        raise ScenarioError(
+            f"{where} departSpeed: {speed} m/s is above {max_speed:g} m/s, the lower of vType "
+            f"{tid}'s maxSpeed and the road's speed limit (SUMO would refuse to insert it)"
+        )
+
+
 def _depart_at_target(fname: str, vid: str, params: dict[str, str]) -> bool:
     value = params.get(DEPART_SPEED_KEY, "route")
     if value not in DEPART_SPEEDS:
@@ -299,7 +342,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
 
     Raises ScenarioError naming the file and field on any problem.
     """
-    cfg = Path(sumocfg).resolve()
+    cfg = _resolve(Path(sumocfg))
     root = _parse(cfg)
     base = cfg.parent
     net_value = _option(root, "input", "net-file")
@@ -308,8 +351,8 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
     routes_value = _option(root, "input", "route-files")
     if not routes_value:
         raise ScenarioError(f"{cfg.name}: missing input field route-files")
-    net = (base / net_value).resolve()
-    route_files = tuple((base / r.strip()).resolve() for r in routes_value.split(",") if r.strip())
+    net = _resolve(base / net_value)
+    route_files = tuple(_resolve(base / r.strip()) for r in routes_value.split(",") if r.strip())
     road = _net_geometry(net)
     roots = [(p, _parse(p)) for p in route_files]
     vtypes = _vtypes(roots)
@@ -339,6 +382,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
                     f"{tpath.name}: vType {tid}: width {size[1]:g} m does not fit a "
                     f"{road.lane_width:g} m lane of {net.name}"
                 )
+            _check_depart(path, vid, veh, tid, min(size[2], road.speed_limit))
             if role == "ego":
                 _ego_lane(path, vid, veh)
                 egos.append((vid, size))
@@ -355,7 +399,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
     humans.sort(key=lambda h: -h.depart_pos)
     _check_positions(net, roots, egos[0][0], [o.vid for o in obstacles], {h.vid for h in humans})
     ego_id, (ego_length, ego_width, ego_max_speed) = egos[0]
-    return Scenario(
+    scenario = Scenario(
         name=cfg.stem,
         sumocfg=cfg,
         net_file=net,
@@ -370,3 +414,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
         lane_width=road.lane_width,
         speed_limit=road.speed_limit,
     )
+    from qlk_cosim.sim.randomize import check_platoon_fits
+
+    check_platoon_fits(scenario)  # at load, not when an episode draws its positions
+    return scenario

@@ -38,13 +38,15 @@ def road_length(net: Path, root: ET.Element) -> float:
     raise PositionError(f"{net.name}: no edge")
 
 
-def _number(fname: str, vid: str, field: str, text: str | None) -> float:
+def _number(fname: str, vid: str, field: str, text: str | None, unit: str = "m") -> float:
     try:
         v = float(text) if text is not None else 0.0
     except ValueError:
         v = math.nan
     if not math.isfinite(v):
-        raise PositionError(f"{fname}: vehicle {vid} {field}: {text!r} is not a finite number (m)")
+        raise PositionError(
+            f"{fname}: vehicle {vid} {field}: {text!r} is not a finite number ({unit})"
+        )
     return v
 
 
@@ -72,7 +74,7 @@ def check_positions(
         pos[vid] = p
         speed = veh.get("departSpeed")
         if speed is not None and speed not in DEPART_SPEED_WORDS:
-            s = _number(fname, vid, "departSpeed", speed)
+            s = _number(fname, vid, "departSpeed", speed, "m/s")
             if s < 0:
                 raise PositionError(f"{fname}: vehicle {vid} departSpeed: {s:g} m/s is negative")
     for vid in obstacles:

@@ -81,15 +81,16 @@ def test_interrupted_sweep_keeps_rows_and_resume_adds_no_duplicates(tmp_path, mo
 
 
 def _never_inserted_scenario(tmp_path: Path) -> Path:
-    """A copy of one_vehicle whose ego departs at 1000 s: every run of it fails."""
+    """A copy of one_vehicle whose human departs where the (held) ego stands: SUMO never
+    inserts it, so every run of it fails (a late depart is refused when it loads)."""
     bad_dir = tmp_path / "bad"
     bad_dir.mkdir()
     bad = copy_scenario(bad_dir, "one_vehicle")
     rou = bad_dir / "one.rou.xml"
     edit_file(
         rou,
-        'id="ego" type="ego_type" route="r" depart="0"',
-        'id="ego" type="ego_type" route="r" depart="1000"',
+        'id="h0" type="human_type" route="r" depart="0" departLane="1" departPos="92.00"',
+        'id="h0" type="human_type" route="r" depart="0" departLane="0" departPos="100.00"',
     )
     return bad
 
@@ -101,7 +102,7 @@ def test_failing_run_is_recorded_and_the_others_complete(tmp_path) -> None:
     assert main(["sweep", str(cfg), "--no-progress"]) == 0
     rows = {r["scenario_file"]: r for r in _rows(tmp_path / "out" / "runs.csv")}
     assert rows[str(bad)]["status"] == "error"
-    assert "RuntimeError: one_vehicle.sumocfg: vehicles not inserted" in rows[str(bad)]["error"]
+    assert "InsertionError: one_vehicle.sumocfg: SUMO did not insert h0" in rows[str(bad)]["error"]
     assert rows[ONE]["status"] == "ok" and rows[ONE]["outcome"] == "merge"
     assert float(rows[ONE]["time_to_merge"]) > 0 and rows[ONE]["collision"] == "False"
     assert "scripted: 1 (+1 failed)" in (tmp_path / "out" / "table2.md").read_text()

@@ -21,7 +21,7 @@ TRACE_FILE = GOLDEN / "trace_two_vehicles_qlk_seed2.csv"
 
 #: Columns that measure the machine (s of wall clock) or the provenance, not behaviour.
 VOLATILE_COLUMNS = frozenset(
-    {"wall_time", "mean_planner_time", "sumo_time", "commit", "host", "finished_at"}
+    {"wall_time", "mean_planner_time", "sumo_time", "commit", "host", "finished_at", "inputs"}
 )
 #: Trace columns that measure the machine.
 VOLATILE_TRACE_COLUMNS = frozenset({"planner_time"})

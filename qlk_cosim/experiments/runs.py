@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from qlk_cosim.experiments.inputs import inputs_digest
 from qlk_cosim.experiments.provenance import code_commit
 from qlk_cosim.sim.episode import EpisodeConfig, RunResult, run
 from qlk_cosim.sim.geometry import grid_config_for
@@ -102,7 +103,9 @@ RESULT_COLUMNS = (
 )
 #: Belief runs: per human, ';'-separated in scenario order.
 BELIEF_COLUMNS = ("human_ids", "human_k", "human_lambda", "p_true_k", "n_observed", "accurate")
-PROVENANCE_COLUMNS = ("extra", "commit", "host", "finished_at")
+#: ``inputs``: the scenario's files and a digest of each when the run was made
+#: (``qlk_cosim.experiments.inputs``; a resumed sweep stops if they changed).
+PROVENANCE_COLUMNS = ("extra", "commit", "host", "finished_at", "inputs")
 
 
 def columns(kind: str) -> tuple[str, ...]:
@@ -135,6 +138,7 @@ def _base_row(spec: RunSpec) -> dict[str, Any]:
         "max_time": spec.max_time,
         "commit": code_commit(),
         "host": platform.node(),
+        "inputs": inputs_digest(spec.scenario_file),
     }
 
 

@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from qlk_cosim.experiments.inputs import stale_inputs
 from qlk_cosim.experiments.outputs import (
     OutputError,
     check_dir,
@@ -69,6 +70,13 @@ def _common(p: argparse.ArgumentParser) -> None:
         help="run again the rows of this config made by code older than COMMIT (their "
         "commit is not COMMIT or a descendant of it, or is unknown or +dirty); they are "
         "kept in <runs file>.superseded-<n>",
+    )
+    p.add_argument(
+        "--rerun-changed",
+        action="store_true",
+        help="run again the rows of this config made from scenario files (.sumocfg, net, "
+        "routes) that have changed since (without it such rows stop the sweep, exit 2); "
+        "they are kept in <runs file>.superseded-<n>",
     )
 
 
@@ -232,6 +240,9 @@ def _sweep(args: argparse.Namespace) -> int:
     except OutputError as exc:
         _err(str(exc))
         return EXIT_USAGE
+    stale = stale_inputs(
+        {s.run_id: s.scenario_file for s in specs}, args.rerun_changed, runs, stale
+    )
     runner = _runner(specs, runs, plots)
     print(f"{cfg.path}: {len(specs)} runs, {workers} workers -> {runs}", file=sys.stderr)
     warm_cache(specs)

@@ -196,7 +196,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: --planner: {exc.args[0]}", file=sys.stderr)
         return EXIT_USAGE
     except ValueError as exc:
-        print(f"qlk-cosim: error: --no-safety: {exc}", file=sys.stderr)
+        flag = "--no-safety" if args.no_safety else f"--planner {args.planner}"
+        print(f"qlk-cosim: error: {flag}: {exc}", file=sys.stderr)
         return EXIT_USAGE
     cfg = EpisodeConfig(
         max_time=args.max_time,

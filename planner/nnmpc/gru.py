@@ -7,6 +7,7 @@ plan step: the residual (m) over the constant-velocity displacement.
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,8 +68,17 @@ def load_weights(path: str | Path = DEFAULT_WEIGHTS) -> GruWeights:
             if missing:
                 raise ValueError(f"{path}: missing array(s) {', '.join(missing)}")
             arrays = {k: np.asarray(z[k], dtype=float) for k in _KEYS}
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read weights ({exc})") from exc
+    except FileNotFoundError:
+        raise ValueError(f"{path}: weights file not found") from None
+    except (OSError, EOFError, zipfile.BadZipFile, TypeError) as exc:
+        raise ValueError(f"{path}: cannot read weights, not a complete .npz ({exc})") from None
+    except ValueError as exc:
+        if str(exc).startswith(f"{path}:"):
+            raise
+        raise ValueError(f"{path}: cannot read weights ({exc})") from None
+    bad = [k for k in _KEYS if not np.all(np.isfinite(arrays[k]))]
+    if bad:
+        raise ValueError(f"{path}: array(s) {', '.join(bad)} hold nan or inf values")
     try:
         return GruWeights(**arrays)
     except ValueError as exc:

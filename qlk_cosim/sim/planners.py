@@ -196,7 +196,9 @@ def _nnmpc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
     """
     from planner.nnmpc.mpc import NnMpcConfig, NnMpcPlanner
 
-    return NnMpcPlanner(NnMpcConfig(grid=grid, **kw))
+    planner = NnMpcPlanner(NnMpcConfig(grid=grid, **kw))
+    planner.predictor  # noqa: B018 -- load and check the weights now, not mid-episode
+    return planner
 
 
 def _scripted(cls: type) -> Callable[..., Planner]:
@@ -400,3 +402,15 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             _option_classes(name)[0](**kw)
     except (TypeError, ValueError) as exc:
         raise PlannerOptionError(None, str(exc)) from exc
+    if name == "nnmpc":
+        _check_weights(kw.get("weights", ""))
+
+
+def _check_weights(path: str) -> None:
+    """The NNMPC weights load: a file of the right arrays, shapes and finite values."""
+    from planner.nnmpc.gru import DEFAULT_WEIGHTS, load_weights
+
+    try:
+        load_weights(path or DEFAULT_WEIGHTS)
+    except ValueError as exc:
+        raise PlannerOptionError("weights", str(exc)) from exc

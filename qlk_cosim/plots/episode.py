@@ -120,10 +120,52 @@ def read_trace(path: str | Path) -> EpisodeTrace:
     if not p.is_file():
         raise TraceError(f"{p}: file not found")
     try:
+        _check_not_torn(p)
         df = pd.read_csv(p)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+    except (
+        pd.errors.ParserError,
+        pd.errors.EmptyDataError,
+        UnicodeDecodeError,
+        csv.Error,
+    ) as exc:
         raise TraceError(f"{p}: cannot read as CSV ({exc})") from exc
+    except OSError as exc:
+        raise TraceError(f"{p}: cannot read ({exc.strerror or exc})") from exc
     return _checked(df, p)
+
+
+def _check_not_torn(p: Path) -> None:
+    """TraceError if a row has another number of fields than the header (a trace cut
+    mid-line by an interrupted write, or edited)."""
+    with p.open(newline="", encoding="utf-8") as f:
+        reader = csv.reader(f)
+        header = next(reader, [])
+        for row in reader:
+            if row and len(row) != len(header):
+                raise TraceError(
+                    f"{p}: line {reader.line_num} has {len(row)} fields, the header "
+                    f"{len(header)}: the trace is torn (cut mid-line by an interrupted "
+                    "write?) or edited; write it again with `run --trace`"
+                )
+
+
+#: Columns a picture needs finite in every row (the ego and the episode's constants).
+FINITE_COLUMNS = ("time", "ego_x", "ego_speed", "ego_lat", "start_time", "target_lat", "merge_tol")
+
+
+def _check_finite(df: pd.DataFrame, p: Path) -> None:
+    """TraceError naming column and line of a nan in FINITE_COLUMNS or an inf anywhere."""
+    for col in df.columns:
+        if not pd.api.types.is_numeric_dtype(df[col]) or pd.api.types.is_bool_dtype(df[col]):
+            continue
+        values = df[col].to_numpy(float)
+        bad = np.isinf(values) | (np.isnan(values) if col in FINITE_COLUMNS else False)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise TraceError(
+                f"{p}: column {col!r}, line {i + 2}: {values[i]} is not a finite number "
+                "(a trace of `run --trace` holds none; was it edited?)"
+            )
 
 
 def trace_from_rows(rows: Sequence[Mapping[str, Any]], name: str = "<trace>") -> EpisodeTrace:
@@ -155,6 +197,7 @@ def _checked(df: pd.DataFrame, p: Path) -> EpisodeTrace:
     for col in ("time", "ego_x", "ego_speed", "ego_lat", "start_time", "target_lat", "merge_tol"):
         if not pd.api.types.is_numeric_dtype(df[col]):
             raise TraceError(f"{p}: column {col!r} must be numeric")
+    _check_finite(df, p)
     meta = {col: df[col].iloc[0] for col in df.columns if df[col].nunique(dropna=False) == 1}
     for col in CONSTANT_COLUMNS:
         if col not in meta:

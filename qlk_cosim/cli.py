@@ -32,6 +32,7 @@ from qlk_cosim.nnmpc.cli import add_parsers as add_nnmpc_parsers
 from qlk_cosim.sim.episode import EpisodeConfig, run
 from qlk_cosim.sim.geometry import grid_config_for
 from qlk_cosim.sim.gui_view import GuiOptions, gui_display_error
+from qlk_cosim.sim.option_bounds import budget_error
 from qlk_cosim.sim.planners import (
     PlannerOptionError,
     check_planner_kwargs,
@@ -160,6 +161,8 @@ def _budget_kwargs(args: argparse.Namespace) -> dict[str, Any] | str:
         return f"--rollouts must be >= 1, got {args.rollouts}"
     if args.seconds is not None and not args.seconds > 0:
         return f"--seconds must be > 0, got {args.seconds}"
+    if why := budget_error(args.seconds, args.rollouts):
+        return f"--{why}"
     return {"budget_seconds": args.seconds, "budget_rollouts": args.rollouts}
 
 
@@ -297,6 +300,8 @@ def planner_sets(planner: str, sets: Sequence[str], no_safety: bool) -> dict[str
             out[key] = yaml.safe_load(text)
         except yaml.YAMLError as exc:
             raise ValueError(f"--set {key}: not a YAML value ({exc})") from exc
+        if isinstance(out[key], str) and _is_number(out[key]):
+            out[key] = float(out[key])  # YAML 1.1 reads 1e9 (no dot) as text
     if planner not in planner_names():
         return out  # make_planner names the unknown planner
     try:
@@ -304,6 +309,14 @@ def planner_sets(planner: str, sets: Sequence[str], no_safety: bool) -> dict[str
     except PlannerOptionError as exc:
         raise ValueError(f"--set {exc}") from exc
     return out
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _check_run_args(args: argparse.Namespace) -> None:

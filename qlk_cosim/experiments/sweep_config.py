@@ -19,6 +19,7 @@ import numpy as np
 
 from qlk_cosim.experiments.runs import RunSpec
 from qlk_cosim.experiments.yaml_safe import YamlError, load_yaml
+from qlk_cosim.sim.option_bounds import MAX_BUDGET_ROLLOUTS, MAX_BUDGET_SECONDS
 from qlk_cosim.sim.planners import (
     QLK_PLANNERS,
     PlannerOptionError,
@@ -269,10 +270,15 @@ def _budget(r: _Reader, field: str, value: Any) -> BudgetSpec:
     if has_s:
         if b.get("equivalent_seconds", None) is not None:
             raise b.fail("equivalent_seconds", "only with rollouts")
-        return BudgetSpec(seconds=b.number("seconds"))
+        seconds = b.number("seconds")
+        if seconds > MAX_BUDGET_SECONDS:
+            raise b.fail(
+                "seconds", f"must be <= {MAX_BUDGET_SECONDS:g} s per decision, got {seconds!r}"
+            )
+        return BudgetSpec(seconds=seconds)
     eq = b.get("equivalent_seconds", None)
     return BudgetSpec(
-        rollouts=b.integer("rollouts", minimum=1),
+        rollouts=b.integer("rollouts", minimum=1, maximum=MAX_BUDGET_ROLLOUTS),
         equivalent_seconds=None if eq is None else b.number("equivalent_seconds"),
     )
 

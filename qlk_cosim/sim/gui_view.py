@@ -6,6 +6,7 @@ Only used with ``--gui`` (traci backend); nothing here changes what the episode 
 from __future__ import annotations
 
 import os
+import socket
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,9 +30,45 @@ class GuiOptions:
 def gui_display_error(env: Mapping[str, str] | None = None) -> str:
     """Why sumo-gui cannot open a window here ('' if a display is set)."""
     env = os.environ if env is None else env
-    if env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"):
+    if env.get("WAYLAND_DISPLAY"):
         return ""
-    return "no display (DISPLAY is not set); run the command under `xvfb-run -a`"
+    display = env.get("DISPLAY")
+    if not display:
+        return "no display (DISPLAY is not set); run the command under `xvfb-run -a`"
+    if not x_display_reachable(display):
+        return (
+            f"cannot reach the X display DISPLAY={display} (no X server answers there); "
+            "start one, set DISPLAY to a running one, or run the command under `xvfb-run -a`"
+        )
+    return ""
+
+
+def x_display_reachable(display: str, timeout: float = 2.0) -> bool:
+    """Whether an X server accepts a connection at ``display`` ([host]:N[.screen]): the
+    local socket /tmp/.X11-unix/XN (or its abstract twin), else TCP port 6000 + N."""
+    host, _, rest = display.rpartition(":")
+    try:
+        number = int(rest.split(".")[0])
+    except ValueError:
+        return False
+    if host in ("", "unix") or host.startswith("/"):
+        path = host if host.startswith("/") else f"/tmp/.X11-unix/X{number}"
+        for address in (path, "\0" + path):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+                sock.settimeout(timeout)
+                try:
+                    sock.connect(address)
+                    return True
+                except OSError:
+                    continue
+        if host:
+            return False
+        host = "localhost"
+    try:
+        with socket.create_connection((host, 6000 + number), timeout=timeout):
+            return True
+    except OSError:
+        return False
 
 
 def sumo_gui_args(opts: GuiOptions) -> list[str]:

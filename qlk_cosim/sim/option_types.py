@@ -43,7 +43,20 @@ def type_error(value: Any, hint: Any) -> str:
         return "" if ok else f"must be an integer, got {value!r}"
     if hint is float:
         ok = isinstance(value, int | float) and not isinstance(value, bool)
+        if not ok and isinstance(value, str) and _numeric(value):
+            return (
+                f"must be a number, got the text {value!r} (YAML reads an exponent without "
+                f"a dot as text: write {float(value)!r})"
+            )
         return "" if ok and math.isfinite(value) else f"must be a finite number, got {value!r}"
     if hint is str:
         return "" if isinstance(value, str) else f"must be a string, got {value!r}"
     return "not settable from a config"
+
+
+def _numeric(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

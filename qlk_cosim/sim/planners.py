@@ -348,8 +348,8 @@ def planner_options(name: str) -> dict[str, Any]:
         hints = typing.get_type_hints(cls)
         for f in fields(cls):
             hint = hints[f.name]
-            if is_dataclass(hint) or f.name.startswith("budget_"):
-                continue
+            if is_dataclass(hint) or f.name.startswith(("budget_", "_")) or not f.init:
+                continue  # nested configs, the budget, private state
             out[f.name] = hint
     if name == "qlk-noig":
         out.pop("phi", None)
@@ -374,6 +374,7 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
     Checks names and types, then builds the planner's config (not the planner: no Q
     tables), so value ranges are checked as the planner itself checks them.
     """
+    from qlk_cosim.sim.option_bounds import bound_error
     from qlk_cosim.sim.option_types import type_error
 
     options = planner_options(name)
@@ -389,7 +390,10 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             raise PlannerOptionError("k_max", f"must be >= 1, got {kw['k_max']!r}")
         if any(x <= 0 for x in kw.get("lambdas", ())):
             raise PlannerOptionError("lambdas", f"must be > 0, got {kw['lambdas']!r}")
+    kw_all = dict(kw)
     if "collision_margin" in kw:
+        if why := bound_error(name, "collision_margin", kw["collision_margin"]):
+            raise PlannerOptionError("collision_margin", why)
         try:
             _safety_grid(name, GridConfig(), kw.get("safety", True), kw["collision_margin"])
         except ValueError as exc:
@@ -402,6 +406,9 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             _option_classes(name)[0](**kw)
     except (TypeError, ValueError) as exc:
         raise PlannerOptionError(None, str(exc)) from exc
+    for key, value in kw_all.items():  # after the config's own checks and messages
+        if why := bound_error(name, key, value):
+            raise PlannerOptionError(key, why)
     if name == "nnmpc":
         _check_weights(kw.get("weights", ""))
 

@@ -1,0 +1,80 @@
+"""Sensible ranges of the search budgets and of every planner option (``--set``, a sweep
+config's kwargs): a value beyond them is refused (exit 2), not run for hours.
+
+The bounds are wide (far past any value the experiments use) but finite: e.g. a cv-mpc
+``horizon`` of 100 takes ~150 times as long per decision as the default 8, and 1e8
+would never finish. Ranges are inclusive, in the option's unit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+#: Largest wall-clock budget per decision (s) and rollout count per decision.
+MAX_BUDGET_SECONDS = 60.0
+MAX_BUDGET_ROLLOUTS = 10**8
+
+#: option -> (low, high, unit); options absent here are bools, strings or checked by
+#: their planner's own config.
+OPTION_BOUNDS: dict[str, tuple[float, float, str]] = {
+    "horizon": (1, 20, "steps"),
+    "gamma": (0.0, 1.0, ""),
+    "c_uct": (0.0, 1000.0, ""),
+    "likelihood_floor": (0.0, 1.0, ""),
+    "delta": (0.0, 1.0, ""),
+    "lagrangian": (0.0, 1000.0, ""),
+    "k_max": (1, 4, "levels"),
+    "lambdas": (1e-3, 100.0, ""),
+    "obs_sigma": (1e-3, 10.0, "m/s"),
+    "collision_margin": (0.0, 5.0, "m"),
+    "time_gap": (0.0, 10.0, "s"),
+    "standstill_gap": (0.0, 50.0, "m"),
+    "after_steps": (0, 8, "steps"),
+    "stop_distance": (0, 200, "m"),
+    "v_ref": (0, 8, "m/s"),
+    "wait_weight": (0.0, 1e6, ""),
+    "speed_weight": (0.0, 1e6, ""),
+    "effort_weight": (0.0, 1e6, ""),
+    "deficit_weight": (0.0, 1e6, ""),
+    "stop_weight": (0.0, 1e6, ""),
+    "cruise": (0, 8, "m/s"),
+    "rear_gap": (0, 200, "m"),
+    "front_gap": (0, 200, "m"),
+    "brake_distance": (0, 200, "m"),
+    "max_speed": (0.1, 55.55, "m/s"),
+    "heading_max": (0.01, math.pi / 2, "rad"),
+}
+#: Per-planner overrides of OPTION_BOUNDS: the MPCs enumerate plans over the horizon.
+PLANNER_BOUNDS: dict[tuple[str, str], tuple[float, float, str]] = {
+    ("cv-mpc", "horizon"): (4, 12, "steps"),
+    ("nnmpc", "horizon"): (4, 8, "steps"),
+}
+#: Longest ``lambdas`` list (the belief grid grows with it).
+MAX_LAMBDAS = 20
+
+
+def bound_error(planner: str, key: str, value: Any) -> str:
+    """Why ``value`` of option ``key`` is out of its range ('' if it is in, or has none);
+    ``value`` has passed the type check."""
+    bounds = PLANNER_BOUNDS.get((planner, key), OPTION_BOUNDS.get(key))
+    if bounds is None or value is None or isinstance(value, bool | str):
+        return ""
+    lo, hi, unit = bounds
+    values = list(value) if isinstance(value, list | tuple) else [value]
+    if isinstance(value, list | tuple) and len(values) > MAX_LAMBDAS:
+        return f"at most {MAX_LAMBDAS} values, got {len(values)}"
+    for v in values:
+        if not lo <= v <= hi:
+            u = f" {unit}" if unit else ""
+            return f"must be in {lo:g}..{hi:g}{u}, got {v!r}"
+    return ""
+
+
+def budget_error(seconds: float | None, rollouts: int | None) -> str:
+    """Why a budget per decision is out of range ('' if fine)."""
+    if seconds is not None and not 0 < seconds <= MAX_BUDGET_SECONDS:
+        return f"seconds must be in (0, {MAX_BUDGET_SECONDS:g}] s per decision, got {seconds:g}"
+    if rollouts is not None and not 1 <= rollouts <= MAX_BUDGET_ROLLOUTS:
+        return f"rollouts must be in 1..{MAX_BUDGET_ROLLOUTS:.0e} per decision, got {rollouts}"
+    return ""

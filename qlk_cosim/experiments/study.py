@@ -24,6 +24,7 @@ from qlk_cosim.experiments.outputs import (
 )
 from qlk_cosim.experiments.report import read_runs, write_report
 from qlk_cosim.experiments.runs import RunSpec, execute
+from qlk_cosim.experiments.runsfile import read_rows
 from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
 from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Runner, SweepOutcome, run_specs
 from qlk_cosim.experiments.sweep_config import ConfigError, load_belief, load_sweep
@@ -280,6 +281,54 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Columns of a runs CSV that the tables read as numbers (empty cells allowed).
+NUMERIC_COLUMNS = (
+    "seed",
+    "n_humans",
+    "budget_seconds",
+    "budget_rollouts",
+    "budget_t",
+    "max_time",
+    "time_to_merge",
+    "merged_at",
+    "collision_at",
+    "min_gap",
+    "interventions",
+    "decisions",
+    "mean_rollouts",
+    "mean_planner_time",
+    "sim_time",
+)
+
+
+def check_runs_rows(path: Path, rows: list[dict[str, str]]) -> None:
+    """ValueError naming the file (and row, run id and column) unless ``rows`` are a
+    runs CSV's: the spec columns present, the numeric columns numbers."""
+    from qlk_cosim.experiments.runs import SPEC_COLUMNS
+
+    if not rows:
+        return
+    missing = [c for c in SPEC_COLUMNS if c not in rows[0]]
+    if missing:
+        raise ValueError(
+            f"{path}: not a runs CSV of sweep, anytime or belief (no column "
+            f"{', '.join(missing[:3])}{'...' if len(missing) > 3 else ''}); rows of "
+            "`run --csv` and traces cannot be reported"
+        )
+    for i, r in enumerate(rows, start=1):
+        for c in NUMERIC_COLUMNS:
+            cell = r.get(c, "")
+            if cell in ("", None):
+                continue
+            try:
+                float(cell)
+            except ValueError:
+                raise ValueError(
+                    f"{path}: row {i} (run_id {r['run_id']}), column {c!r}: {cell!r} is not "
+                    "a number"
+                ) from None
+
+
 def _report(args: argparse.Namespace) -> int:
     path = Path(args.runs)
     if not path.is_file():
@@ -289,6 +338,7 @@ def _report(args: argparse.Namespace) -> int:
     try:
         check_dir(out, "--out")
         check_report_outputs(out, args.kind, {"runs CSV": path})
+        check_runs_rows(path, read_rows(path))
         rows = read_runs(path)
         paths = write_report(rows, out, args.kind, args.paired)
     except OutputError as exc:

@@ -2,8 +2,21 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+
+#: Largest wall-clock budget (s) and rollout count per decision: far past any budget the
+#: experiments use, but finite, so a typo cannot run for hours.
+MAX_SECONDS = 60.0
+MAX_ROLLOUTS = 10**8
+
+
+def budget_range_error(seconds: float | None, rollouts: int | None) -> str:
+    """Why a budget per decision is out of range ('' if fine)."""
+    if seconds is not None and not 0 < seconds <= MAX_SECONDS:
+        return f"seconds must be in (0, {MAX_SECONDS:g}] s per decision, got {seconds:g}"
+    if rollouts is not None and not 1 <= rollouts <= MAX_ROLLOUTS:
+        return f"rollouts must be in 1..{MAX_ROLLOUTS:.0e} per decision, got {rollouts}"
+    return ""
 
 
 @dataclass(frozen=True)
@@ -22,10 +35,8 @@ class Budget:
     def __post_init__(self) -> None:
         if self.seconds is None and self.rollouts is None:
             raise ValueError("Budget needs seconds or rollouts")
-        if self.seconds is not None and not (self.seconds > 0 and math.isfinite(self.seconds)):
-            raise ValueError(f"Budget.seconds must be > 0 and finite, got {self.seconds}")
-        if self.rollouts is not None and self.rollouts < 1:
-            raise ValueError(f"Budget.rollouts must be >= 1, got {self.rollouts}")
+        if why := budget_range_error(self.seconds, self.rollouts):
+            raise ValueError(f"Budget.{why}")
         if self.equivalent_seconds is not None and self.rollouts is None:
             raise ValueError("Budget.equivalent_seconds labels a rollout count only")
 

@@ -19,7 +19,13 @@ from typing import Any
 import yaml
 
 from planner.budget import Budget
-from qlk_cosim.experiments.outputs import check_dir, check_file, check_run_csv
+from qlk_cosim.experiments.outputs import (
+    check_dir,
+    check_distinct,
+    check_file,
+    check_kind,
+    check_run_csv,
+)
 from qlk_cosim.experiments.records import append_row, write_rows
 from qlk_cosim.experiments.study import add_study_parsers
 from qlk_cosim.experiments.sweep_config import DEFAULT_BUDGETED
@@ -27,6 +33,7 @@ from qlk_cosim.nnmpc.cli import add_parsers as add_nnmpc_parsers
 from qlk_cosim.sim.episode import EpisodeConfig, run
 from qlk_cosim.sim.geometry import grid_config_for
 from qlk_cosim.sim.gui_view import GuiOptions, gui_display_error
+from qlk_cosim.sim.option_bounds import budget_error
 from qlk_cosim.sim.planners import (
     PlannerOptionError,
     check_planner_kwargs,
@@ -155,6 +162,8 @@ def _budget_kwargs(args: argparse.Namespace) -> dict[str, Any] | str:
         return f"--rollouts must be >= 1, got {args.rollouts}"
     if args.seconds is not None and not args.seconds > 0:
         return f"--seconds must be > 0, got {args.seconds}"
+    if why := budget_error(args.seconds, args.rollouts):
+        return f"--{why}"
     return {"budget": Budget(seconds=args.seconds, rollouts=args.rollouts)}
 
 
@@ -191,7 +200,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: --planner: {exc.args[0]}", file=sys.stderr)
         return EXIT_USAGE
     except ValueError as exc:
-        print(f"qlk-cosim: error: --no-safety: {exc}", file=sys.stderr)
+        flag = "--no-safety" if args.no_safety else f"--planner {args.planner}"
+        print(f"qlk-cosim: error: {flag}: {exc}", file=sys.stderr)
         return EXIT_USAGE
     cfg = EpisodeConfig(
         max_time=args.max_time,
@@ -205,9 +215,20 @@ def _run(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {bad}", file=sys.stderr)
         return EXIT_USAGE
     view = GuiOptions(delay_ms=args.gui_delay, screenshot=args.screenshot)
-    result = run(
-        scenario, planner, args.planner, args.seed, cfg, args.backend, args.gui, gui_options=view
-    )
+    try:
+        result = run(
+            scenario,
+            planner,
+            args.planner,
+            args.seed,
+            cfg,
+            args.backend,
+            args.gui,
+            gui_options=view,
+        )
+    except ScenarioError as exc:  # e.g. SUMO could not insert a vehicle: nothing was planned
+        print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     row = result.row()
     trace = result.trace_rows(budget=_budget_label(args))
     failed = _write_run_outputs(args, row, trace)
@@ -250,6 +271,13 @@ def _plot(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {bad}", file=sys.stderr)
         return EXIT_USAGE
     try:
+        check_distinct({"trace": args.trace, "-o": out})
+        check_file(out, "-o")
+        check_kind(out, "-o", ("image",))
+    except ValueError as exc:
+        print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
         path = save_episode_plot(args.trace, out)
     except TraceError as exc:
         print(f"qlk-cosim: error: {exc}", file=sys.stderr)
@@ -273,6 +301,8 @@ def planner_sets(planner: str, sets: Sequence[str], no_safety: bool) -> dict[str
             out[key] = yaml.safe_load(text)
         except yaml.YAMLError as exc:
             raise ValueError(f"--set {key}: not a YAML value ({exc})") from exc
+        if isinstance(out[key], str) and _is_number(out[key]):
+            out[key] = float(out[key])  # YAML 1.1 reads 1e9 (no dot) as text
     if planner not in planner_names():
         return out  # make_planner names the unknown planner
     try:
@@ -280,6 +310,14 @@ def planner_sets(planner: str, sets: Sequence[str], no_safety: bool) -> dict[str
     except PlannerOptionError as exc:
         raise ValueError(f"--set {exc}") from exc
     return out
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _check_run_args(args: argparse.Namespace) -> None:
@@ -290,13 +328,24 @@ def _check_run_args(args: argparse.Namespace) -> None:
         raise ValueError(f"--gui-delay must be a finite number of ms >= 0, got {args.gui_delay}")
     if args.gui and gui_display_error():
         raise ValueError(f"--gui: {gui_display_error()}")
+    check_distinct(
+        {
+            "--csv": args.csv,
+            "--trace": args.trace,
+            "--plot": args.plot,
+            "--screenshot": args.screenshot,
+        }
+    )
     check_run_csv(args.csv)
     if args.trace:
         check_file(args.trace, "--trace")
+        check_kind(args.trace, "--trace", ("trace",))
     if args.screenshot:
         check_file(args.screenshot, "--screenshot")
+        check_kind(args.screenshot, "--screenshot", ("image",))
     if args.plot:
         check_file(args.plot, "--plot")
+        check_kind(args.plot, "--plot", ("image",))
 
 
 def _write_run_outputs(args: argparse.Namespace, row: dict, trace: Sequence[dict]) -> str:
@@ -306,6 +355,7 @@ def _write_run_outputs(args: argparse.Namespace, row: dict, trace: Sequence[dict
         append_row(path, row)
         if args.trace:
             path = args.trace
+            check_kind(path, "--trace", ("trace",))  # made since the check before the run?
             write_rows(path, list(trace))
     except (OSError, ValueError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)

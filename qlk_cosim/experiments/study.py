@@ -14,9 +14,17 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from qlk_cosim.experiments.outputs import OutputError, check_dir, check_file
+from qlk_cosim.experiments.inputs import stale_inputs
+from qlk_cosim.experiments.outputs import (
+    OutputError,
+    check_dir,
+    check_file,
+    check_kind,
+    check_report_outputs,
+)
 from qlk_cosim.experiments.report import read_runs, write_report
 from qlk_cosim.experiments.runs import RunSpec, execute
+from qlk_cosim.experiments.runsfile import read_rows
 from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
 from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Runner, SweepOutcome, run_specs
 from qlk_cosim.experiments.sweep_config import ConfigError, load_belief, load_sweep
@@ -63,6 +71,13 @@ def _common(p: argparse.ArgumentParser) -> None:
         help="run again the rows of this config made by code older than COMMIT (their "
         "commit is not COMMIT or a descendant of it, or is unknown or +dirty); they are "
         "kept in <runs file>.superseded-<n>",
+    )
+    p.add_argument(
+        "--rerun-changed",
+        action="store_true",
+        help="run again the rows of this config made from scenario files (.sumocfg, net, "
+        "routes) that have changed since (without it such rows stop the sweep, exit 2); "
+        "they are kept in <runs file>.superseded-<n>",
     )
 
 
@@ -181,6 +196,20 @@ def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
     return EpisodePlots(str(folder), first_per_cell(specs, plots))
 
 
+def check_sweep_outputs(config: Path, runs: Path, out: Path, kind: str, plots: int) -> None:
+    """The runs file is writable and is a runs file (or new), the tables overwrite
+    neither it nor a file of another kind, and with ``plots`` > 0 the pictures' folder
+    can be made; OutputError naming the field."""
+    from qlk_cosim.experiments.sweep_pictures import plots_folder
+
+    what = f"{config}: runs_file"
+    check_file(runs, what)
+    check_kind(runs, what, ("runs file",))
+    check_report_outputs(out, kind, {what: runs})
+    if plots > 0:
+        check_dir(plots_folder(runs), "--plots: the pictures' folder")
+
+
 def _sweep(args: argparse.Namespace) -> int:
     try:
         cfg = args.loader(args.config)
@@ -208,10 +237,13 @@ def _sweep(args: argparse.Namespace) -> int:
     workers = args.workers or cfg.workers
     try:
         check_dir(out, "--out" if args.out else f"{cfg.path}: out")
-        check_file(runs, "runs file")
+        check_sweep_outputs(cfg.path, runs, out, args.report_kind, plots)
     except OutputError as exc:
         _err(str(exc))
         return EXIT_USAGE
+    stale = stale_inputs(
+        {s.run_id: s.scenario_file for s in specs}, args.rerun_changed, runs, stale
+    )
     runner = _runner(specs, runs, plots)
     print(f"{cfg.path}: {len(specs)} runs, {workers} workers -> {runs}", file=sys.stderr)
     warm_cache(specs)
@@ -249,6 +281,54 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Columns of a runs CSV that the tables read as numbers (empty cells allowed).
+NUMERIC_COLUMNS = (
+    "seed",
+    "n_humans",
+    "budget_seconds",
+    "budget_rollouts",
+    "budget_t",
+    "max_time",
+    "time_to_merge",
+    "merged_at",
+    "collision_at",
+    "min_gap",
+    "interventions",
+    "decisions",
+    "mean_rollouts",
+    "mean_planner_time",
+    "sim_time",
+)
+
+
+def check_runs_rows(path: Path, rows: list[dict[str, str]]) -> None:
+    """ValueError naming the file (and row, run id and column) unless ``rows`` are a
+    runs CSV's: the spec columns present, the numeric columns numbers."""
+    from qlk_cosim.experiments.runs import SPEC_COLUMNS
+
+    if not rows:
+        return
+    missing = [c for c in SPEC_COLUMNS if c not in rows[0]]
+    if missing:
+        raise ValueError(
+            f"{path}: not a runs CSV of sweep, anytime or belief (no column "
+            f"{', '.join(missing[:3])}{'...' if len(missing) > 3 else ''}); rows of "
+            "`run --csv` and traces cannot be reported"
+        )
+    for i, r in enumerate(rows, start=1):
+        for c in NUMERIC_COLUMNS:
+            cell = r.get(c, "")
+            if cell in ("", None):
+                continue
+            try:
+                float(cell)
+            except ValueError:
+                raise ValueError(
+                    f"{path}: row {i} (run_id {r['run_id']}), column {c!r}: {cell!r} is not "
+                    "a number"
+                ) from None
+
+
 def _report(args: argparse.Namespace) -> int:
     path = Path(args.runs)
     if not path.is_file():
@@ -257,6 +337,8 @@ def _report(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else path.parent
     try:
         check_dir(out, "--out")
+        check_report_outputs(out, args.kind, {"runs CSV": path})
+        check_runs_rows(path, read_rows(path))
         rows = read_runs(path)
         paths = write_report(rows, out, args.kind, args.paired)
     except OutputError as exc:

@@ -17,6 +17,8 @@ from typing import Any, Literal
 
 import numpy as np
 
+from planner.budget import MAX_ROLLOUTS as MAX_BUDGET_ROLLOUTS
+from planner.budget import MAX_SECONDS as MAX_BUDGET_SECONDS
 from planner.budget import Budget
 from qlk_cosim.experiments.runs import RunKind, RunSpec
 from qlk_cosim.experiments.yaml_safe import YamlError, load_yaml
@@ -248,10 +250,15 @@ def _budget(r: _Reader, field: str, value: Any) -> Budget:
     if has_s:
         if b.get("equivalent_seconds", None) is not None:
             raise b.fail("equivalent_seconds", "only with rollouts")
-        return Budget(seconds=b.number("seconds"))
+        seconds = b.number("seconds")
+        if seconds > MAX_BUDGET_SECONDS:
+            raise b.fail(
+                "seconds", f"must be <= {MAX_BUDGET_SECONDS:g} s per decision, got {seconds!r}"
+            )
+        return Budget(seconds=seconds)
     eq = b.get("equivalent_seconds", None)
     return Budget(
-        rollouts=b.integer("rollouts", minimum=1),
+        rollouts=b.integer("rollouts", minimum=1, maximum=MAX_BUDGET_ROLLOUTS),
         equivalent_seconds=None if eq is None else b.number("equivalent_seconds"),
     )
 

@@ -14,7 +14,7 @@ STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev,nnmpc]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,nnmpc,cluster]"
 	@touch $(STAMP)
 
 install: $(STAMP)

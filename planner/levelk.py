@@ -9,11 +9,16 @@ human's Q at levels 1..k_max (and, for completeness, level 0 and the ego's level
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import logging
 import os
+import socket
 import time
+import uuid
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -25,6 +30,8 @@ from planner.pairspace import PairSpace, Transitions, build_transitions
 #: Bump when the dynamics or the solver change, so old caches are not reused.
 MODEL_VERSION = 7  # 6: issue 8 level model / issue 9 collision margin; 7: both
 DEFAULT_CACHE = Path(".cache") / "qtables"
+#: Environment variable naming the cache folder (e.g. one on a filesystem all workers share).
+CACHE_ENV = "QLK_QTABLE_CACHE"
 
 log = logging.getLogger(__name__)
 
@@ -140,6 +147,29 @@ def cache_key(cfg: GridConfig, k_max: int) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
+def default_cache_dir() -> Path:
+    """The cache folder: ``$QLK_QTABLE_CACHE`` if set, else ``.cache/qtables``."""
+    return Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE)
+
+
+@contextlib.contextmanager
+def _build_lock(path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on ``<path>.lock``, so one builder per cache file at a time
+    (the others wait, then load its file); no lock where none can be taken."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path.with_name(path.name + ".lock"), os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError:  # the write fails later and is warned about
+        yield
+        return
+    try:
+        with contextlib.suppress(OSError):  # a filesystem without locks: unique temp names
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
 def load_or_build(
     cfg: GridConfig | None = None,
     k_max: int = 2,
@@ -147,32 +177,50 @@ def load_or_build(
 ) -> QTables:
     """Load the Q tables from ``cache_dir`` or build and store them there.
 
-    ``cache_dir=None`` disables the cache. The file is written atomically and carries
-    the config hash; a file that cannot be read, has another hash, or arrays of the wrong
-    shape, dtype or non-finite values is rebuilt with a one-line warning naming it. A
-    cache that cannot be written is only warned about.
+    ``cache_dir=None`` disables the cache; the default ``.cache/qtables`` gives way to
+    ``$QLK_QTABLE_CACHE`` when that is set (:func:`default_cache_dir`). The file is
+    written to a temp file of a unique name and renamed, and carries the config hash;
+    concurrent builders (processes or machines sharing the folder) take a lock file
+    first, so one builds and the others load its result. A file that cannot be read,
+    has another hash, or arrays of the wrong shape, dtype or non-finite values is
+    rebuilt with a one-line warning naming it. A cache that cannot be written is only
+    warned about.
     """
     cfg = cfg or GridConfig()
     if cache_dir is None:
         return build_tables(cfg, k_max)
     path = cache_path(cfg, k_max, cache_dir)
+    got = _load(path, cfg, k_max)
+    if got is not None:
+        return got
+    with _build_lock(path):
+        got = _load(path, cfg, k_max, warn=False)  # another builder may have finished
+        if got is not None:
+            return got
+        tables = build_tables(cfg, k_max)
+        try:
+            _write_cache(path, tables)
+        except OSError as exc:
+            log.warning("%s: cannot store the Q tables (%s); they are rebuilt next time", path, exc)
+        return tables
+
+
+def _load(path: Path, cfg: GridConfig, k_max: int, warn: bool = True) -> QTables | None:
+    """The tables in ``path`` if it holds usable ones (a bad file is warned about)."""
     if path.exists():
         space = PairSpace.build(cfg)
         got = read_cache(path, cfg, k_max, space.size)
         if not isinstance(got, str):
             return QTables(cfg, k_max, space, got[0], got[1], 0.0)
-        log.warning("%s: bad Q-table cache (%s); rebuilding it", path, got)
-    tables = build_tables(cfg, k_max)
-    try:
-        _write_cache(path, tables)
-    except OSError as exc:
-        log.warning("%s: cannot store the Q tables (%s); they are rebuilt next time", path, exc)
-    return tables
+        if warn:
+            log.warning("%s: bad Q-table cache (%s); rebuilding it", path, got)
+    return None
 
 
 def _write_cache(path: Path, tables: QTables) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
+    unique = f"{socket.gethostname()}.{os.getpid()}.{uuid.uuid4().hex[:12]}"
+    tmp = path.with_name(f"{path.stem}.{unique}.tmp.npz")  # unique on a shared filesystem
     arrays = {f"h{k}": q for k, q in enumerate(tables.human)}
     arrays.update({f"e{k}": q for k, q in enumerate(tables.ego)})
     arrays["key"] = np.array(cache_key(tables.cfg, tables.k_max))
@@ -209,8 +257,9 @@ def read_cache(
 
 
 def cache_path(cfg: GridConfig, k_max: int, cache_dir: Path | str = DEFAULT_CACHE) -> Path:
-    """Where the tables of (cfg, k_max) are stored."""
-    return Path(cache_dir) / f"q_{cache_key(cfg, k_max)}.npz"
+    """Where the tables of (cfg, k_max) are stored (the default folder as in load_or_build)."""
+    folder = default_cache_dir() if Path(cache_dir) == DEFAULT_CACHE else Path(cache_dir)
+    return folder / f"q_{cache_key(cfg, k_max)}.npz"
 
 
 def precompute(k_max: int = 2, cache_dir: Path | str = DEFAULT_CACHE) -> str:

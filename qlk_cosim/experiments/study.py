@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -18,11 +19,12 @@ from qlk_cosim.experiments.outputs import OutputError, check_dir, check_file
 from qlk_cosim.experiments.report import read_runs, write_report
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
-from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Runner, SweepOutcome, run_specs
+from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Executor, Runner, SweepOutcome, run_specs
 from qlk_cosim.experiments.sweep_config import ConfigError, load_belief, load_sweep
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+EXIT_CLUSTER = 1
 KEPT = "every run finished before is kept; fix it and run the same command again to resume"
 
 
@@ -63,6 +65,27 @@ def _common(p: argparse.ArgumentParser) -> None:
         help="run again the rows of this config made by code older than COMMIT (their "
         "commit is not COMMIT or a descendant of it, or is unknown or +dirty); they are "
         "kept in <runs file>.superseded-<n>",
+    )
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        default=None,
+        help="run on the Dask cluster of this scheduler (pip install .[cluster]); this "
+        "process alone writes the runs CSV",
+    )
+    where.add_argument(
+        "--cluster",
+        choices=("local",),
+        default=None,
+        help="local: run on a Dask LocalCluster of --workers processes, one thread each",
+    )
+    p.add_argument(
+        "--qtable-cache",
+        metavar="DIR",
+        default=None,
+        help="Q-table cache folder of this process and every worker (default: "
+        "$QLK_QTABLE_CACHE, else .cache/qtables); on a cluster, one folder all workers share",
     )
 
 
@@ -181,6 +204,24 @@ def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
     return EpisodePlots(str(folder), first_per_cell(specs, plots))
 
 
+def executor_for(args: argparse.Namespace, workers: int) -> Executor | None:
+    """The Dask executor of ``--scheduler`` / ``--cluster local`` (None: the process pool).
+
+    Raises ConfigError when Dask is not installed."""
+    if args.scheduler is None and args.cluster is None:
+        return None
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        flag = "--scheduler" if args.scheduler else "--cluster"
+        raise ConfigError(
+            f"{flag}: Dask distributed is not installed (pip install '.[cluster]')"
+        ) from None
+    from qlk_cosim.experiments.executors import DaskExecutor
+
+    return DaskExecutor(scheduler=args.scheduler, workers=workers)
+
+
 def _sweep(args: argparse.Namespace) -> int:
     try:
         cfg = args.loader(args.config)
@@ -213,8 +254,23 @@ def _sweep(args: argparse.Namespace) -> int:
         _err(str(exc))
         return EXIT_USAGE
     runner = _runner(specs, runs, plots)
-    print(f"{cfg.path}: {len(specs)} runs, {workers} workers -> {runs}", file=sys.stderr)
-    warm_cache(specs)
+    try:
+        executor = executor_for(args, workers)
+    except ConfigError as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+    if args.qtable_cache:
+        from planner.levelk import CACHE_ENV
+        from qlk_cosim.experiments.executors import WithCache
+
+        cache = str(Path(args.qtable_cache).resolve())
+        os.environ[CACHE_ENV] = cache  # this process and the workers it starts
+        runner = WithCache(runner, cache)  # workers of a remote cluster
+    where = f"Dask at {args.scheduler}" if args.scheduler else f"{workers} workers"
+    where += " (Dask LocalCluster)" if args.cluster else ""
+    print(f"{cfg.path}: {len(specs)} runs, {where} -> {runs}", file=sys.stderr)
+    if args.scheduler is None:  # on a cluster each machine's workers build (one per cache)
+        warm_cache(specs)
     try:
         outcome = run_specs(
             specs,
@@ -226,6 +282,7 @@ def _sweep(args: argparse.Namespace) -> int:
             runner=runner,
             run_timeout=args.run_timeout or None,
             stale=stale,
+            executor=executor,
         )
     except ValueError as exc:
         _err(str(exc))
@@ -233,6 +290,11 @@ def _sweep(args: argparse.Namespace) -> int:
     except OSError as exc:
         _err(f"cannot write {exc.filename or runs}: {exc.strerror or exc}; {KEPT}")
         return EXIT_USAGE
+    except RuntimeError as exc:  # the Dask cluster (executors.ClusterError)
+        if executor is None:
+            raise
+        _err(f"{exc}; {KEPT}")
+        return EXIT_CLUSTER
     print(_summary(outcome, runs), file=sys.stderr)
     if outcome.interrupted:
         _err("interrupted; finished runs are kept, run the same command again to resume")

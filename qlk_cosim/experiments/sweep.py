@@ -1,5 +1,9 @@
 """Run many specs in worker processes; append each finished row to runs.csv at once.
 
+- Executors: ``run_specs`` hands the pending specs to an :class:`Executor`, which runs
+  them somewhere and gives each finished row back to this process, the only writer of
+  runs.csv. :class:`ProcessPool` (below, the default) runs them on this machine;
+  ``qlk_cosim.experiments.executors.DaskExecutor`` on a Dask cluster.
 - Workers: a spawn-context process pool (libsumo allows one simulation per process;
   each worker runs its episodes one after the other). Workers ignore SIGINT; the
   parent handles Ctrl-C (and SIGTERM), keeps every row already written and stops the
@@ -33,7 +37,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from tqdm import tqdm
 
@@ -119,6 +123,35 @@ def pending(specs: Iterable[RunSpec], done_ids: set[str]) -> list[RunSpec]:
 
 
 Runner = Callable[[RunSpec], dict[str, Any]]
+#: Takes a finished row in the sweep's process (appends it to runs.csv).
+Record = Callable[[Mapping[str, Any]], None]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per-run wall-clock limit (s, None: none) and the grace (s) before a hung run's
+    worker is killed."""
+
+    run_timeout: float | None
+    kill_grace: float
+
+    @property
+    def hard(self) -> float | None:
+        """Seconds after which a run still going has its worker killed (None: never)."""
+        return None if self.run_timeout is None else self.run_timeout + self.kill_grace
+
+
+class Executor(Protocol):
+    """Runs specs and gives every finished row to ``record``, in the calling process.
+
+    ``run`` returns when every spec has a row; it lets KeyboardInterrupt through after
+    stopping its workers (the rows recorded until then are kept by the caller).
+    """
+
+    def run(
+        self, todo: Sequence[RunSpec], runner: Runner, record: Record, limits: Limits
+    ) -> None: ...
+
 
 #: Error message of a run whose worker process died.
 CRASH_MESSAGE = "worker process died during this run (a crash inside SUMO?)"
@@ -213,8 +246,10 @@ def run_specs(
     run_timeout: float | None = RUN_TIMEOUT,
     kill_grace: float = KILL_GRACE,
     stale: Stale | None = None,
+    executor: Executor | None = None,
 ) -> SweepOutcome:
-    """Run the specs missing from ``runs_path`` on ``workers`` processes (see module doc).
+    """Run the specs missing from ``runs_path`` on ``executor`` (default: a
+    :class:`ProcessPool` of ``workers`` processes; see module doc).
 
     ``runner`` executes one spec in a worker (a picklable top-level function). A run
     longer than ``run_timeout`` s (None: no limit) is stopped in its worker and recorded
@@ -229,35 +264,38 @@ def run_specs(
     if len(kinds) != 1:
         raise ValueError(f"one kind of run per runs file, got {sorted(kinds)}")
     with RunsFile(runs_path, columns(kinds.pop())) as runs:
-        if run_timeout is not None:
-            runner = partial(_limited, runner, run_timeout)
-        hard = None if run_timeout is None else run_timeout + kill_grace
+        limits = Limits(run_timeout, kill_grace)
         old = stale(runs.rows()) if stale is not None else set()
         kept = runs.supersede(old)
-        out = _run_locked(specs, runs, workers, retry_errors, progress, desc, runner, hard)
+        executor = executor or ProcessPool(workers)
+        out = _run_locked(specs, runs, executor, retry_errors, progress, desc, runner, limits)
         return replace(out, superseded=len(old), superseded_to=kept)
 
 
 def _run_locked(
     specs: Sequence[RunSpec],
     runs: RunsFile,
-    workers: int,
+    executor: Executor,
     retry_errors: bool,
     progress: bool,
     desc: str,
     runner: Runner,
-    hard_limit: float | None,
+    limits: Limits,
 ) -> SweepOutcome:
-    """run_specs on an open, locked runs file; ``hard_limit`` (s) kills a hung worker."""
+    """run_specs on an open, locked runs file."""
     todo = pending(specs, runs.finished_ids(include_errors=not retry_errors))
     unique = len({s.run_id for s in specs})
     skipped = unique - len(todo)
     done = errors = crashed = 0
-    interrupted = clean = False
+    interrupted = False
+    recorded: set[str] = set()
     bar = tqdm(total=len(todo), desc=desc, unit="run", disable=not progress, file=sys.stderr)
 
     def record(row: Mapping[str, Any]) -> None:
         nonlocal done, errors, crashed
+        if row["run_id"] in recorded:  # a run done twice (a rerun after a lost worker)
+            return
+        recorded.add(row["run_id"])
         runs.append(row)
         done += 1
         errors += row["status"] != "ok"
@@ -267,6 +305,38 @@ def _run_locked(
 
     # SIGTERM (kill) stops a sweep like Ctrl-C; a background job may have SIGINT ignored.
     old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        if todo:
+            executor.run(todo, runner, record, limits)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        bar.close()
+    return SweepOutcome(len(todo) + skipped, skipped, done, errors, interrupted, crashed=crashed)
+
+
+@dataclass(frozen=True)
+class ProcessPool:
+    """The default executor: ``workers`` spawned processes on this machine (module doc)."""
+
+    workers: int
+
+    def run(self, todo: Sequence[RunSpec], runner: Runner, record: Record, limits: Limits) -> None:
+        if limits.run_timeout is not None:
+            runner = partial(_limited, runner, limits.run_timeout)
+        _pool_loop(todo, runner, record, self.workers, limits.hard)
+
+
+def _pool_loop(
+    todo: Sequence[RunSpec],
+    runner: Runner,
+    record: Record,
+    workers: int,
+    hard_limit: float | None,
+) -> None:
+    """Run ``todo`` on a process pool; ``hard_limit`` (s) kills a hung worker."""
+    clean = False
     n_workers = max(1, min(workers, len(todo) or 1))
     queue = deque(todo)
     in_flight: dict[Future, RunSpec] = {}
@@ -311,13 +381,8 @@ def _run_locked(
                     record(_run_alone(spec, runner, hard_limit))
                 pool = _new_pool(n_workers)
         clean = True
-    except KeyboardInterrupt:
-        interrupted = True
     finally:
-        signal.signal(signal.SIGTERM, old_term)
-        bar.close()
         if clean:
             pool.shutdown(wait=True)
         else:  # interrupted, or a row could not be written: stop at once
             _stop_workers(pool)
-    return SweepOutcome(len(todo) + skipped, skipped, done, errors, interrupted, crashed=crashed)

@@ -102,6 +102,20 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--screenshot", default=None, help="with --gui: save the final view to this image"
     )
+    r.add_argument(
+        "--attach",
+        metavar="HOST:PORT",
+        default=None,
+        help="drive the ego of a SUMO another program started (sumo --remote-port PORT "
+        "--num-clients K) as one of its TraCI clients; its humans stay the owner's",
+    )
+    r.add_argument("--ego", default=None, help="with --attach: the ego's vehicle id")
+    r.add_argument(
+        "--client-order",
+        type=int,
+        default=1,
+        help="with --attach: this client's order among the clients (setOrder, default 1)",
+    )
     r.add_argument("--csv", default="results/runs_cli.csv", help="append the result row here")
     r.add_argument("--max-time", type=float, default=60.0, help="episode limit (s)")
     r.add_argument(
@@ -204,9 +218,30 @@ def _run(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {bad}", file=sys.stderr)
         return EXIT_USAGE
     view = GuiOptions(delay_ms=args.gui_delay, screenshot=args.screenshot)
-    result = run(
-        scenario, planner, args.planner, args.seed, cfg, args.backend, args.gui, gui_options=view
-    )
+    if args.attach:
+        from qlk_cosim.sim.attach import AttachError, run_attached
+
+        try:
+            options = attach_options(args, scenario)
+        except ValueError as exc:  # a bad --attach / --ego (ScenarioError is one)
+            print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        try:
+            result = run_attached(scenario, planner, args.planner, args.seed, options, cfg)
+        except AttachError as exc:
+            print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+            return 1
+    else:
+        result = run(
+            scenario,
+            planner,
+            args.planner,
+            args.seed,
+            cfg,
+            args.backend,
+            args.gui,
+            gui_options=view,
+        )
     row = result.row()
     trace = result.trace_rows(budget=_budget_label(args))
     failed = _write_run_outputs(args, row, trace)
@@ -229,6 +264,21 @@ def _run(args: argparse.Namespace) -> int:
 
         print(f"picture: {save_episode_plot(trace_from_rows(trace), args.plot)}")
     return 0
+
+
+def attach_options(args: argparse.Namespace, scenario: Any) -> Any:
+    """The AttachOptions of ``run --attach``; ValueError naming a bad flag."""
+    from qlk_cosim.sim.attach import AttachOptions, for_ego, parse_address
+
+    if args.gui or args.screenshot:
+        raise ValueError("--attach: the owner's SUMO has its own window (no --gui here)")
+    if args.ego is None:
+        raise ValueError("--attach needs --ego ID")
+    if args.client_order < 1:
+        raise ValueError(f"--client-order must be >= 1, got {args.client_order}")
+    host, port = parse_address(args.attach)
+    for_ego(scenario, args.ego)
+    return AttachOptions(host, port, args.ego, args.client_order)
 
 
 def _bad_image_path(path: str, flag: str) -> str:

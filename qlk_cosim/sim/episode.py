@@ -39,6 +39,7 @@ from qlk_cosim.sim.planners import Planner, controls_ego, planner_grid, safety_o
 from qlk_cosim.sim.randomize import Draw, depart_speeds, draw, platoon_positions
 from qlk_cosim.sim.scenario import Scenario, load_scenario
 from qlk_cosim.sim.session import STEP_LENGTH, TimedConnection, open_session
+from qlk_cosim.sim.subscriptions import subscribed
 
 OUTCOMES = ("merge", "collision", "timeout")
 
@@ -253,8 +254,12 @@ def run_episode(
     seed: int,
     cfg: EpisodeConfig | None = None,
     make_drivers: DriverFactory = default_drivers,
+    place: bool = True,
 ) -> EpisodeResult:
     """Run one episode on an open SUMO connection whose simulation has not been stepped.
+
+    ``place=False`` leaves the humans where SUMO put them (attached to a simulation
+    whose humans belong to another client, ``qlk_cosim.sim.attach``).
 
     A planner with ``controls_ego = False`` (SUMO's own models drive the ego) is set up
     with ``planner.setup(conn, ego)`` instead of the take-over; the loop still calls
@@ -288,7 +293,8 @@ def run_episode(
     else:
         planner.setup(conn, ego)  # type: ignore[attr-defined]
     conn.vehicle.setAcceleration(ego, 0.0, step)  # hold the ego while humans are placed
-    place_humans(conn, scenario, d)
+    if place:
+        place_humans(conn, scenario, d)
     limits = control.read_limits(conn, ego, grid.heading_max)
     drivers = list(make_drivers(scenario, d))
     for drv in drivers:
@@ -488,17 +494,20 @@ def run(
     gui: bool = False,
     make_drivers: DriverFactory = default_drivers,
     gui_options: GuiOptions | None = None,
+    subscribe: bool = True,
 ) -> RunResult:
     """Load the scenario, open SUMO, run one episode, close SUMO.
 
     ``gui`` opens sumo-gui (traci) with ``gui_options`` (real-time delay, a view of the
     merge area, an optional screenshot at the end); the results are the same as without.
+    ``subscribe``: per-step vehicle state from TraCI subscriptions
+    (``qlk_cosim.sim.subscriptions``; the same values, fewer round trips).
     """
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     view = gui_options or GuiOptions()
     extra = sumo_gui_args(view) if gui else ()
     with open_session(sc.sumocfg, seed, backend=backend, gui=gui, extra_args=extra) as session:
-        conn = TimedConnection(session.conn)
+        conn = TimedConnection(subscribed(session.conn, sc) if subscribe else session.conn)
         if gui:
             frame_merge_area(session.conn, sc, view)
         result = run_episode(conn, sc, planner, seed, cfg, make_drivers)

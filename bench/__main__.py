@@ -11,7 +11,9 @@ def main() -> int:
     print("== planner ==", flush=True)
     bench_planner.main([])
     print("\n== co-simulation ==", flush=True)
-    return int(bench_cosim.main(["--planner", "qlk", "--rollouts", "2000"]) or 0)
+    bench_cosim.main(["--planner", "qlk", "--rollouts", "2000"])
+    print("\n== SUMO backends: step rate with getters and with subscriptions ==", flush=True)
+    return int(bench_cosim.main(["--backends"]) or 0)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """Co-simulation benchmark: wall time, real-time factor and SUMO's share per scenario.
 
 Run: ``.venv/bin/python -m bench.bench_cosim [--planner NAME] [--backend libsumo|traci]
-[--rollouts N]``.
+[--rollouts N] [--no-subscribe] [--backends]``; ``--backends`` compares the step rate of
+libsumo and traci, with getters and with subscriptions (scripted planner, six_vehicles).
 SUMO's share is the time spent inside simulationStep and TraCI calls over the episode's
 wall time (measured by wrapping the connection).
 """
@@ -31,6 +32,7 @@ def bench_cosim(
     cfg: EpisodeConfig | None = None,
     configs: Sequence[str] = CONFIGS,
     planner_kw: dict[str, Any] | None = None,
+    subscribe: bool = True,
 ) -> list[dict[str, Any]]:
     """One row per scenario: episodes, steps, wall time (s), real-time factor, SUMO share."""
     rows = []
@@ -47,6 +49,7 @@ def bench_cosim(
                 seed,
                 cfg,
                 backend,
+                subscribe=subscribe,
             )
             wall += r.episode.wall_time
             sim += r.episode.sim_time
@@ -57,6 +60,7 @@ def bench_cosim(
                 "scenario": name,
                 "planner": planner,
                 "backend": backend,
+                "subscribe": subscribe,
                 "episodes": len(seeds),
                 "steps": steps,
                 "wall_time": round(wall, 4),
@@ -78,6 +82,24 @@ def raw_steps_per_second(backend: str = "libsumo", steps: int = 600) -> float:
         return steps / (time.perf_counter() - t0)
 
 
+def backend_rates(seeds: Sequence[int] = range(5), scenario: str = "six_vehicles") -> list[str]:
+    """Episode steps/s of the scripted planner on libsumo and traci, with getters and with
+    subscriptions (one line each; the planner takes no time, so this is SUMO + TraCI)."""
+    lines = []
+    for backend in ("libsumo", "traci"):
+        for subscribe in (False, True):
+            bench_cosim("scripted", seeds, backend, configs=(scenario,), subscribe=subscribe)
+            (row,) = bench_cosim(
+                "scripted", seeds, backend, configs=(scenario,), subscribe=subscribe
+            )
+            what = "subscriptions" if subscribe else "getters"
+            lines.append(
+                f"{backend:8s} {what:13s}: {row['steps_per_s']:7.0f} steps/s "
+                f"({row['steps']} steps, SUMO share {row['sumo_share']:.2f})"
+            )
+    return lines
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--planner", default="scripted")
@@ -86,10 +108,24 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument(
         "--rollouts", type=int, default=None, help="fixed rollout budget (qlk planners)"
     )
+    ap.add_argument("--no-subscribe", action="store_true", help="TraCI getters every step")
+    ap.add_argument(
+        "--backends", action="store_true", help="compare libsumo / traci, getters / subscriptions"
+    )
     args = ap.parse_args(argv)
+    if args.backends:
+        for line in backend_rates():
+            print(line)
+        return
     kw = {"budget_rollouts": args.rollouts, "budget_seconds": None} if args.rollouts else {}
     print(f"raw simulationStep: {raw_steps_per_second(args.backend):.0f} steps/s")
-    for row in bench_cosim(args.planner, range(args.seeds), args.backend, planner_kw=kw):
+    for row in bench_cosim(
+        args.planner,
+        range(args.seeds),
+        args.backend,
+        planner_kw=kw,
+        subscribe=not args.no_subscribe,
+    ):
         print(row)
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -26,11 +27,12 @@ from qlk_cosim.experiments.report import read_runs, write_report
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.runsfile import read_rows
 from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
-from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Runner, SweepOutcome, run_specs
+from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Executor, Runner, SweepOutcome, run_specs
 from qlk_cosim.experiments.sweep_config import ConfigError, load_belief, load_sweep
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+EXIT_CLUSTER = 1
 KEPT = "every run finished before is kept; fix it and run the same command again to resume"
 
 
@@ -78,6 +80,27 @@ def _common(p: argparse.ArgumentParser) -> None:
         help="run again the rows of this config made from scenario files (.sumocfg, net, "
         "routes) that have changed since (without it such rows stop the sweep, exit 2); "
         "they are kept in <runs file>.superseded-<n>",
+    )
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        default=None,
+        help="run on the Dask cluster of this scheduler (pip install .[cluster]); this "
+        "process alone writes the runs CSV",
+    )
+    where.add_argument(
+        "--cluster",
+        choices=("local",),
+        default=None,
+        help="local: run on a Dask LocalCluster of --workers processes, one thread each",
+    )
+    p.add_argument(
+        "--qtable-cache",
+        metavar="DIR",
+        default=None,
+        help="Q-table cache folder of this process and every worker (default: "
+        "$QLK_QTABLE_CACHE, else .cache/qtables); on a cluster, one folder all workers share",
     )
 
 
@@ -210,6 +233,24 @@ def check_sweep_outputs(config: Path, runs: Path, out: Path, kind: str, plots: i
         check_dir(plots_folder(runs), "--plots: the pictures' folder")
 
 
+def executor_for(args: argparse.Namespace, workers: int) -> Executor | None:
+    """The Dask executor of ``--scheduler`` / ``--cluster local`` (None: the process pool).
+
+    Raises ConfigError when Dask is not installed."""
+    if args.scheduler is None and args.cluster is None:
+        return None
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        flag = "--scheduler" if args.scheduler else "--cluster"
+        raise ConfigError(
+            f"{flag}: Dask distributed is not installed (pip install '.[cluster]')"
+        ) from None
+    from qlk_cosim.experiments.executors import DaskExecutor
+
+    return DaskExecutor(scheduler=args.scheduler, workers=workers)
+
+
 def _sweep(args: argparse.Namespace) -> int:
     try:
         cfg = args.loader(args.config)
@@ -245,8 +286,23 @@ def _sweep(args: argparse.Namespace) -> int:
         {s.run_id: s.scenario_file for s in specs}, args.rerun_changed, runs, stale
     )
     runner = _runner(specs, runs, plots)
-    print(f"{cfg.path}: {len(specs)} runs, {workers} workers -> {runs}", file=sys.stderr)
-    warm_cache(specs)
+    try:
+        executor = executor_for(args, workers)
+    except ConfigError as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+    if args.qtable_cache:
+        from planner.levelk import CACHE_ENV
+        from qlk_cosim.experiments.executors import WithCache
+
+        cache = str(Path(args.qtable_cache).resolve())
+        os.environ[CACHE_ENV] = cache  # this process and the workers it starts
+        runner = WithCache(runner, cache)  # workers of a remote cluster
+    where = f"Dask at {args.scheduler}" if args.scheduler else f"{workers} workers"
+    where += " (Dask LocalCluster)" if args.cluster else ""
+    print(f"{cfg.path}: {len(specs)} runs, {where} -> {runs}", file=sys.stderr)
+    if args.scheduler is None:  # on a cluster each machine's workers build (one per cache)
+        warm_cache(specs)
     try:
         outcome = run_specs(
             specs,
@@ -258,6 +314,7 @@ def _sweep(args: argparse.Namespace) -> int:
             runner=runner,
             run_timeout=args.run_timeout or None,
             stale=stale,
+            executor=executor,
         )
     except ValueError as exc:
         _err(str(exc))
@@ -265,6 +322,11 @@ def _sweep(args: argparse.Namespace) -> int:
     except OSError as exc:
         _err(f"cannot write {exc.filename or runs}: {exc.strerror or exc}; {KEPT}")
         return EXIT_USAGE
+    except RuntimeError as exc:  # the Dask cluster (executors.ClusterError)
+        if executor is None:
+            raise
+        _err(f"{exc}; {KEPT}")
+        return EXIT_CLUSTER
     print(_summary(outcome, runs), file=sys.stderr)
     if outcome.interrupted:
         _err("interrupted; finished runs are kept, run the same command again to resume")

@@ -15,6 +15,7 @@ from cosim_helpers import SCENARIOS
 from dask_helpers import KillOnce
 from golden_cases import VOLATILE_COLUMNS
 
+from planner.budget import Budget
 from qlk_cosim.experiments.executors import DaskExecutor, WithCache
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.runsfile import read_rows
@@ -29,14 +30,12 @@ def _spec(scenario: str, planner: str, seed: int, rollouts: int | None = None) -
         kind="lane-change",
         scenario_file=str(SCENARIOS / f"{scenario}.sumocfg"),
         n_humans=0,
-        planner=planner,
-        planner_name=planner,
+        label=planner,
+        registry_name=planner,
         planner_kwargs=(),
         seed=seed,
         yielding=seed % 2 == 0,
-        budget_seconds=None,
-        budget_rollouts=rollouts,
-        budget_t=None,
+        budget=None if rollouts is None else Budget(rollouts=rollouts),
         max_time=20.0,
     )
 

@@ -109,3 +109,21 @@ def test_the_risk_pass_is_deterministic(tables) -> None:
     a = _act(tables, CONTESTED, 0.01, rollouts=3000, seed=3)
     b = _act(tables, CONTESTED, 0.01, rollouts=3000, seed=3)
     assert a.action == b.action and a.info.risks == b.info.risks
+
+
+def test_risk_pass_takes_the_least_risky_continuation_at_a_node(tables) -> None:
+    # The reference engine's risk of a node is that of its least risky tried action (the
+    # ego re-plans under the constraint), not the riskiest: with the tried actions' risks
+    # fixed at 0.9, 0.2 and 0.6 the node's risk is 0.2.
+    cfg = PlannerConfig(mcts=MctsConfig(engine="python"), budget=Budget(rollouts=400))
+    planner = QlkPlanner(cfg, seed=0, tables=tables)
+    planner.act(CONTESTED)
+    tree = planner.tree
+    root = tree._root
+    tried = [a for a in EgoAction if root.action_visits[a]]
+    assert len(tried) >= 3
+    fixed = dict(zip(tried[:3], (0.9, 0.2, 0.6), strict=True))
+    root.collided_actions = (1 << len(EgoAction)) - 1  # every action's rollouts collided
+    root.unsampled = []
+    tree._action_risk = lambda node, a, depth: fixed.get(a, 1.0)  # type: ignore[method-assign]
+    assert tree._node_risk(root, 0) == 0.2

@@ -78,7 +78,7 @@ def test_search_stops_when_the_clock_passes_its_time_budget(tables, monkeypatch)
 
 
 def test_rollout_budget_is_exact_and_wins_over_a_long_time_budget(tables) -> None:
-    p = _planner(tables, rollouts=321, seconds=100.0)
+    p = _planner(tables, rollouts=321, seconds=60.0)
     d = p.act(GridState(2, 0, 40, (Human("a", -6, 3),)))
     assert d.info.rollouts == 321 and sum(d.info.visits) == 321
 

@@ -18,7 +18,7 @@ def test_a_collision_in_the_step_of_the_merge_is_a_collision() -> None:
     assert step_outcome(contact=True, is_merged=True, timed_out=False) == "collision"
     assert step_outcome(contact=False, is_merged=True, timed_out=True) == "merge"
     assert step_outcome(contact=False, is_merged=False, timed_out=True) == "timeout"
-    assert step_outcome(contact=False, is_merged=False, timed_out=False) == ""
+    assert step_outcome(contact=False, is_merged=False, timed_out=False) is None
 
 
 @pytest.mark.sumo

@@ -1,9 +1,10 @@
-"""The episode loop: every decision (dt = 1 s) observe -> map -> planner -> targets;
-every SUMO step (0.1 s) controller + drivers + metrics.
+"""The episode loop: every decision (the grid's dt, 1 s) observe -> map -> planner ->
+targets; every SUMO step (0.1 s) controller + drivers + metrics (:class:`Episode`).
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -26,7 +27,15 @@ from qlk_cosim.sim.drivers import (
 )
 from qlk_cosim.sim.geometry import grid_config_for
 from qlk_cosim.sim.gui_view import GuiOptions, frame_merge_area, sumo_gui_args, take_screenshot
-from qlk_cosim.sim.mapping import Frame, Observation, observe, obstacle_distance, to_grid
+from qlk_cosim.sim.insertion import (
+    INSERT_WAIT,
+    InsertionError,
+    hold_ego,
+    insert_all,
+    not_inserted_message,
+    place_humans,
+)
+from qlk_cosim.sim.mapping import Frame, observe, obstacle_distance, to_grid
 from qlk_cosim.sim.metrics import (
     MERGE_TOL,
     Contact,
@@ -44,12 +53,31 @@ from qlk_cosim.sim.planners import (
     safety_on,
     sumo_driven,
 )
-from qlk_cosim.sim.randomize import Draw, depart_speeds, draw, platoon_positions
-from qlk_cosim.sim.scenario import DEPART_MAX, Scenario, ScenarioError, load_scenario
+from qlk_cosim.sim.randomize import Draw, draw
+from qlk_cosim.sim.scenario import Scenario, load_scenario
 from qlk_cosim.sim.session import STEP_LENGTH, TimedConnection, open_session
 from qlk_cosim.sim.subscriptions import subscribed
+from qlk_cosim.sim.trace import TraceRow, trace_context
 
 OUTCOMES = tuple(Outcome)
+#: Re-exported: the episode's start (``qlk_cosim.sim.insertion``).
+__all__ = [
+    "INSERT_WAIT",
+    "Episode",
+    "EpisodeConfig",
+    "EpisodeResult",
+    "InsertionError",
+    "RunResult",
+    "default_drivers",
+    "hold_ego",
+    "insert_all",
+    "next_targets",
+    "not_inserted_message",
+    "place_humans",
+    "run",
+    "run_episode",
+    "step_outcome",
+]
 
 #: Builds the human drivers of an episode from the scenario and the seeded draw.
 DriverFactory = Callable[[Scenario, Draw], Sequence[Driver]]
@@ -140,74 +168,6 @@ def default_drivers(scenario: Scenario, d: Draw) -> list[Driver]:
     return out
 
 
-#: How long (s of SUMO time) an episode waits for the scenario's vehicles to be inserted;
-#: ``load_scenario`` refuses a later ``depart``.
-INSERT_WAIT = DEPART_MAX
-
-
-class InsertionError(ScenarioError):
-    """SUMO did not insert every vehicle of the scenario in time; names file and vehicle."""
-
-
-def hold_ego(conn: Any, ego: str, step: float = STEP_LENGTH) -> None:
-    """Keep the ego under our control while the episode waits: SUMO's lane changing and
-    safety checks off (``control.take_over``), its speed held for the next step."""
-    control.take_over(conn, ego)
-    conn.vehicle.setAcceleration(ego, 0.0, step)
-
-
-def insert_all(conn: Any, scenario: Scenario, max_steps: int | None = None) -> float:
-    """Step until every vehicle of the scenario is in the network.
-
-    From the step that inserts it the ego is held (:func:`hold_ego`: in its lane, at
-    its speed), so SUMO's own models never move it before the planner's first decision.
-    Returns the episode's start time: SUMO's time (s) after the step in which the last
-    vehicle was inserted (when all depart together, the ego's first step), so that times
-    measured from it equal SUMO's output times (fcd writes the state after a step under
-    the time the step began) minus the ego's first record. ``max_steps`` defaults to
-    INSERT_WAIT; a vehicle still missing then is an :class:`InsertionError`.
-    """
-    if max_steps is None:
-        max_steps = int(round(INSERT_WAIT / STEP_LENGTH)) + 1
-    wanted = {scenario.ego_id, *scenario.human_ids, *scenario.obstacle_ids}
-    for _ in range(max_steps):
-        conn.simulationStep()
-        present = set(conn.vehicle.getIDList())
-        if scenario.ego_id in present:
-            hold_ego(conn, scenario.ego_id)
-        if wanted <= present:
-            return float(conn.simulation.getTime())
-    missing = sorted(wanted - set(conn.vehicle.getIDList()))
-    raise InsertionError(not_inserted_message(scenario, missing, max_steps * STEP_LENGTH))
-
-
-def not_inserted_message(scenario: Scenario, missing: Sequence[str], waited: float) -> str:
-    """Why the episode cannot start: which vehicles SUMO did not insert, and where."""
-    rou = ", ".join(p.name for p in scenario.route_files)
-    return (
-        f"{scenario.sumocfg.name}: SUMO did not insert {', '.join(missing)} within "
-        f"{waited:g} s (the episode starts only when every vehicle is on the road): its "
-        f"depart place is taken by another vehicle, or it cannot depart there; move it "
-        f"(departPos / departLane / depart in {rou})"
-    )
-
-
-def place_humans(conn: Any, scenario: Scenario, d: Draw) -> None:
-    """Move the platoon to its seeded positions (lead at departPos + shift, followers at
-    the drawn gaps); humans with ``qlk.departSpeed=target`` get their drawn target speed.
-
-    moveTo and setPreviousSpeed take effect in the next simulationStep, which this
-    function performs.
-    """
-    for vid, pos in platoon_positions(scenario, d).items():
-        lane = conn.vehicle.getLaneID(vid)
-        if abs(conn.vehicle.getLanePosition(vid) - pos) > 1e-6:
-            conn.vehicle.moveTo(vid, lane, max(pos, 0.0))
-    for vid, speed in depart_speeds(scenario, d).items():
-        conn.vehicle.setPreviousSpeed(vid, speed)
-    conn.simulationStep()
-
-
 def next_targets(
     targets: control.Targets, action: EgoAction, ego_lat: int, cfg: GridConfig
 ) -> control.Targets:
@@ -229,27 +189,6 @@ def next_targets(
     return control.Targets(speed=speed, lateral=lateral)
 
 
-def trace_context(
-    scenario: Scenario, cfg: EpisodeConfig, start_time: float
-) -> tuple[tuple[str, Any], ...]:
-    """The run's constants a trace carries besides its per-step columns (s, m).
-
-    ``start_time``: SUMO time (s) at which the episode clock (time to merge) starts;
-    ``target_lat`` and ``merge_tol``: the merge test the run used (the ego's offset
-    from the ego-lane centre within ``merge_tol`` of ``target_lat``);
-    ``timeout_distance``: the timeout line before the obstacle; ``lane_width``: the
-    scenario's lane width.
-    """
-    m = cfg.metrics
-    return (
-        ("start_time", round(start_time, 3)),
-        ("target_lat", scenario.lane_width),
-        ("merge_tol", m.merge_tol),
-        ("timeout_distance", m.timeout_distance),
-        ("lane_width", scenario.lane_width),
-    )
-
-
 def step_outcome(contact: bool, is_merged: bool, timed_out: bool) -> Outcome | None:
     """The episode's outcome after a step (None = go on): a contact of the ego is a
     collision even if it merged in the same step (the merge is still recorded as
@@ -261,31 +200,265 @@ def step_outcome(contact: bool, is_merged: bool, timed_out: bool) -> Outcome | N
     return Outcome.TIMEOUT if timed_out else None
 
 
-def _trace_row(
-    obs: Observation, action: EgoAction | None, info: DecisionInfo | None, events: str = ""
-) -> dict[str, Any]:
-    d = obstacle_distance(obs)
-    row: dict[str, Any] = {
-        "time": round(obs.time, 3),
-        "ego_x": round(obs.ego.s, 3),
-        "ego_speed": round(obs.ego.speed, 3),
-        "ego_lat": round(obs.ego.lat, 3),
-        "action": "" if action is None else action.name,
-        "rollouts": "",
-        "planner_time": "",
-        "obstacle_rear_x": "" if d is None else round(obs.ego.s + d, 3),
-        "intervention": events,
-    }
-    if info is not None:
-        row["rollouts"] = "" if info.rollouts is None else info.rollouts
-        row["planner_time"] = "" if info.planner_time is None else info.planner_time
-        for vid, belief in info.beliefs.items():
-            for k, p in belief.items():
-                row[f"belief_{vid}_k{k}"] = p
-    for h in obs.humans:
-        row[f"{h.vid}_x"] = round(h.s, 3)
-        row[f"{h.vid}_speed"] = round(h.speed, 3)
-    return row
+@dataclass
+class _Tally:
+    """What the episode measures as it goes (s, m): per decision and per step."""
+
+    decisions: int = 0
+    rollouts: list[float] = field(default_factory=list)
+    planner_times: list[float] = field(default_factory=list)
+    min_gap: float = math.inf
+    stopped: float = 0.0  # s the ego has stood still (metrics.stopped_time)
+    contact: Contact | None = None
+    merged_at: float | None = None
+    time_to_merge: float | None = None
+    outcome: Outcome | None = None
+    end_at: float = 0.0  # episode time (s) at which a run-on after the merge ends
+    interventions: int = 0
+    trace: list[TraceRow] = field(default_factory=list)
+
+
+@dataclass
+class _Guard:
+    """The safety layer's state between steps (``qlk_cosim.sim.safety``)."""
+
+    aborted: bool = False  # a lane change was aborted in this decision period
+    retreat: bool = False  # since an abort the ego has not been back at the nudge
+    braking: bool = False  # the following guard held the ego back in the last step
+    events: tuple[str, ...] = ()  # what the layer did in the current step
+
+
+class Episode:
+    """One episode on an open SUMO connection whose simulation has not been stepped.
+
+    :meth:`run` is :meth:`start`, then per 0.1 s step :meth:`decide` (every ``grid.dt``:
+    observe -> map -> planner -> targets), :meth:`actuate` (controller with the safety
+    layer, or SUMO's models; the human drivers), :meth:`advance` (the simulation step and
+    the new observation) and :meth:`score` (metrics and the outcome), until an outcome;
+    then :meth:`result`.
+
+    ``place=False`` leaves the humans where SUMO put them (attached to a simulation
+    whose humans belong to another client, ``qlk_cosim.sim.attach``). A planner with
+    ``controls_ego = False`` (SUMO's own models drive the ego) is set up with
+    ``planner.setup(conn, ego)`` instead of the take-over; the loop still calls ``act``
+    every decision but sends no controller commands and traces no action; it calls
+    ``planner.before_step(conn, ego, speed)`` before every simulation step.
+    """
+
+    def __init__(
+        self,
+        conn: Any,
+        scenario: Scenario,
+        planner: Planner,
+        seed: int,
+        cfg: EpisodeConfig | None = None,
+        make_drivers: DriverFactory = default_drivers,
+        place: bool = True,
+    ) -> None:
+        self.conn = conn
+        self.scenario = scenario
+        self.planner = planner
+        self.seed = seed
+        self.cfg = cfg or EpisodeConfig()
+        self.make_drivers = make_drivers
+        self.place = place
+        self.grid = grid_config_for(scenario, self.cfg.grid)
+        _check_planner_grid(planner, self.grid, scenario)
+        self.draw = draw(scenario, seed, self.cfg.yielding)
+        self.rng = np.random.default_rng([seed, 1])  # human policies' sampling
+        self.step = STEP_LENGTH
+        self.per_decision = max(1, int(round(self.grid.dt / self.step)))
+        self.handover = sumo_driven(planner)
+        self.drives_ego = controls_ego(planner)
+        if not self.drives_ego and self.handover is None:
+            raise TypeError(f"{type(planner).__name__}: controls_ego is False but it has no setup")
+        self.guard_cfg = self.cfg.safety if self.drives_ego and safety_on(planner) else None
+        self.tally = _Tally()
+        self.guard = _Guard()
+        self.targets = control.Targets()
+        self.pid = control.PidState()
+        self.action: EgoAction | None = None
+        self.k = 0  # SUMO steps since the start
+
+    # ------------------------------------------------------------------ the steps
+    def start(self) -> None:
+        """Insert every vehicle, take over the ego (or hand it to SUMO), place the humans,
+        set up the drivers and observe the first state."""
+        conn, sc, ego = self.conn, self.scenario, self.scenario.ego_id
+        self.wall0 = time.perf_counter()
+        self.t0 = insert_all(conn, sc)
+        if self.drives_ego:
+            control.take_over(conn, ego)
+        else:
+            assert self.handover is not None
+            self.handover.setup(conn, ego)
+        conn.vehicle.setAcceleration(ego, 0.0, self.step)  # hold the ego while humans are placed
+        if self.place:
+            place_humans(conn, sc, self.draw)
+        self.limits = control.read_limits(conn, ego, self.grid.heading_max)
+        self.drivers = list(self.make_drivers(sc, self.draw))
+        for drv in self.drivers:
+            drv.setup(conn)
+        self.frame = Frame.from_conn(conn, sc)
+        self.planner.reset()
+        self.obs = observe(conn, sc, self.frame)
+        self.tally.min_gap = min_gap(self.obs)
+
+    def decide(self) -> DecisionInfo | None:
+        """At a decision step: the planner's action on the grid state, the controller's
+        new targets, the drivers' decisions; the decision's info (None between)."""
+        if self.k % self.per_decision:
+            return None
+        grid, guard, tally = self.grid, self.guard, self.tally
+        state: GridState = to_grid(self.obs, grid)
+        if guard.retreat and state.ego_lat <= grid.nudge_units:
+            guard.retreat = False
+        if guard.retreat:  # tell the planner: the aborted lane change is not committed
+            state = safety.clamp_state(state, grid)
+        guard.aborted = False
+        p0 = time.perf_counter()
+        decision = self.planner.act(state)
+        measured = time.perf_counter() - p0
+        info = decision.info
+        if info.planner_time is None:
+            info = replace(info, planner_time=measured)
+        self.action = EgoAction(decision.action) if self.drives_ego else None
+        if self.action is not None:
+            self.targets = next_targets(self.targets, self.action, state.ego_lat, grid)
+        for drv in self.drivers:
+            drv.on_decision(state, self.rng)
+        tally.decisions += 1
+        tally.rollouts.append(float(info.rollouts or 0))
+        tally.planner_times.append(
+            float(measured if info.planner_time is None else info.planner_time)
+        )
+        return info
+
+    def _filter(self, accel: float, lateral: float) -> tuple[float, float]:
+        """The safety layer on the controller's command for this step."""
+        assert self.guard_cfg is not None
+        out = safety.filter_step(
+            self.obs, accel, lateral, self.step, self.grid, self.guard_cfg, self.guard.aborted
+        )
+        self.guard.events = out.events
+        return out.accel, out.lateral
+
+    def actuate(self) -> None:
+        """The ego's commands for this step (controller and safety layer, or SUMO's own
+        models), then the human drivers'."""
+        conn, ego, guard = self.conn, self.scenario.ego_id, self.guard
+        guard.events = ()
+        if self.drives_ego:
+            g = self._filter if self.guard_cfg is not None else None
+            width = self.scenario.lane_width
+            self.pid = control.apply(
+                conn, ego, self.targets, self.pid, self.cfg.pid, self.limits, width, self.step, g
+            )
+            if "abort" in guard.events and not guard.aborted:
+                guard.aborted = guard.retreat = True
+                self.tally.interventions += 1
+            if "brake" in guard.events and not guard.braking:
+                self.tally.interventions += 1
+            guard.braking = "brake" in guard.events
+        else:
+            assert self.handover is not None
+            self.handover.before_step(conn, ego, self.obs.ego.speed)
+        for drv in self.drivers:
+            drv.on_step(conn, self.obs)
+
+    def advance(self, info: DecisionInfo | None) -> None:
+        """One SUMO step; the new observation (and its trace row)."""
+        self.conn.simulationStep()
+        self.k += 1
+        self.obs = observe(self.conn, self.scenario, self.frame)
+        if self.cfg.trace:
+            row = TraceRow(self.obs, self.action, info, "+".join(self.guard.events))
+            self.tally.trace.append(row)
+
+    def score(self) -> bool:
+        """Metrics after the step; True when the episode is over."""
+        obs, cfg, tally = self.obs, self.cfg, self.tally
+        mcfg, width = cfg.metrics, self.scenario.lane_width
+        contacts = ego_contacts(
+            obs.time, self.conn.simulation.getCollisions(), self.scenario.ego_id
+        )
+        elapsed = obs.time - self.t0
+        if tally.outcome:  # running on after the merge (cfg.run_on)
+            return bool(
+                contacts or elapsed >= tally.end_at - 1e-9 or elapsed >= cfg.max_time - 1e-9
+            )
+        tally.min_gap = min(tally.min_gap, min_gap(obs))
+        tally.stopped = stopped_time(tally.stopped, obs, self.step, width, mcfg)
+        now_merged = merged(obs, width, mcfg)
+        if tally.merged_at is None and now_merged:
+            tally.merged_at = elapsed
+        if contacts:
+            tally.contact = contacts[0]
+        timed_out = (
+            timed_out_near_obstacle(obs, obstacle_distance(obs), width, mcfg)
+            or tally.stopped > mcfg.timeout_stopped
+            or elapsed >= cfg.max_time - 1e-9
+        )
+        tally.outcome = step_outcome(bool(contacts), now_merged, timed_out)
+        if tally.outcome is Outcome.MERGE:
+            tally.time_to_merge = tally.merged_at
+            tally.end_at = elapsed + cfg.run_on
+            if cfg.run_on > 0 and elapsed < cfg.max_time - 1e-9:
+                return False
+        return tally.outcome is not None
+
+    # ------------------------------------------------------------------ the whole
+    def run(self) -> EpisodeResult:
+        """Start, step until an outcome, and return the result."""
+        self.start()
+        while True:
+            info = self.decide()
+            self.actuate()
+            self.advance(info)
+            if self.score():
+                return self.result()
+
+    def result(self) -> EpisodeResult:
+        """The episode's outcome and measurements (after :meth:`run`)."""
+        t, t0 = self.tally, self.t0
+        assert t.outcome is not None  # the loop ends only on an outcome
+        contact = t.contact
+        return EpisodeResult(
+            scenario=self.scenario.name,
+            seed=self.seed,
+            yielding=self.draw.yielding,
+            outcome=t.outcome,
+            time_to_merge=t.time_to_merge,
+            merged_at=t.merged_at,
+            collision=contact is not None,
+            collision_at=None if contact is None else round(contact.time - t0, 3),
+            collision_type="" if contact is None else contact.kind,
+            collision_with="" if contact is None else contact.other,
+            timeout=t.outcome is Outcome.TIMEOUT,
+            min_gap=t.min_gap,
+            decisions=t.decisions,
+            mean_rollouts=float(np.mean(t.rollouts)) if t.rollouts else 0.0,
+            mean_planner_time=float(np.mean(t.planner_times)) if t.planner_times else 0.0,
+            sim_time=round(self.obs.time - t0, 3),
+            steps=self.k,
+            wall_time=time.perf_counter() - self.wall0,
+            interventions=t.interventions,
+            trace=tuple(r.as_dict() for r in t.trace),
+            context=trace_context(self.scenario, self.cfg.metrics, t0),
+        )
+
+
+def _check_planner_grid(planner: Planner, grid: GridConfig, scenario: Scenario) -> None:
+    """ValueError unless ``planner`` plans on the scenario's grid (its collision margin
+    is its own choice: safety false -> 0)."""
+    planned_on = planner_grid(planner)
+    if planned_on is None:
+        return
+    if replace(planned_on, collision_margin=grid.collision_margin) != grid:
+        raise ValueError(
+            f"{scenario.sumocfg.name}: the planner's grid config differs from the scenario's "
+            "(build it with make_planner(..., grid=grid_config_for(scenario)))"
+        )
 
 
 def run_episode(
@@ -297,179 +470,8 @@ def run_episode(
     make_drivers: DriverFactory = default_drivers,
     place: bool = True,
 ) -> EpisodeResult:
-    """Run one episode on an open SUMO connection whose simulation has not been stepped.
-
-    ``place=False`` leaves the humans where SUMO put them (attached to a simulation
-    whose humans belong to another client, ``qlk_cosim.sim.attach``).
-
-    A planner with ``controls_ego = False`` (SUMO's own models drive the ego) is set up
-    with ``planner.setup(conn, ego)`` instead of the take-over; the loop still calls
-    ``act`` every decision but sends no controller commands and traces no action; it
-    calls ``planner.before_step(conn, ego, speed)`` before every simulation step.
-    """
-    cfg = cfg or EpisodeConfig()
-    wall0 = time.perf_counter()
-    d = draw(scenario, seed, cfg.yielding)
-    rng = np.random.default_rng([seed, 1])  # human policies' sampling
-    mcfg = cfg.metrics
-    grid = grid_config_for(scenario, cfg.grid)
-    planned_on = planner_grid(planner)
-    if planned_on is not None:  # the margin is the planner's choice (safety: false -> 0)
-        planned_on = replace(planned_on, collision_margin=grid.collision_margin)
-    if planned_on is not None and planned_on != grid:
-        raise ValueError(
-            f"{scenario.sumocfg.name}: the planner's grid config differs from the scenario's "
-            "(build it with make_planner(..., grid=grid_config_for(scenario)))"
-        )
-    width = scenario.lane_width
-    step = STEP_LENGTH
-    per_decision = max(1, int(round(grid.dt / step)))
-
-    t0 = insert_all(conn, scenario)
-    ego = scenario.ego_id
-    handover = sumo_driven(planner)
-    drives_ego = controls_ego(planner)
-    if not drives_ego and handover is None:
-        raise TypeError(f"{type(planner).__name__}: controls_ego is False but it has no setup")
-    guard_cfg = cfg.safety if drives_ego and safety_on(planner) else None
-    if drives_ego:
-        control.take_over(conn, ego)
-    else:
-        assert handover is not None
-        handover.setup(conn, ego)
-    conn.vehicle.setAcceleration(ego, 0.0, step)  # hold the ego while humans are placed
-    if place:
-        place_humans(conn, scenario, d)
-    limits = control.read_limits(conn, ego, grid.heading_max)
-    drivers = list(make_drivers(scenario, d))
-    for drv in drivers:
-        drv.setup(conn)
-    frame = Frame.from_conn(conn, scenario)
-    planner.reset()
-
-    obs = observe(conn, scenario, frame)
-    targets = control.Targets()
-    pid = control.PidState()
-    action: EgoAction | None = None
-    info: DecisionInfo | None = None
-    rollouts: list[float] = []
-    ptimes: list[float] = []
-    decisions = 0
-    stopped = 0.0
-    gap = min_gap(obs)
-    contact: Contact | None = None
-    outcome: Outcome | None = None
-    time_to_merge: float | None = None
-    merged_at: float | None = None
-    trace: list[dict[str, Any]] = []
-    end_at = 0.0  # episode time (s) at which a run-on after the merge ends
-    aborted = False  # a lane change was aborted in this decision period
-    retreat = False  # since an abort the ego has not been back at the nudge
-    braking = False  # the following guard held the ego back in the last step
-    interventions = 0
-    events: tuple[str, ...] = ()
-
-    def guard(accel: float, lateral: float) -> tuple[float, float]:
-        nonlocal events
-        assert guard_cfg is not None
-        out = safety.filter_step(obs, accel, lateral, step, grid, guard_cfg, aborted)
-        events = out.events
-        return out.accel, out.lateral
-
-    k = 0
-    while True:
-        info = None
-        if k % per_decision == 0:
-            state: GridState = to_grid(obs, grid)
-            if retreat and state.ego_lat <= grid.nudge_units:
-                retreat = False
-            if retreat:  # tell the planner: the aborted lane change is not committed
-                state = safety.clamp_state(state, grid)
-            aborted = False
-            p0 = time.perf_counter()
-            decision = planner.act(state)
-            measured = time.perf_counter() - p0
-            info = decision.info
-            if info.planner_time is None:
-                info = replace(info, planner_time=measured)
-            action = EgoAction(decision.action) if drives_ego else None
-            if action is not None:
-                targets = next_targets(targets, action, state.ego_lat, grid)
-            for drv in drivers:
-                drv.on_decision(state, rng)
-            decisions += 1
-            rollouts.append(float(info.rollouts or 0))
-            ptimes.append(float(measured if info.planner_time is None else info.planner_time))
-        events = ()
-        if drives_ego:
-            g = guard if guard_cfg is not None else None
-            pid = control.apply(conn, ego, targets, pid, cfg.pid, limits, width, step, g)
-            if "abort" in events and not aborted:
-                aborted = retreat = True
-                interventions += 1
-            if "brake" in events and not braking:
-                interventions += 1
-            braking = "brake" in events
-        else:
-            assert handover is not None
-            handover.before_step(conn, ego, obs.ego.speed)
-        for drv in drivers:
-            drv.on_step(conn, obs)
-        conn.simulationStep()
-        k += 1
-        obs = observe(conn, scenario, frame)
-        if cfg.trace:
-            trace.append(_trace_row(obs, action, info, "+".join(events)))
-        contacts = ego_contacts(obs.time, conn.simulation.getCollisions(), ego)
-        elapsed = obs.time - t0
-        if outcome:  # running on after the merge (cfg.run_on)
-            if contacts or elapsed >= end_at - 1e-9 or elapsed >= cfg.max_time - 1e-9:
-                break
-            continue
-        gap = min(gap, min_gap(obs))
-        stopped = stopped_time(stopped, obs, step, width, mcfg)
-        now_merged = merged(obs, width, mcfg)
-        if merged_at is None and now_merged:
-            merged_at = elapsed
-        if contacts:
-            contact = contacts[0]
-        timed_out = (
-            timed_out_near_obstacle(obs, obstacle_distance(obs), width, mcfg)
-            or stopped > mcfg.timeout_stopped
-            or elapsed >= cfg.max_time - 1e-9
-        )
-        outcome = step_outcome(bool(contacts), now_merged, timed_out)
-        if outcome is Outcome.MERGE:
-            time_to_merge = merged_at
-            end_at = elapsed + cfg.run_on
-            if cfg.run_on > 0 and elapsed < cfg.max_time - 1e-9:
-                continue
-        if outcome:
-            break
-    assert outcome is not None  # the loop ends only on an outcome
-    return EpisodeResult(
-        scenario=scenario.name,
-        seed=seed,
-        yielding=d.yielding,
-        outcome=outcome,
-        time_to_merge=time_to_merge,
-        merged_at=merged_at,
-        collision=contact is not None,
-        collision_at=None if contact is None else round(contact.time - t0, 3),
-        collision_type="" if contact is None else contact.kind,
-        collision_with="" if contact is None else contact.other,
-        timeout=outcome is Outcome.TIMEOUT,
-        min_gap=gap,
-        decisions=decisions,
-        mean_rollouts=float(np.mean(rollouts)) if rollouts else 0.0,
-        mean_planner_time=float(np.mean(ptimes)) if ptimes else 0.0,
-        sim_time=round(obs.time - t0, 3),
-        steps=k,
-        wall_time=time.perf_counter() - wall0,
-        interventions=interventions,
-        trace=tuple(trace),
-        context=trace_context(scenario, cfg, t0),
-    )
+    """Run one :class:`Episode` on an open SUMO connection (see there)."""
+    return Episode(conn, scenario, planner, seed, cfg, make_drivers, place).run()
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ from qlk_cosim.experiments.paired import Paired, fmt_paired, paired, pairs
 from qlk_cosim.experiments.records import write_rows
 from qlk_cosim.experiments.runsfile import read_rows
 from qlk_cosim.experiments.stats import Estimate, t_interval, wilson
+from qlk_cosim.sim.metrics import Phase
 
 Row = dict[str, str]
 PLANNER_ORDER = (
@@ -124,6 +125,11 @@ class Cell:
     #: Safety-layer interventions per episode (mean over ok runs); None in runs CSVs
     #: written before the column existed.
     interventions: float | None = None
+    #: Mean s per phase (``sim.metrics.Phase``) over the merged ok runs (it sums to the
+    #: mean time to merge), and lane changes aborted per decision over all ok runs;
+    #: None in runs CSVs written before the columns existed (issue 25).
+    phases: dict[str, float] | None = None
+    aborts_per_decision: float | None = None
 
     def metric(self, key: str) -> Estimate:
         return {
@@ -139,6 +145,7 @@ def cell(rows: Sequence[Row]) -> Cell:
     n = len(ok)
     gaps = sorted(float(r["min_gap"]) for r in ok if not _true(r["collision"]) and r["min_gap"])
     iv = [float(r["interventions"]) for r in ok if r.get("interventions", "") != ""]
+    phases, per_decision = _time_split(ok)
     return Cell(
         runs=n,
         errors=len(rows) - n,
@@ -147,7 +154,29 @@ def cell(rows: Sequence[Row]) -> Cell:
         timeout=wilson(sum(_true(r["timeout"]) for r in ok), n),
         min_gaps=tuple(gaps),
         interventions=sum(iv) / len(iv) if iv else None,
+        phases=phases,
+        aborts_per_decision=per_decision,
     )
+
+
+#: The runs CSV's columns of the time split, in Phase order.
+PHASE_COLUMNS = tuple(f"t_{p}" for p in Phase)
+PHASE_TITLES = ("standing", "in lane", "at the nudge", "crossing", "after an abort")
+
+
+def _time_split(ok: Sequence[Row]) -> tuple[dict[str, float] | None, float | None]:
+    """Mean s per phase over the merged runs of ``ok``, and aborts per decision."""
+    have = [r for r in ok if all(r.get(c, "") != "" for c in (*PHASE_COLUMNS, "aborts"))]
+    if not have:
+        return None, None
+    merged = [r for r in have if r["outcome"] == "merge"]
+    phases = {
+        c: sum(float(r[c]) for r in merged) / len(merged) if merged else math.nan
+        for c in PHASE_COLUMNS
+    }
+    decisions = sum(float(r["decisions"] or 0) for r in have)
+    aborts = sum(float(r["aborts"]) for r in have)
+    return phases, aborts / decisions if decisions > 0 else math.nan
 
 
 def _quantile(xs: Sequence[float], q: float) -> float:
@@ -393,6 +422,7 @@ def table_markdown(t: Table, title: str) -> str:
         *_md_table(header[:1] + header[2:], safety),
         "",
         *paired_markdown(t),
+        *time_split_markdown(t),
     ]
     runs = ", ".join(
         f"{c}: {sum(t.cells[(s, c)].runs for s in t.scenarios)}"
@@ -414,6 +444,51 @@ def table_markdown(t: Table, title: str) -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+def time_split_markdown(t: Table) -> list[str]:
+    """'Where the time goes': per scenario and column, the mean s in each phase of the
+    merged runs and the aborts per decision ([] when the runs CSV has no split)."""
+    if all(t.cells[(s, c)].phases is None for s in t.scenarios for c in t.columns):
+        return []
+    lines = _section(
+        "Where the time goes",
+        "Mean seconds of the merged runs in each phase until the merge (they add up to "
+        "the mean time to merge): standing in the ego lane; moving in it short of the "
+        "nudge; at the nudge (signalling, waiting); crossing toward the target lane; from "
+        "a safety-layer abort until back at the nudge. Aborts: lane changes the safety "
+        "layer aborted, per decision over all runs.",
+    )
+    header = ["Scenario", "Planner", *PHASE_TITLES, "to merge", "aborts / decision"]
+    body = []
+    for s in t.scenarios:
+        for i, c in enumerate(t.columns):
+            cl = t.cells[(s, c)]
+            if cl.phases is None:
+                body.append([s if i == 0 else "", PLANNER_TITLES.get(c, c)] + ["-"] * 7)
+                continue
+            times = [cl.phases[k] for k in PHASE_COLUMNS]
+            body.append(
+                [s if i == 0 else "", PLANNER_TITLES.get(c, c)]
+                + [f"{x:.2f}" for x in times]
+                + [f"{sum(times):.2f}", f"{cl.aborts_per_decision:.3f}"]
+            )
+    return lines + _md_table(header, body) + [""]
+
+
+def time_split_csv_rows(t: Table) -> list[dict[str, str]]:
+    """The time split as tidy rows: scenario, planner column, each phase (s), aborts."""
+    out = []
+    for s in t.scenarios:
+        for c in t.columns:
+            cl = t.cells[(s, c)]
+            if cl.phases is None:
+                continue
+            row = {"scenario": s, "planner": c}
+            row |= {k: _num(cl.phases[k]) for k in PHASE_COLUMNS}
+            row["aborts_per_decision"] = _num(cl.aborts_per_decision or math.nan)
+            out.append(row)
+    return out
 
 
 def _plot_bars(t: Table, path: Path, title: str) -> None:
@@ -461,6 +536,9 @@ def write_table2(
     if t.paired:
         paths.append(out / f"{stem}_paired.csv")
         write_rows(paths[-1], paired_csv_rows(t))
+    if split := time_split_csv_rows(t):
+        paths.append(out / f"{stem}_time_split.csv")
+        write_rows(paths[-1], split)
     return paths
 
 

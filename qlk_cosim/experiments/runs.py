@@ -24,6 +24,7 @@ from qlk_cosim.experiments.inputs import inputs_digest
 from qlk_cosim.experiments.provenance import code_commit
 from qlk_cosim.sim.episode import EpisodeConfig, RunResult, run
 from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.metrics import Phase
 from qlk_cosim.sim.planners import Planner, make_planner
 from qlk_cosim.sim.qlk_humans import BeliefRecorder, qlk_drivers
 from qlk_cosim.sim.scenario import Scenario, load_scenario
@@ -128,6 +129,8 @@ RESULT_COLUMNS = (
     "timeout",
     "min_gap",
     "interventions",
+    "aborts",
+    *(f"t_{p}" for p in Phase),
     "decisions",
     "mean_rollouts",
     "mean_planner_time",

@@ -40,9 +40,11 @@ from qlk_cosim.sim.metrics import (
     MERGE_TOL,
     Contact,
     MetricsConfig,
+    Phase,
     ego_contacts,
     merged,
     min_gap,
+    phase,
     stopped_time,
     timed_out_near_obstacle,
 )
@@ -138,6 +140,9 @@ class EpisodeResult:
     steps: int
     wall_time: float
     interventions: int = 0
+    aborts: int = 0
+    #: Time (s) in each phase until the outcome (``metrics.Phase``), in Phase order.
+    phase_times: tuple[tuple[str, float], ...] = ()
     trace: tuple[dict[str, Any], ...] = ()
     #: What a picture of the episode needs besides the per-step trace (see trace_context).
     context: tuple[tuple[str, Any], ...] = ()
@@ -215,6 +220,9 @@ class _Tally:
     outcome: Outcome | None = None
     end_at: float = 0.0  # episode time (s) at which a run-on after the merge ends
     interventions: int = 0
+    aborts: int = 0  # lane changes the safety layer aborted
+    #: s spent in each phase until the outcome (metrics.Phase; issue 25's split).
+    phase_time: dict[Phase, float] = field(default_factory=lambda: dict.fromkeys(Phase, 0.0))
     trace: list[TraceRow] = field(default_factory=list)
 
 
@@ -303,6 +311,9 @@ class Episode:
         self.planner.reset()
         self.obs = observe(conn, sc, self.frame)
         self.tally.min_gap = min_gap(self.obs)
+        # The placement step (the ego held) is on the episode clock: in the first phase.
+        first = phase(self.obs, self.grid.nudge, False, self.cfg.metrics)
+        self.tally.phase_time[first] += self.obs.time - self.t0
 
     def decide(self) -> DecisionInfo | None:
         """At a decision step: the planner's action on the grid state, the controller's
@@ -357,6 +368,7 @@ class Episode:
             if "abort" in guard.events and not guard.aborted:
                 guard.aborted = guard.retreat = True
                 self.tally.interventions += 1
+                self.tally.aborts += 1
             if "brake" in guard.events and not guard.braking:
                 self.tally.interventions += 1
             guard.braking = "brake" in guard.events
@@ -388,6 +400,8 @@ class Episode:
                 contacts or elapsed >= tally.end_at - 1e-9 or elapsed >= cfg.max_time - 1e-9
             )
         tally.min_gap = min(tally.min_gap, min_gap(obs))
+        now = phase(obs, self.grid.nudge, self.guard.retreat, mcfg)
+        tally.phase_time[now] += self.step
         tally.stopped = stopped_time(tally.stopped, obs, self.step, width, mcfg)
         now_merged = merged(obs, width, mcfg)
         if tally.merged_at is None and now_merged:
@@ -443,6 +457,8 @@ class Episode:
             steps=self.k,
             wall_time=time.perf_counter() - self.wall0,
             interventions=t.interventions,
+            aborts=t.aborts,
+            phase_times=tuple((str(p), round(s, 3)) for p, s in t.phase_time.items()),
             trace=tuple(r.as_dict() for r in t.trace),
             context=trace_context(self.scenario, self.cfg.metrics, t0),
         )
@@ -502,6 +518,8 @@ class RunResult:
             "timeout": e.timeout,
             "min_gap": round(e.min_gap, 3),
             "interventions": e.interventions,
+            "aborts": e.aborts,
+            **{f"t_{name}": s for name, s in e.phase_times},
             "decisions": e.decisions,
             "mean_rollouts": round(e.mean_rollouts, 3),
             "mean_planner_time": round(e.mean_planner_time, 6),

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import Protocol
 
 from planner.grid import GridConfig
@@ -56,6 +57,33 @@ def merged(obs: Observation, lane_width: float, cfg: MetricsConfig) -> bool:
 def in_ego_lane(obs: Observation, lane_width: float) -> bool:
     """The ego's centre has not crossed the lane boundary (offset below lane_width / 2)."""
     return obs.ego.lat < lane_width / 2
+
+
+class Phase(StrEnum):
+    """What the ego is doing in a step, for the split of an episode's time (issue 25)."""
+
+    STANDING = "standing"  # in its lane, slower than the stopped speed
+    IN_LANE = "in_lane"  # moving in its lane short of the nudge (speeding up, cruising)
+    AT_NUDGE = "at_nudge"  # moving at the nudge offset: signalling, waiting for a gap
+    CROSSING = "crossing"  # past the nudge toward the target lane, until the merge
+    AFTER_ABORT = "after_abort"  # from a safety abort until the ego is back at the nudge
+
+
+#: A lateral offset within this distance (m) of the nudge counts as at the nudge.
+NUDGE_BAND = 0.25
+
+
+def phase(obs: Observation, nudge: float, retreating: bool, cfg: MetricsConfig) -> Phase:
+    """The ego's phase after a step (``nudge``: the grid's nudge offset, m; ``retreating``:
+    the safety layer aborted a lane change and the ego is not back at the nudge)."""
+    if retreating:
+        return Phase.AFTER_ABORT
+    lat = obs.ego.lat
+    if lat > nudge + NUDGE_BAND:
+        return Phase.CROSSING
+    if obs.ego.speed < cfg.stopped_speed:
+        return Phase.STANDING
+    return Phase.AT_NUDGE if lat >= nudge - NUDGE_BAND else Phase.IN_LANE
 
 
 def _kind(raw: str) -> str:

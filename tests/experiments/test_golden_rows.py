@@ -67,6 +67,9 @@ def test_golden_file_has_exactly_the_cases(expected_rows):
 def test_run_reproduces_its_golden_row(label, expected_rows):
     got = _row(label, CASES[label])
     assert not _diff(got, expected_rows[label]), "\n".join(_diff(got, expected_rows[label]))
+    # The time split covers the episode's clock exactly (to the merge, or to the end).
+    split = sum(float(v) for k, v in got.items() if k.startswith("t_"))
+    assert split == pytest.approx(float(got["sim_time"]), abs=1e-6)
 
 
 def _trace_rows(spec: RunSpec) -> list[dict[str, str]]:

@@ -403,3 +403,27 @@ def test_table1_has_no_calibration_when_a_human_is_above_level_2(tmp_path) -> No
     write_rows(tmp_path / "runs.csv", rows)
     paths = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)
     assert len(paths) == 4 and "Calibration" not in paths[1].read_text()
+
+
+def test_time_split_averages_each_phase_over_merged_runs_and_counts_aborts(tmp_path) -> None:
+    split = dict(t_standing=1.0, t_in_lane=2.0, t_at_nudge=0.5, t_crossing=1.5, t_after_abort=0)
+    rows = [
+        _row("qlk", 0, aborts=1, **split),
+        _row("qlk", 1, aborts=0, **{**split, "t_at_nudge": 2.5}),
+        # a timeout's time is not in the merged means, but its aborts count
+        _row("qlk", 2, outcome="timeout", time_to_merge="", timeout=True, aborts=3, **split),
+        _row("sumo-lc", 0),  # a runs CSV written before the split: no numbers, '-'
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    rows = read_runs(tmp_path / "runs.csv")
+    t = lane_change_table(rows)
+    qlk = t.cells[(t.scenarios[0], "qlk")]
+    assert qlk.phases is not None
+    assert qlk.phases["t_at_nudge"] == pytest.approx(1.5)
+    assert sum(qlk.phases.values()) == pytest.approx(6.0)  # (5 + 7) / 2
+    assert qlk.aborts_per_decision == pytest.approx(4 / 15)  # 3 runs x 5 decisions
+    assert t.cells[(t.scenarios[0], "sumo-lc")].phases is None
+    paths = write_table2(rows, tmp_path)
+    md = (tmp_path / "table2.md").read_text()
+    assert "## Where the time goes" in md and "| 1.00 | 2.00 | 1.50 | 1.50 | 0.00 | 6.00 |" in md
+    assert tmp_path / "table2_time_split.csv" in paths

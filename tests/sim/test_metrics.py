@@ -9,8 +9,10 @@ import pytest
 from qlk_cosim.sim.mapping import Observation, VehicleObs
 from qlk_cosim.sim.metrics import (
     MetricsConfig,
+    Phase,
     merged,
     min_gap,
+    phase,
     stopped_time,
     timed_out_near_obstacle,
 )
@@ -78,3 +80,21 @@ def test_stopped_time_accumulates_only_while_standing_in_the_ego_lane() -> None:
     assert t == pytest.approx(0.3)
     assert stopped_time(t, moving, 0.1, W, CFG) == 0.0
     assert stopped_time(t, over, 0.1, W, CFG) == 0.0
+
+
+@pytest.mark.parametrize(
+    ("lat", "speed", "retreating", "want"),
+    [
+        (0.0, 0.0, False, Phase.STANDING),
+        (0.0, 3.0, False, Phase.IN_LANE),
+        (0.5, 0.0, False, Phase.STANDING),  # standing at the nudge still counts as standing
+        (0.5, 2.0, False, Phase.AT_NUDGE),
+        (0.3, 2.0, False, Phase.AT_NUDGE),
+        (1.2, 0.0, False, Phase.CROSSING),  # part-way over, whatever its speed
+        (2.5, 3.0, False, Phase.CROSSING),
+        (1.2, 3.0, True, Phase.AFTER_ABORT),  # an aborted lane change, not yet back
+        (0.0, 0.0, True, Phase.AFTER_ABORT),
+    ],
+)
+def test_phase_splits_the_egos_time_by_what_it_is_doing(lat, speed, retreating, want) -> None:
+    assert phase(_obs(_v("ego", 100.0, lat=lat, speed=speed)), 0.5, retreating, CFG) is want

@@ -799,7 +799,8 @@ class CompiledMCTS:
         while left is None or left > 0:
             if deadline is not None and clock() >= deadline:
                 break
-            want = batch if left is None else min(batch, left)
+            # a rollout budget alone runs in one call (it returns early to make room)
+            want = left if deadline is None else batch if left is None else min(batch, left)
             tb = clock()
             got = run_rollouts(m, t, want)
             if got < want:

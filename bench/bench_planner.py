@@ -74,14 +74,12 @@ def value_iteration_times() -> dict[str, float]:
 def decision_latency(
     tables, seconds: float = 0.1, decisions: int = 10, engine: str = "compiled"
 ) -> dict[str, Any]:
-    """Wall time of ``act`` at a time budget, over a short closed sequence of states (one
-    decision first, untimed, so the compiled engine is loaded)."""
+    """Wall time of ``act`` at a time budget, over a short closed sequence of states
+    (from the planner's first decision: building it loaded the compiled engine)."""
     cfg = PlannerConfig(
         mcts=MctsConfig(engine=engine), budget_seconds=seconds, budget_rollouts=None
     )
     p = QlkPlanner(cfg, seed=0, tables=tables)
-    p.act(GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3))))
-    p.reset()
     walls = []
     for i in range(decisions):
         s = GridState(2, 0, 40, (Human("a", -6 + i % 3, 3), Human("b", 7, 3)))
@@ -97,17 +95,16 @@ def decision_latency(
 
 
 def first_decisions(rollouts: int = 2000, decisions: int = 4) -> list[float]:
-    """Wall times (s) of the first ``decisions`` decisions of a planner in this process
-    (fresh trees, rollout budget): the first pays for loading (or compiling) the
+    """Wall times (s) of building a planner and its first decision, ``decisions`` times
+    in this process (rollout budget): the first pays for loading (or compiling) the
     compiled engine."""
     tables = load_or_build(GridConfig(), 2)
     cfg = PlannerConfig(budget_seconds=None, budget_rollouts=rollouts)
     state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
     walls = []
     for seed in range(decisions):
-        p = QlkPlanner(cfg, seed=seed, tables=tables)
         t0 = time.perf_counter()
-        p.act(state)
+        QlkPlanner(cfg, seed=seed, tables=tables).act(state)
         walls.append(time.perf_counter() - t0)
     return walls
 

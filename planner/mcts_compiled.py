@@ -680,19 +680,21 @@ def compact(t, keep):
 
 # --------------------------------------------------------------------- Python side
 def _new_tree(capacity: int, n_humans: int, n_opp: int, n_theta: int, ubuf, state) -> _Tree:
+    """An empty pool (uninitialised: ``_init_node`` and ``_expand`` write every field a
+    node uses, the cumulative probabilities once its flag says so)."""
     n_joint = 3**n_opp
     return _Tree(
-        np.zeros((capacity, C_SIZE), np.int32),
-        np.zeros((capacity, _N_EGO), np.int32),
-        np.zeros((capacity, _N_EGO), np.int8),
-        np.zeros((capacity, n_humans), np.int32),
-        np.zeros((capacity, n_humans), np.int32),
-        np.full((capacity, _N_EGO * n_joint), -1, np.int32),
-        np.zeros(capacity, np.float64),
-        np.zeros((capacity, _N_EGO), np.float64),
-        np.zeros((capacity, n_opp, n_theta), np.float64),
-        np.zeros((capacity, n_opp), np.float64),
-        np.zeros((capacity, n_opp, 2), np.float64),
+        np.empty((capacity, C_SIZE), np.int32),
+        np.empty((capacity, _N_EGO), np.int32),
+        np.empty((capacity, _N_EGO), np.int8),
+        np.empty((capacity, n_humans), np.int32),
+        np.empty((capacity, n_humans), np.int32),
+        np.empty((capacity, _N_EGO * n_joint), np.int32),
+        np.empty(capacity, np.float64),
+        np.empty((capacity, _N_EGO), np.float64),
+        np.empty((capacity, n_opp, n_theta), np.float64),
+        np.empty((capacity, n_opp), np.float64),
+        np.empty((capacity, n_opp, 2), np.float64),
         ubuf,
         state,
     )
@@ -772,6 +774,7 @@ class CompiledMCTS:
         self._opp: tuple[int, ...] = ()
         self._pending: int | None = None
         self._keep: np.ndarray | None = None
+        _load_kernels(tables)
 
     # ----------------------------------------------------------------- public API
     def search(
@@ -804,14 +807,19 @@ class CompiledMCTS:
             tb = clock()
             got = run_rollouts(m, t, want)
             if got < want:
+                if deadline is not None and clock() + self._room_seconds() >= deadline:
+                    break  # making room would overrun the time budget
                 self._make_room()
                 t = self._tree
             done += got
             if left is not None:
                 left -= got
             if deadline is not None and got:
-                per = (clock() - tb) / got
-                batch = max(1, min(4096, int(_BATCH_SECONDS / max(per, 1e-9))))
+                now = clock()
+                per = max((now - tb) / got, 1e-9)
+                # about _BATCH_SECONDS, at most half the time left, at most twice the last
+                aim = min(_BATCH_SECONDS, (deadline - now) / 2)
+                batch = max(1, min(2 * batch, 4096, int(aim / per)))
         root = int(t.state[S_ROOT])
         na = t.na[root]
         q = t.q[root]
@@ -975,6 +983,16 @@ class CompiledMCTS:
         self._state[S_ROOT] = node
         return True
 
+    def _room_seconds(self) -> float:
+        """A bound on the time (s) ``_make_room`` may take: copying the nodes in use at
+        1 GB/s if the pool is full (new uniform blocks cost next to nothing)."""
+        t = self._tree
+        count = int(t.state[S_COUNT])
+        if count + self.cfg.horizon * self.room_rollouts <= t.ints.shape[0]:
+            return 0.0
+        per_node = sum(getattr(t, f)[0].nbytes for f in _Tree._fields[:-2])
+        return count * per_node / 1e9
+
     def _make_room(self) -> None:
         """Fresh uniform blocks and nodes for at least one more rollout."""
         st = self._state
@@ -1008,6 +1026,18 @@ def make_tree(
     config = config or MctsConfig()
     cls = CompiledMCTS if config.engine == "compiled" else MCTS
     return cls(grid, policies, config, rng, gate)
+
+
+_KERNELS_LOADED = False
+
+
+def _load_kernels(tables: QTables) -> None:
+    """Load (or compile) the kernels once per process, when the first tree is built, so
+    that a first search with a time budget does not spend it loading them."""
+    global _KERNELS_LOADED
+    if not _KERNELS_LOADED:
+        _KERNELS_LOADED = True
+        warm_up(tables)
 
 
 def warm_up(tables: QTables) -> float:

@@ -713,9 +713,11 @@ class CompiledMCTS:
     """The search tree over one set of opponents, compiled (module docstring); the same
     interface and results as ``planner.mcts.MCTS``."""
 
-    #: Nodes of a fresh pool; the pool grows (or is compacted) to leave room for at
-    #: least ``room_rollouts`` more rollouts; uniform blocks held at a time.
-    initial_capacity = 1 << 14
+    #: Nodes of a fresh pool (allocated uninitialised, so its pages are only touched as
+    #: nodes are created: a pool this size grows only after ~10^5 rollouts); the pool
+    #: grows (or is compacted) to leave room for at least ``room_rollouts`` more
+    #: rollouts; uniform blocks held at a time.
+    initial_capacity = 1 << 18
     room_rollouts = 256
     n_blocks = _N_BLOCKS
 
@@ -984,14 +986,15 @@ class CompiledMCTS:
         return True
 
     def _room_seconds(self) -> float:
-        """A bound on the time (s) ``_make_room`` may take: copying the nodes in use at
-        1 GB/s if the pool is full (new uniform blocks cost next to nothing)."""
+        """A bound on the time (s) ``_make_room`` may take: copying the nodes in use into
+        fresh memory at 0.5 GB/s (0.6 GB/s measured, page faults included) if the pool
+        is full (new uniform blocks cost next to nothing)."""
         t = self._tree
         count = int(t.state[S_COUNT])
         if count + self.cfg.horizon * self.room_rollouts <= t.ints.shape[0]:
             return 0.0
         per_node = sum(getattr(t, f)[0].nbytes for f in _Tree._fields[:-2])
-        return count * per_node / 1e9
+        return count * per_node / 0.5e9
 
     def _make_room(self) -> None:
         """Fresh uniform blocks and nodes for at least one more rollout."""

@@ -933,6 +933,10 @@ class CompiledMCTS:
         missing = [v for v in opponents if v not in ids]
         if missing:
             raise ValueError(f"opponents {missing} are not humans of the state")
+        if not 0 <= state.ego_lat <= self.grid.lat_target_units:
+            raise ValueError(
+                f"ego_lat must be in 0..{self.grid.lat_target_units}, got {state.ego_lat}"
+            )
         self._ids = ids
         self._lanes = tuple(h.lane for h in state.humans)
         self._opp = tuple(ids.index(v) for v in opponents)

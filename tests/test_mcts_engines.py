@@ -166,3 +166,10 @@ def test_compiled_search_stops_when_the_clock_passes_its_time_budget(tables, mon
     )
     assert d.info["rollouts"] > 0
     assert d.info["planner_time"] == pytest.approx(0.1, abs=0.0035)
+
+
+def test_compiled_engine_refuses_an_offset_outside_its_tables(tables) -> None:
+    _, cc = _pair(tables, MctsConfig(), 0, None)
+    for lat in (-1, tables.cfg.lat_target_units + 1):
+        with pytest.raises(ValueError, match="ego_lat"):
+            cc.search(GridState(3, lat, 40, ()), (), {}, Budget(rollouts=10))

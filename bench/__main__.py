@@ -13,7 +13,8 @@ def main() -> int:
     print("\n== co-simulation ==", flush=True)
     bench_cosim.main(["--planner", "qlk", "--rollouts", "2000"])
     print("\n== SUMO backends: step rate with getters and with subscriptions ==", flush=True)
-    return int(bench_cosim.main(["--backends"]) or 0)
+    bench_cosim.main(["--backends"])
+    return 0
 
 
 if __name__ == "__main__":

@@ -58,7 +58,10 @@ def main() -> int:
         t0 = time.perf_counter()
         p.act(s)
         search = time.perf_counter() - t0
-        tree, root = p.tree, p.tree._root
+        tree = p.tree
+        assert isinstance(tree, MCTS)  # the reference engine: its tree is readable
+        root = tree._root
+        assert root is not None
         t0 = time.perf_counter()
         ours = [
             tree._action_risk(root, a, 0) if root.action_visits[a] else math.nan for a in range(5)

@@ -19,7 +19,7 @@ tunnel through another between two grid instants.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
 from functools import cached_property
@@ -358,7 +358,7 @@ def step_raw(
     hv: tuple[int, ...],
     hlane: tuple[int, ...],
     ego_action: int,
-    human_actions: tuple[int, ...],
+    human_actions: Sequence[int],
 ) -> tuple[int, int, int, int, tuple[int, ...], tuple[int, ...], float, bool, bool, bool]:
     """Advance the grid one decision period (tuple form, for the search hot path).
 

@@ -35,6 +35,7 @@ import itertools
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -191,8 +192,10 @@ class _Node:
         self.action_values = [0.0] * _N_EGO
         self.children: dict = {}
         self.unsampled = list(range(_N_EGO))
-        self.policy_rows = None
-        self.cum_probs = None
+        # Filled on the first visit (MCTS._opponent_rows): per opponent its policy rows
+        # and the cumulative probabilities of (ACCEL, DECEL); Any keeps the hot path bare.
+        self.policy_rows: Any = None
+        self.cum_probs: Any = None
 
 
 class _Uniforms:
@@ -261,11 +264,11 @@ class MCTS:
         reused = self._try_reuse(state, opponents)
         if not reused:
             self._new_root(state, opponents, beliefs)
-        else:
-            root = self._root
+        root = self._root
+        assert root is not None  # set by _new_root or kept by _try_reuse
+        if reused:
             root.beliefs = tuple(beliefs[v] for v in opponents)
             root.entropies = self._entropies(root.beliefs)
-        root = self._root
         deadline = None if budget.seconds is None else t0 + budget.seconds
         max_r = budget.rollouts
         done = 0

@@ -742,8 +742,8 @@ class CompiledMCTS:
         self._lams = np.asarray(policies.lambdas, dtype=np.float64)
         groups = bl.k_groups(policies.thetas)
         self._theta_group = np.zeros(len(policies.thetas), np.int64)
-        for g, members in enumerate(groups):
-            self._theta_group[list(members)] = g
+        for gi, members in enumerate(groups):
+            self._theta_group[list(members)] = gi
         self._n_groups = len(groups)
         cfg = self.cfg
         target = grid.lat_target_units
@@ -755,9 +755,12 @@ class CompiledMCTS:
             ],
             dtype=np.int64,
         )
-        g, step = cfg.gamma, grid.ego_step_reward
+        g, step_reward = cfg.gamma, grid.ego_step_reward
         self._leaf = np.array(
-            [[step * sum(g**t for t in range(n - 1)) for n in row] for row in grid.steps_to_merge],
+            [
+                [step_reward * sum(g**k for k in range(n - 1)) for n in row]
+                for row in grid.steps_to_merge
+            ],
             dtype=np.float64,
         )
         self._moved = np.array([int(round(v * grid.dt)) for v in range(n_v)], dtype=np.int64)
@@ -779,6 +782,12 @@ class CompiledMCTS:
         _load_kernels(tables)
 
     # ----------------------------------------------------------------- public API
+    @property
+    def tree(self) -> _Tree:
+        """The node pool (built by the first search)."""
+        assert self._tree is not None, "no search has built the node pool yet"
+        return self._tree
+
     def search(
         self,
         state: GridState,
@@ -792,7 +801,7 @@ class CompiledMCTS:
         reused = self._try_reuse(state, opponents)
         if not reused:
             self._new_root(state, opponents, beliefs)
-        m, t = self._model, self._tree
+        m, t = self._model, self.tree
         root = int(t.state[S_ROOT])
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]
@@ -812,7 +821,7 @@ class CompiledMCTS:
                 if deadline is not None and clock() + self._room_seconds() >= deadline:
                     break  # making room would overrun the time budget
                 self._make_room()
-                t = self._tree
+                t = self.tree
             done += got
             if left is not None:
                 left -= got
@@ -863,7 +872,7 @@ class CompiledMCTS:
         code = 0
         for o in opponent_actions:
             code = code * 3 + int(o)
-        t = self._tree
+        t = self.tree
         child = int(t.child[int(t.state[S_ROOT]), int(ego_action) * 3**n_opp + code])
         self._pending = child if child >= 0 else None
 
@@ -964,7 +973,7 @@ class CompiledMCTS:
         self._pending = None
         if node is None:
             return False
-        t = self._tree
+        t = self.tree
         ints = t.ints[node]
         if ints[C_TERM]:
             return False
@@ -993,7 +1002,7 @@ class CompiledMCTS:
         """A bound on the time (s) ``_make_room`` may take: copying the nodes in use into
         fresh memory at 0.5 GB/s (0.6 GB/s measured, page faults included) if the pool
         is full (new uniform blocks cost next to nothing)."""
-        t = self._tree
+        t = self.tree
         count = int(t.state[S_COUNT])
         if count + self.cfg.horizon * self.room_rollouts <= t.ints.shape[0]:
             return 0.0
@@ -1011,7 +1020,7 @@ class CompiledMCTS:
             for i in range(keep, n_blocks):
                 self._ubuf[i] = self.rng.random(_BLOCK)
             st[S_BLOCK] = 0
-        t = self._tree
+        t = self.tree
         cap = t.ints.shape[0]
         need = self.cfg.horizon * self.room_rollouts
         if int(st[S_COUNT]) + need > cap and int(st[S_ROOT]) > 0:
@@ -1056,6 +1065,6 @@ def warm_up(tables: QTables) -> float:
     state = GridState(3, 1, 40, (Human("a", -3, 3), Human("b", 6, 3)))
     beliefs = {v: bl.uniform(len(policies.thetas)) for v in ("a", "b")}
     tree.search(state, ("a", "b"), beliefs, Budget(rollouts=200))
-    t = tree._tree
+    t = tree.tree
     compact(t, np.empty(t.ints.shape[0], np.int64))
     return time.perf_counter() - t0

@@ -21,17 +21,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from planner.agent import QlkPlanner
 from planner.decision import Decision
 from planner.grid import GridState, target_lane_pairs
 from qlk_cosim.experiments.belief_accuracy import Belief, accuracy
 from qlk_cosim.experiments.records import write_rows
-from qlk_cosim.experiments.runs import RunSpec, spec_planner
+from qlk_cosim.experiments.runs import RunSpec, belief_setup
 from qlk_cosim.experiments.stats import Estimate
 from qlk_cosim.experiments.sweep_config import load_belief
-from qlk_cosim.sim.episode import EpisodeConfig, run
-from qlk_cosim.sim.qlk_humans import BeliefRecorder, qlk_drivers
-from qlk_cosim.sim.scenario import load_scenario
+from qlk_cosim.sim.episode import run
+from qlk_cosim.sim.qlk_humans import BeliefRecorder
 
 #: Level gap (total variation) at or above which an observed action tells the levels apart.
 GAP = 0.1
@@ -96,14 +94,10 @@ def level_gap(rows: tuple[tuple[float, ...], ...], ks: tuple[int, ...]) -> float
 
 def run_one(spec: RunSpec) -> list[HumanGap]:
     """One belief run with its states recorded: a HumanGap per human of the scenario."""
-    scenario = load_scenario(spec.scenario_file)
-    planner = spec_planner(spec, scenario)
-    if not isinstance(planner, QlkPlanner):
-        raise TypeError(f"planner {spec.registry_name!r} has no ql-k tables and beliefs")
+    b = belief_setup(spec)
+    scenario, planner = b.scenario, b.planner
     rec = _Recorder(planner)
-    drivers = qlk_drivers(planner.tables, spec.human_k, spec.human_lambda)
-    cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)
-    run(scenario, rec, spec.label, spec.seed, cfg, make_drivers=drivers)
+    run(scenario, rec, spec.label, spec.seed, b.cfg, make_drivers=b.drivers)
     space = planner.tables.space
     ks = tuple(k for k, _ in planner.policies.thetas)
     gaps: dict[str, list[float]] = {}

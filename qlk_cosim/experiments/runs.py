@@ -26,7 +26,7 @@ from qlk_cosim.sim.episode import EpisodeConfig, RunResult, run
 from qlk_cosim.sim.geometry import grid_config_for
 from qlk_cosim.sim.metrics import Phase
 from qlk_cosim.sim.planners import Planner, make_planner
-from qlk_cosim.sim.qlk_humans import BeliefRecorder, qlk_drivers
+from qlk_cosim.sim.qlk_humans import BeliefRecorder, QlkHumans, qlk_drivers
 from qlk_cosim.sim.scenario import Scenario, load_scenario
 
 #: A lane-change run (Table II) or a belief run (Table I: ql-k humans of given k, lambda).
@@ -199,15 +199,34 @@ def _lane_change(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]
     return result.row()
 
 
-def _belief(spec: RunSpec) -> dict[str, Any]:
+@dataclass(frozen=True)
+class BeliefSetup:
+    """What a belief run drives: its scenario, the ql-k planner, the ql-k humans of the
+    spec's (k, lambda) and the episode config (no yielding rule: the humans are ql-k)."""
+
+    scenario: Scenario
+    planner: QlkPlanner
+    drivers: QlkHumans
+    cfg: EpisodeConfig
+
+
+def belief_setup(spec: RunSpec) -> BeliefSetup:
+    """The pieces of belief run ``spec``; TypeError if its planner holds no beliefs."""
     scenario = load_scenario(spec.scenario_file)
     planner = spec_planner(spec, scenario)
     if not isinstance(planner, QlkPlanner):
         raise TypeError(f"planner {spec.registry_name!r} has no ql-k tables and beliefs")
-    probe = BeliefRecorder(planner)
     drivers = qlk_drivers(planner.tables, spec.human_k, spec.human_lambda)
-    cfg = EpisodeConfig(max_time=spec.max_time, yielding=False)
-    row = run(scenario, probe, spec.label, spec.seed, cfg, make_drivers=drivers).row()
+    return BeliefSetup(
+        scenario, planner, drivers, EpisodeConfig(max_time=spec.max_time, yielding=False)
+    )
+
+
+def _belief(spec: RunSpec) -> dict[str, Any]:
+    b = belief_setup(spec)
+    scenario = b.scenario
+    probe = BeliefRecorder(b.planner)
+    row = run(scenario, probe, spec.label, spec.seed, b.cfg, make_drivers=b.drivers).row()
     ids = scenario.human_ids
     p_true = [probe.final_belief(v).get(k, 0.0) for v, k in zip(ids, spec.human_k, strict=True)]
     row.update(

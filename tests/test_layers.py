@@ -59,3 +59,12 @@ def test_planner_never_imports_sumo():
         if m.split(".")[0] in sumo
     ]
     assert not bad, "\n".join(bad)
+
+
+def test_paths_the_packages_derive_from_their_own_place_exist():
+    # A module moved into a subpackage must still find the repository's files.
+    from qlk_cosim.experiments.provenance import CODE_ROOT
+    from qlk_cosim.nnmpc.data import SCENARIO_DIR
+
+    assert (CODE_ROOT / "pyproject.toml").is_file()
+    assert any(SCENARIO_DIR.glob("*.sumocfg"))

@@ -10,7 +10,7 @@ from pathlib import Path
 #: (a resumed sweep rewrites results/runs.csv while it runs).
 OUTPUT_PATHS = ("results",)
 #: The checkout this package runs from.
-CODE_ROOT = Path(__file__).resolve().parent.parent
+CODE_ROOT = Path(__file__).resolve().parents[2]  # the repository (qlk_cosim/experiments/..)
 
 
 def commit_of(root: Path) -> str:

@@ -58,7 +58,7 @@ COLUMNS = (
     "grid_v",
     "grid_lat",
 )
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "sumo_scenarios"
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "sumo_scenarios"
 
 
 def default_scenarios() -> tuple[Path, ...]:

@@ -18,7 +18,7 @@ from typing import Any
 
 import yaml
 
-from planner.budget import Budget
+from planner.budget import Budget, budget_range_error
 from qlk_cosim.experiments.outputs import (
     check_dir,
     check_distinct,
@@ -33,7 +33,6 @@ from qlk_cosim.nnmpc.cli import add_parsers as add_nnmpc_parsers
 from qlk_cosim.sim.episode import EpisodeConfig, run
 from qlk_cosim.sim.geometry import grid_config_for
 from qlk_cosim.sim.gui_view import GuiOptions, gui_display_error
-from qlk_cosim.sim.option_bounds import budget_error
 from qlk_cosim.sim.planners import (
     PlannerOptionError,
     check_planner_kwargs,
@@ -176,7 +175,7 @@ def _budget_kwargs(args: argparse.Namespace) -> dict[str, Any] | str:
         return f"--rollouts must be >= 1, got {args.rollouts}"
     if args.seconds is not None and not args.seconds > 0:
         return f"--seconds must be > 0, got {args.seconds}"
-    if why := budget_error(args.seconds, args.rollouts):
+    if why := budget_range_error(args.seconds, args.rollouts):
         return f"--{why}"
     return {"budget": Budget(seconds=args.seconds, rollouts=args.rollouts)}
 

@@ -89,7 +89,6 @@ def run_closed_loop(
             cfg, ex, ev, lat, d, tuple(hx), tuple(hv), (1,) * len(humans), a, tuple(acts)
         )
         ex, ev, lat, d = out.ego_x, out.ego_v, out.ego_lat, out.obstacle_d
-        collision, merged, failed = out.collision, out.merged, out.failed
         hx, hv = list(out.hx), list(out.hv)
         records.append(
             StepRecord(
@@ -103,13 +102,13 @@ def run_closed_loop(
                 decision.info.rollouts,
             )
         )
-        if collision:
+        if out.collision:
             outcome = Outcome.COLLISION
             break
-        if failed:
+        if out.failed:
             outcome = Outcome.TIMEOUT
             break
-        if merged and stop_on_merge:
+        if out.merged and stop_on_merge:
             outcome = Outcome.MERGE
             break
     # One last observation so the final human actions enter the beliefs.

@@ -224,10 +224,9 @@ def belief_setup(spec: RunSpec) -> BeliefSetup:
 
 def _belief(spec: RunSpec) -> dict[str, Any]:
     b = belief_setup(spec)
-    scenario = b.scenario
     probe = BeliefRecorder(b.planner)
-    row = run(scenario, probe, spec.label, spec.seed, b.cfg, make_drivers=b.drivers).row()
-    ids = scenario.human_ids
+    row = run(b.scenario, probe, spec.label, spec.seed, b.cfg, make_drivers=b.drivers).row()
+    ids = b.scenario.human_ids
     p_true = [probe.final_belief(v).get(k, 0.0) for v, k in zip(ids, spec.human_k, strict=True)]
     row.update(
         human_ids=";".join(ids),

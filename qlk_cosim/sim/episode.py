@@ -61,7 +61,6 @@ from qlk_cosim.sim.session import STEP_LENGTH, TimedConnection, open_session
 from qlk_cosim.sim.subscriptions import subscribed
 from qlk_cosim.sim.trace import TraceRow, trace_context
 
-OUTCOMES = tuple(Outcome)
 #: Re-exported: the episode's start (``qlk_cosim.sim.insertion``).
 __all__ = [
     "INSERT_WAIT",
@@ -276,10 +275,11 @@ class Episode:
         self.rng = np.random.default_rng([seed, 1])  # human policies' sampling
         self.step = STEP_LENGTH
         self.per_decision = max(1, int(round(self.grid.dt / self.step)))
+        #: The planner that leaves the ego to SUMO's own models (None: the episode drives it).
         self.handover = sumo_driven(planner)
-        self.drives_ego = controls_ego(planner)
-        if not self.drives_ego and self.handover is None:
+        if self.handover is None and not controls_ego(planner):
             raise TypeError(f"{type(planner).__name__}: controls_ego is False but it has no setup")
+        self.drives_ego = self.handover is None
         self.guard_cfg = self.cfg.safety if self.drives_ego and safety_on(planner) else None
         self.tally = _Tally()
         self.guard = _Guard()
@@ -295,10 +295,9 @@ class Episode:
         conn, sc, ego = self.conn, self.scenario, self.scenario.ego_id
         self.wall0 = time.perf_counter()
         self.t0 = insert_all(conn, sc)
-        if self.drives_ego:
+        if self.handover is None:
             control.take_over(conn, ego)
         else:
-            assert self.handover is not None
             self.handover.setup(conn, ego)
         conn.vehicle.setAcceleration(ego, 0.0, self.step)  # hold the ego while humans are placed
         if self.place:
@@ -330,9 +329,9 @@ class Episode:
         p0 = time.perf_counter()
         decision = self.planner.act(state)
         measured = time.perf_counter() - p0
-        info = decision.info
-        if info.planner_time is None:
-            info = replace(info, planner_time=measured)
+        own = decision.info.planner_time  # a planner may report its own search time
+        planner_time = measured if own is None else own
+        info = replace(decision.info, planner_time=planner_time)
         self.action = EgoAction(decision.action) if self.drives_ego else None
         if self.action is not None:
             self.targets = next_targets(self.targets, self.action, state.ego_lat, grid)
@@ -340,9 +339,7 @@ class Episode:
             drv.on_decision(state, self.rng)
         tally.decisions += 1
         tally.rollouts.append(float(info.rollouts or 0))
-        tally.planner_times.append(
-            float(measured if info.planner_time is None else info.planner_time)
-        )
+        tally.planner_times.append(planner_time)
         return info
 
     def _filter(self, accel: float, lateral: float) -> tuple[float, float]:
@@ -359,7 +356,9 @@ class Episode:
         models), then the human drivers'."""
         conn, ego, guard = self.conn, self.scenario.ego_id, self.guard
         guard.events = ()
-        if self.drives_ego:
+        if self.handover is not None:
+            self.handover.before_step(conn, ego, self.obs.ego.speed)
+        else:
             g = self._filter if self.guard_cfg is not None else None
             width = self.scenario.lane_width
             self.pid = control.apply(
@@ -372,9 +371,6 @@ class Episode:
             if "brake" in guard.events and not guard.braking:
                 self.tally.interventions += 1
             guard.braking = "brake" in guard.events
-        else:
-            assert self.handover is not None
-            self.handover.before_step(conn, ego, self.obs.ego.speed)
         for drv in self.drivers:
             drv.on_step(conn, self.obs)
 

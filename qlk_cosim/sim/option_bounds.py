@@ -1,5 +1,5 @@
-"""Sensible ranges of the search budgets and of every planner option (``--set``, a sweep
-config's kwargs): a value beyond them is refused (exit 2), not run for hours.
+"""Sensible ranges of every planner option (``--set``, a sweep config's kwargs): a value
+beyond them is refused (exit 2), not run for hours (the budgets' own: ``planner.budget``).
 
 The bounds are wide (far past any value the experiments use) but finite: e.g. a cv-mpc
 ``horizon`` of 100 takes ~150 times as long per decision as the default 8, and 1e8
@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import math
 from typing import Any
-
-from planner.budget import budget_range_error
 
 #: option -> (low, high, unit); options absent here are bools, strings or checked by
 #: their planner's own config.
@@ -67,8 +65,3 @@ def bound_error(planner: str, key: str, value: Any) -> str:
             u = f" {unit}" if unit else ""
             return f"must be in {lo:g}..{hi:g}{u}, got {v!r}"
     return ""
-
-
-def budget_error(seconds: float | None, rollouts: int | None) -> str:
-    """Why a budget per decision is out of range ('' if fine; see planner.budget)."""
-    return budget_range_error(seconds, rollouts)

@@ -27,13 +27,13 @@ from dataclasses import dataclass, field
 
 from planner.decision import Decision, DecisionInfo
 from planner.grid import (
-    EGO_DV,
     EgoAction,
     GridConfig,
     GridState,
     lane_intervals,
     lateral_rate,
     overlap_in,
+    speed_action,
     step_named,
 )
 
@@ -66,14 +66,6 @@ class MpcConfig:
             raise ValueError("MpcConfig: time_gap and standstill_gap must be >= 0")
         if not 0 <= self.v_ref <= self.grid.v_max:
             raise ValueError("MpcConfig: need 0 <= v_ref <= grid.v_max")
-
-
-def _speed_action(v: int, target: int) -> EgoAction:
-    if v < target:
-        return EgoAction.ACCEL
-    if v > target:
-        return EgoAction.DECEL
-    return EgoAction.KEEP
 
 
 #: Speed changes (m/s per step) while crossing, in the order the plans try them.
@@ -122,9 +114,9 @@ def _family(c: MpcConfig, horizon: int, ego_v: int, ego_lat: int) -> list[Plan]:
         ramp: list[EgoAction] = []
         v = ego_v
         for _ in range(horizon):
-            a = _speed_action(v, v_star)
+            a = speed_action(v, v_star, g.ego_dv)
             ramp.append(a)
-            v = min(max(v + EGO_DV[a], 0), g.v_max)
+            v = min(max(v + g.ego_dv[a], 0), g.v_max)
         if can_issue:
             for t in range(last_issue + 1):
                 for cross in CROSSING_ACTIONS:

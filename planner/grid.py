@@ -29,7 +29,8 @@ from planner.fields import check_fields
 
 
 class EgoAction(IntEnum):
-    """Ego actions: speed ±1 m/s, keep, nudge 0.5 m toward the target lane, lane change."""
+    """Ego actions: speed up / down (``GridConfig.ego_dv``, m/s per step), keep, nudge 0.5 m
+    toward the target lane, lane change."""
 
     ACCEL = 0
     DECEL = 1
@@ -48,8 +49,7 @@ class HumanAction(IntEnum):
 
 EGO_ACTIONS: tuple[EgoAction, ...] = tuple(EgoAction)
 HUMAN_ACTIONS: tuple[HumanAction, ...] = tuple(HumanAction)
-#: Speed change (m/s per step) of each action index; ego indices 3 and 4 keep speed.
-EGO_DV: tuple[int, ...] = (1, -1, 0, 0, 0)
+#: Speed change (m/s per step) of each human action index (the ego's: GridConfig.ego_dv).
 HUMAN_DV: tuple[int, ...] = (1, -1, 0)
 
 
@@ -67,6 +67,14 @@ class GridConfig:
     lat_unit: float = 0.5
     nudge: float = 0.5
     lat_speed: float = 2.5
+    # The ego's speed change (m/s per decision) of ACCEL and DECEL (issue 25); the humans'
+    # is 1 m/s (the paper's model). The paper scenarios' ego vType reaches 3 m/s up and
+    # 5 m/s down in a 1 s period; the scenario's grid (qlk_cosim.sim.geometry.
+    # grid_config_for) lowers both to what its ego vType reaches. 2 m/s down, not 3 or 1:
+    # tuned on seeds 1000-1019 (results/README.md): 1 ran the ego into the obstacle's
+    # timeout zone in dense traffic, 3 made it hesitate at the nudge.
+    ego_accel_step: int = 3
+    ego_brake_step: int = 2
     # Heading limit (rad): lateral speed <= v * tan(heading_max); 0.35 rad ~ 20 deg, a
     # brisk low-speed lane change (a car cannot slide sideways at standstill).
     heading_max: float = 0.35
@@ -117,6 +125,8 @@ class GridConfig:
             "lat_unit": self.lat_unit > 0,
             "nudge": 0 < self.nudge < self.lane_width,
             "lat_speed": self.lat_speed > 0,
+            "ego_accel_step": 1 <= self.ego_accel_step <= self.v_max,
+            "ego_brake_step": 1 <= self.ego_brake_step <= self.v_max,
             "heading_max": 0 < self.heading_max < math.pi / 2,
             "merge_tol": 0 <= self.merge_tol < self.lane_width,
             "collision_margin": 0 <= self.collision_margin < self.half_window,
@@ -125,6 +135,11 @@ class GridConfig:
             "gamma": 0 < self.gamma < 1,
         }
         check_fields("GridConfig", checks)
+
+    @property
+    def ego_dv(self) -> tuple[int, int, int, int, int]:
+        """Speed change (m/s per step) of each ego action index (EgoAction order)."""
+        return (self.ego_accel_step, -self.ego_brake_step, 0, 0, 0)
 
     @property
     def window_cells(self) -> int:
@@ -181,7 +196,7 @@ class GridConfig:
                     if best[lat][v] >= 0:
                         continue
                     for a in EgoAction:
-                        v1 = min(max(v + EGO_DV[a], 0), self.v_max)
+                        v1 = min(max(v + self.ego_dv[a], 0), self.v_max)
                         if (lateral_target(self, lat, a, v1), v1) in reached:
                             best[lat][v] = steps
                             frontier.append((lat, v))
@@ -258,6 +273,18 @@ class GridState:
             if h.vid == vid:
                 return h
         return None
+
+
+def speed_action(v: int, target: int, dv: Sequence[int]) -> EgoAction:
+    """The speed action (ACCEL, DECEL or KEEP) whose speed after the step is nearest
+    ``target`` (m/s) from ``v`` (m/s), with the ego's speed changes ``dv`` (m/s per step,
+    :attr:`GridConfig.ego_dv`); KEEP on a tie. With 1 m/s steps: ACCEL below the target,
+    DECEL above it, KEEP at it."""
+    best = EgoAction.KEEP
+    for a in (EgoAction.ACCEL, EgoAction.DECEL):
+        if abs(v + dv[a] - target) < abs(v + dv[best] - target):
+            best = a
+    return best
 
 
 def target_lane_pairs(prev: GridState, now: GridState) -> Iterator[tuple[Human, Human]]:
@@ -375,7 +402,7 @@ def step_raw(
     if ego_lat >= cfg.merge_units:  # a merged ego drives on toward v_des
         dv = (cfg.v_des > ego_v) - (cfg.v_des < ego_v)
     else:
-        dv = EGO_DV[ego_action]
+        dv = cfg.ego_dv[ego_action]
     v1 = min(max(ego_v + dv, 0), vmax)
     x1 = ego_x + int(round(v1 * dt))
     lat1 = lateral_target(cfg, ego_lat, ego_action, v1)

@@ -35,7 +35,6 @@ from planner import belief as bl
 from planner.gates import Gate
 from planner.grid import (
     EGO_ACTIONS,
-    EGO_DV,
     HUMAN_DV,
     EgoAction,
     GridConfig,
@@ -928,7 +927,7 @@ class CompiledMCTS:
             self._moved,
             self._leaf,
             self._lat_lookup,
-            np.asarray(EGO_DV, np.int64),
+            np.asarray(grid.ego_dv, np.int64),
             np.asarray(HUMAN_DV, np.int64),
             self._qh,
             self._lams,

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.grid import EGO_DV, HUMAN_DV, EgoAction, GridConfig, HumanAction, lateral_target
+from planner.grid import HUMAN_DV, EgoAction, GridConfig, HumanAction, lateral_target
 
 
 def reachable_lats(cfg: GridConfig) -> tuple[int, ...]:
@@ -167,7 +167,7 @@ def pair_step(
     if ego_static:
         ve1, lat1, moved = ve, lat, np.zeros_like(ve)
     else:
-        dv = np.where(merged0, np.sign(cfg.v_des - ve), EGO_DV[a_e])
+        dv = np.where(merged0, np.sign(cfg.v_des - ve), cfg.ego_dv[a_e])
         ve1 = np.clip(ve + dv, 0, cfg.v_max)
         table = np.array(
             [
@@ -250,7 +250,7 @@ def build_transitions(
     cfg = space.cfg
     comp = space.components()
     n = space.size
-    n_e = 1 if ego_static else len(EGO_DV)
+    n_e = 1 if ego_static else len(EgoAction)
     n_h = 1 if human_static else len(HUMAN_DV)
     nxt = np.empty((n_e, n_h, n), dtype=np.int32)
     er = np.empty((n_e, n_h, n), dtype=np.float32)

@@ -14,7 +14,7 @@ from qlk_cosim.cli import main, planner_sets
 def test_run_appends_a_tidy_row_and_writes_a_trace(tmp_path, capsys) -> None:
     out, trace = tmp_path / "runs.csv", tmp_path / "trace.csv"
     args = ["run", "--scenario", str(SCENARIOS / "one_vehicle.sumocfg"), "--planner", "scripted"]
-    args += ["--seed", "1", "--csv", str(out), "--trace", str(trace), "--max-time", "10"]
+    args += ["--seed", "0", "--csv", str(out), "--trace", str(trace), "--max-time", "10"]
     assert main(args) == 0
     assert main(args) == 0
     rows = list(csv.DictReader(out.open()))
@@ -30,7 +30,7 @@ def test_run_appends_a_tidy_row_and_writes_a_trace(tmp_path, capsys) -> None:
         k: v for k, v in rows[1].items() if k not in timing
     }
     assert rows[0]["scenario"] == "one_vehicle" and rows[0]["planner"] == "scripted"
-    assert "one_vehicle planner=scripted seed=1" in capsys.readouterr().out
+    assert "one_vehicle planner=scripted seed=0" in capsys.readouterr().out
     assert trace.read_text().startswith("time,ego_x,ego_speed,ego_lat,action")
 
 

@@ -66,12 +66,6 @@ def default_scenarios() -> tuple[Path, ...]:
     return tuple(sorted(SCENARIO_DIR.glob("*.sumocfg")))
 
 
-def _speed_action(v: int, target: int) -> EgoAction:
-    if v < target:
-        return EgoAction.ACCEL
-    return EgoAction.DECEL if v > target else EgoAction.KEEP
-
-
 class MixedEgo:
     """An ego behaviour for data collection, drawn with its parameters from ``rng``.
 
@@ -95,9 +89,10 @@ class MixedEgo:
                 cruise=self.cruise,
                 rear_gap=int(rng.integers(4, 14)),
                 front_gap=int(rng.integers(4, 12)),
+                dv=grid.ego_dv,
             )
         elif behaviour == "always-merge":
-            self._inner = AlwaysMergePlanner(cruise=self.cruise)
+            self._inner = AlwaysMergePlanner(cruise=self.cruise, dv=grid.ego_dv)
         elif behaviour == "cv-mpc":
             self._inner = ConservativeMpcPlanner(MpcConfig(grid=grid))
         self._nudged = 0

@@ -137,7 +137,16 @@ def apply(
     pid = new_pid
     conn.vehicle.setAcceleration(vid, a, step)
     reach = limits.lateral_step(speed, step)
-    d = lateral_command(lateral_offset(conn, vid, lane_width), lateral, reach)
+    offset = lateral_offset(conn, vid, lane_width)
+    d = lateral_command(offset, lateral, reach)
     if d is not None:
-        conn.vehicle.changeSublane(vid, d)  # 0.0 at standstill cancels a pending move
+        if reach > 0.0 and abs(d) >= reach - 1e-9:
+            # Longer than one step: ask for the whole move at the lateral speed this step
+            # allows. SUMO's sublane model, asked for one step's reach at a time, can
+            # settle at a crawl (0.17 m/s at 6 m/s forward speed, seen after an aborted
+            # lane change); a longer request it follows at its lateral speed limit.
+            conn.vehicle.setMaxSpeedLat(vid, reach / step)
+            conn.vehicle.changeSublane(vid, lateral - offset)
+        else:
+            conn.vehicle.changeSublane(vid, d)  # 0.0 at standstill cancels a pending move
     return pid

@@ -1,9 +1,10 @@
 """The planner's grid built from a scenario: one source of truth for the road geometry.
 
-Lane width, vehicle sizes and the speed cap come from the scenario's network and route
-files; everything else (cell, window, dt, rewards, lateral unit and speed) from ``base``.
-On the 3.5 m paper road the result equals ``GridConfig()``, so its cached Q tables and
-results stay comparable; another road gets its own tables.
+Lane width, vehicle sizes, the speed cap and the ego's speed steps come from the
+scenario's network and route files; everything else (cell, window, dt, rewards, lateral
+unit and speed) from ``base``. On the 3.5 m paper road the result equals ``GridConfig()``,
+so its cached Q tables and results stay comparable; another road (or ego) gets its own
+tables.
 """
 
 from __future__ import annotations
@@ -15,6 +16,12 @@ from planner.grid import GridConfig
 from qlk_cosim.sim.scenario import Scenario, ScenarioError
 
 
+def _speed_step(base: int, rate: float, dt: float, v_max: int) -> int:
+    """``base`` m/s per decision, lowered to what ``rate`` m/s^2 reaches in ``dt`` s
+    (rounded down) and to ``v_max``; at least 1."""
+    return max(1, min(base, math.floor(rate * dt + 1e-9), v_max))
+
+
 def grid_config_for(scenario: Scenario, base: GridConfig | None = None) -> GridConfig:
     """``base`` with the scenario's geometry.
 
@@ -24,7 +31,10 @@ def grid_config_for(scenario: Scenario, base: GridConfig | None = None) -> GridC
     - ``car_length``: the longest of the ego and the humans (m; the grid has one car
       length, the longest keeps its overlap test conservative);
     - ``v_max``: base.v_max, lowered to the speed limit and the ego's maxSpeed (whole
-      m/s, rounded down); ``v_des`` is capped at it.
+      m/s, rounded down); ``v_des`` is capped at it;
+    - ``ego_accel_step`` / ``ego_brake_step``: base's, lowered to what the ego vType's
+      accel / decel reach in one decision period (whole m/s, rounded down, at least 1,
+      at most v_max), so the grid's ego is no more capable than the car.
 
     Raises ScenarioError naming the network or route file if the grid cannot hold it.
     """
@@ -49,4 +59,6 @@ def grid_config_for(scenario: Scenario, base: GridConfig | None = None) -> GridC
         car_length=length,
         v_max=v_max,
         v_des=min(base.v_des, v_max),
+        ego_accel_step=_speed_step(base.ego_accel_step, scenario.ego_accel, base.dt, v_max),
+        ego_brake_step=_speed_step(base.ego_brake_step, scenario.ego_decel, base.dt, v_max),
     )

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from planner.decision import Decision, DecisionInfo
-from planner.grid import EgoAction, GridConfig, GridState
+from planner.grid import EgoAction, GridConfig, GridState, speed_action
 
 __all__ = [
     "Decision",
@@ -71,12 +71,8 @@ def sumo_driven(planner: Planner) -> SumoDriven | None:
     return None
 
 
-def _speed_action(v: int, cruise: int) -> EgoAction:
-    if v < cruise:
-        return EgoAction.ACCEL
-    if v > cruise:
-        return EgoAction.DECEL
-    return EgoAction.KEEP
+#: The default grid's speed steps, for scripted planners made without a grid.
+EGO_DV_UNIT: tuple[int, ...] = GridConfig().ego_dv
 
 
 @dataclass
@@ -84,12 +80,13 @@ class KeepLanePlanner:
     """Drives straight at ``cruise`` m/s and never changes lane."""
 
     cruise: int = 5
+    dv: tuple[int, ...] = EGO_DV_UNIT  # the grid's GridConfig.ego_dv (m/s per step)
 
     def reset(self) -> None:
         pass
 
     def act(self, state: GridState) -> Decision:
-        return Decision(_speed_action(state.ego_v, self.cruise))
+        return Decision(speed_action(state.ego_v, self.cruise, self.dv))
 
 
 @dataclass
@@ -98,6 +95,7 @@ class AlwaysMergePlanner:
     sideways) and until it is committed, then holds ``cruise`` m/s."""
 
     cruise: int = 5
+    dv: tuple[int, ...] = EGO_DV_UNIT  # the grid's GridConfig.ego_dv (m/s per step)
 
     def reset(self) -> None:
         pass
@@ -105,7 +103,7 @@ class AlwaysMergePlanner:
     def act(self, state: GridState) -> Decision:
         if state.ego_lat <= 1 and state.ego_v > 0:  # not past the nudge yet
             return Decision(EgoAction.LANE_CHANGE)
-        return Decision(_speed_action(state.ego_v, self.cruise))
+        return Decision(speed_action(state.ego_v, self.cruise, self.dv))
 
 
 @dataclass
@@ -118,6 +116,7 @@ class GapMergePlanner:
     """
 
     cruise: int = 5
+    dv: tuple[int, ...] = EGO_DV_UNIT  # the grid's GridConfig.ego_dv (m/s per step)
     rear_gap: int = 10
     front_gap: int = 8
     brake_distance: int = 25
@@ -134,7 +133,7 @@ class GapMergePlanner:
             return Decision(EgoAction.LANE_CHANGE)
         if blocked and state.obstacle_d <= self.brake_distance and state.ego_v > 1:
             return Decision(EgoAction.DECEL)
-        return Decision(_speed_action(state.ego_v, self.cruise))
+        return Decision(speed_action(state.ego_v, self.cruise, self.dv))
 
 
 #: SUMO's default speed mode (all safety checks on).
@@ -237,6 +236,7 @@ def _nnmpc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
 
 def _scripted(cls: type) -> Callable[..., Planner]:
     def factory(seed: int, grid: GridConfig, **kw: Any) -> Planner:
+        kw.setdefault("dv", grid.ego_dv)
         return cls(**kw)
 
     return factory

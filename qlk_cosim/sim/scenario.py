@@ -47,6 +47,18 @@ VCLASS_DEFAULTS: dict[str, tuple[float, float, float]] = {
     "truck": (7.1, 2.4, 36.11),
     "bus": (12.0, 2.5, 27.78),
 }
+#: SUMO's default vType accel and decel (m/s^2) per vClass (the same page).
+VCLASS_DYNAMICS: dict[str, tuple[float, float]] = {
+    "passenger": (2.6, 4.5),
+    "private": (2.6, 4.5),
+    "taxi": (2.6, 4.5),
+    "bicycle": (1.2, 3.0),
+    "moped": (1.1, 7.0),
+    "motorcycle": (6.0, 10.0),
+    "delivery": (2.6, 4.5),
+    "truck": (1.3, 4.0),
+    "bus": (1.2, 4.0),
+}
 #: Lane width (m) and speed (m/s) SUMO uses when the network does not give them.
 SUMO_DEFAULT_LANE_WIDTH = 3.2
 SUMO_DEFAULT_LANE_SPEED = 13.89
@@ -95,7 +107,8 @@ class Scenario:
     """A validated scenario (paths absolute; lengths m, speeds m/s).
 
     ``lane_width`` is the width of both lanes; ``speed_limit`` the lower of the two lanes'
-    speeds; ``ego_max_speed`` the ego vType's maxSpeed.
+    speeds; ``ego_max_speed`` the ego vType's maxSpeed, ``ego_accel`` / ``ego_decel`` its
+    accel and decel (m/s^2).
     """
 
     name: str
@@ -111,6 +124,8 @@ class Scenario:
     obstacles: tuple[ObstacleSpec, ...]
     lane_width: float
     speed_limit: float
+    ego_accel: float = 2.6
+    ego_decel: float = 4.5
     ego_lane: int = 0
     target_lane: int = 1
 
@@ -240,6 +255,20 @@ def _size(path: Path, tid: str, vt: ET.Element) -> tuple[float, float, float]:
     return values[0], values[1], values[2]
 
 
+def _dynamics(path: Path, tid: str, vt: ET.Element) -> tuple[float, float]:
+    """accel and decel (m/s^2) of a vType, SUMO's vClass defaults (passenger's for an
+    unknown class) if unset."""
+    default = VCLASS_DYNAMICS.get(vt.get("vClass", "passenger"), VCLASS_DYNAMICS["passenger"])
+    where = f"{path.name}: vType {tid}"
+    values = []
+    for i, key in enumerate(("accel", "decel")):
+        v = _float(vt.get(key), default[i], f"{where} {key}")
+        if v <= 0:
+            raise ScenarioError(f"{where}: {key}: must be > 0, got {v:g}")
+        values.append(v)
+    return values[0], values[1]
+
+
 def _ego_lane(path: Path, vid: str, veh: ET.Element) -> int:
     """The ego's start lane: must be lane 0 (the target lane, 1, is to its left)."""
     lane = veh.get("departLane", "0")
@@ -359,6 +388,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
     rou = ", ".join(p.name for p in route_files)
 
     egos: list[tuple[str, tuple[float, float, float]]] = []
+    ego_dynamics = VCLASS_DYNAMICS["passenger"]
     humans: list[HumanSpec] = []
     obstacles: list[ObstacleSpec] = []
     for path, r in roots:
@@ -386,6 +416,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
             if role == "ego":
                 _ego_lane(path, vid, veh)
                 egos.append((vid, size))
+                ego_dynamics = _dynamics(tpath, tid, vt)
             elif role == "obstacle":
                 obstacles.append(ObstacleSpec(vid, size[0], size[1]))
             else:
@@ -409,6 +440,8 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
         ego_length=ego_length,
         ego_width=ego_width,
         ego_max_speed=ego_max_speed,
+        ego_accel=ego_dynamics[0],
+        ego_decel=ego_dynamics[1],
         humans=tuple(humans),
         obstacles=tuple(obstacles),
         lane_width=road.lane_width,

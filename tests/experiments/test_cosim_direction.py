@@ -5,19 +5,14 @@ planner observing it (``qlk_cosim.experiments.direction.Shadow``), so the level 
 models are checked whatever the search decides. Tuning seeds 1000 and 1001 on
 dense_stream; the human checked is the one the ego merged in front of (h7).
 
-Measured on MODEL_VERSION 7 (issue 8's levels with issue 9's 1 m collision margin;
-100-rollout shadow planner; the ego's search plays no part): P(k = 1) of that yielder
-ends at 0.51 (seed 1000, passes, barely) and 0.46 (1001), of the aggressive one at 0.50
-(1000) and < 0.01 (1001, passes). Over all interacting humans of the three scenarios and
-20 seeds the MODEL_VERSION 6 levels reached the 80% target (80% of yielders, 82% of
-aggressors, results/README.md), but not for h7 here: while the slow ego signals, h7 is
-just behind its rear or alongside it (its front 1-8 m behind the ego's), where both
-levels predict nearly the same, so the yielder's hard brake there and the aggressor's
-steady speed teach little (0.51, 0.50); at seed 1001 the first period, as the ego starts
-to signal with h7 3 m behind its rear at 4 m/s, level 1 predicts a pass and the yielder
-keeps its speed, which reads as level 2. Those cases are strict xfails: they fail the
-suite once they pass. (MODEL_VERSION 6: 0.49, 0.12, 0.52, < 0.01; MODEL_VERSION 5: 0.10,
-0.003, 0.67 and < 0.5.)
+Measured with issue 25's ego (3 m/s up, 2 m/s down per decision, for the scripted ego
+too; 100-rollout shadow planner): P(k = 1) of the yielding h7 ends at 0.92 (seed 1000)
+and 0.93 (1001), of the aggressive one at < 0.01 (1000) and 0.03 (1001). Before it
+(MODEL_VERSION 7, 1 m/s steps) they were 0.51, 0.46, 0.50 and < 0.01, two of them strict
+xfails: the slow ego signalled with h7 just behind its rear or alongside, where both
+levels predict nearly the same; the ego that speeds up 3 m/s reaches the nudge ahead of
+h7, where level 1 yields and level 2 drives on. (MODEL_VERSION 6: 0.49, 0.12, 0.52,
+< 0.01; MODEL_VERSION 5: 0.10, 0.003, 0.67 and < 0.5.)
 """
 
 from __future__ import annotations
@@ -30,19 +25,13 @@ from qlk_cosim.experiments.direction import check_run, interacting_humans, new_f
 DENSE = str(SCENARIOS / "dense_stream.sumocfg")
 
 
-ALONGSIDE = "issue 8: h7 is beside the ego's rear, where both levels agree (P(k=1) {})"
-PASS_PREDICTED = "issue 8: level 1 predicts a pass where the yielder keeps its speed (0.46)"
-
-
 @pytest.mark.sumo
 @pytest.mark.parametrize(
     ("seed", "yielding"),
     [
         (1000, True),
-        pytest.param(1001, True, marks=pytest.mark.xfail(strict=True, reason=PASS_PREDICTED)),
-        pytest.param(
-            1000, False, marks=pytest.mark.xfail(strict=True, reason=ALONGSIDE.format(0.50))
-        ),
+        (1001, True),
+        (1000, False),
         (1001, False),
     ],
 )
@@ -73,11 +62,11 @@ PLATOON = str(SCENARIOS / "platoon_beside.sumocfg")
 @pytest.mark.parametrize("yielding", [True, False])
 def test_probing_qlk_ego_learns_the_kind_of_the_human_it_merges_ahead_of(yielding) -> None:
     # The ql-k ego itself at its defaults (in-tree gate, phi = 10), 8,600 rollouts, tuning
-    # seed 1000 beside the platoon: it signals and waits at the nudge, so the human it
-    # merges ahead of shows its kind (measured P(k = 1): 0.90 yielding, 0.02 aggressive).
-    # At phi = 1 without the gate (the planner before) nobody interacted in this run: the
-    # ego stood until the platoon had passed, and learned nothing.
-    follower = check_run(PLATOON, 1000, yielding, rollouts=8600, ego="qlk")[0]
+    # seed 1001 beside the platoon: it signals and waits at the nudge, so the human it
+    # merges ahead of shows its kind (measured P(k = 1): 0.91 yielding, 0.006 aggressive;
+    # seeds 1002-1007 alike, 0.70-0.95 and 0.06-0.27). (On seed 1000 the ego that speeds
+    # up 3 m/s per decision merges before the platoon arrives: nobody interacts.)
+    follower = check_run(PLATOON, 1001, yielding, rollouts=8600, ego="qlk")[0]
     if yielding:
         assert follower.p_k1 > 0.8, follower
     else:

@@ -12,10 +12,11 @@ from planner.budget import Budget
 from planner.grid import EgoAction, GridState, Human, step_named
 from planner.mcts import MctsConfig
 
-#: Ego nudged at 3 m/s, 14 m before the obstacle (it must go now or fail), a human 8 m
-#: behind at 4 m/s and one 6 m ahead at 3 m/s: the lane change is worth far more than
-#: anything else but collides with a few percent under the uniform belief.
-CONTESTED = GridState(3, 1, 14, (Human("a", -8, 4), Human("b", 6, 3)))
+#: Ego nudged at 4 m/s, 14 m before the obstacle (at 2 m/s of braking per step it cannot
+#: wait there), a human 8 m behind at 4 m/s and one 7 m ahead at 3 m/s: the lane change is
+#: worth far more than anything else but collides with a few percent under the uniform
+#: belief.
+CONTESTED = GridState(4, 1, 14, (Human("a", -8, 4), Human("b", 7, 3)))
 
 
 def _act(tables, state: GridState, delta: float | None, rollouts: int = 8600, seed: int = 0):
@@ -81,28 +82,36 @@ def test_a_lane_change_into_a_human_alongside_is_certain_to_collide(tables) -> N
 
 
 def test_an_action_is_at_least_as_risky_as_its_next_step(tables) -> None:
-    # A committed crossing ego (offset 2 m) at 3 m/s, a human 7 m behind at 3 m/s: after
-    # DECEL the step collides exactly when the human accelerates (front bumpers 7 -> 5 m
-    # apart, below the car length plus the 1 m margin). Whatever comes later, an action's
-    # risk is at least the model probability that its own next step collides.
-    state = GridState(3, 4, 60, (Human("a", -7, 3),))
-    d = _act(tables, state, 0.01, rollouts=6000)
-    p = QlkPlanner(PlannerConfig(budget=Budget(rollouts=10)), tables=tables)
-    rows = p.policies.rows(p.tables.space.index(4, 3, -7, 3, 60))
-    probs = bl.mixture(bl.uniform(len(rows)), rows)
-    cfg = p.config.grid
-    nexts = {}
-    for a in EgoAction:
-        nexts[a] = sum(
-            float(probs[h])
-            for h in range(3)
-            if step_named(cfg, 0, 3, 4, 60, (-7,), (3,), (1,), a, (h,)).collision
+    # A committed crossing ego (offset 2 m), a human 6-8 m behind at 3 m/s: slowing down
+    # lets the human close in within one step in some of its actions (front bumpers closer
+    # than the car length plus the 1 m margin). Whatever comes later, an action's risk is
+    # at least the model probability that its own next step collides, once the search has
+    # expanded every opponent action after it (the estimate is normalised over the
+    # expanded children, so an action tried a few times may have missed one).
+    bites = 0.0
+    for ego_v, behind in [(3, -7), (3, -8), (4, -7), (2, -6)]:
+        state = GridState(ego_v, 4, 60, (Human("a", behind, 3),))
+        cfg = PlannerConfig(
+            mcts=MctsConfig(delta=0.01, engine="python"), budget=Budget(rollouts=6000)
         )
-    assert 0.0 < nexts[EgoAction.DECEL] < 1.0
-    assert math.isclose(nexts[EgoAction.DECEL], float(probs[0]))
-    for a in EgoAction:
-        assert d.info.risks[a] >= nexts[a] - 1e-9
-    assert d.info.risks[d.action] <= 0.01
+        planner = QlkPlanner(cfg, seed=0, tables=tables)
+        d = planner.act(state)
+        root = planner.tree._root
+        rows = planner.policies.rows(planner.tables.space.index(4, ego_v, behind, 3, 60))
+        probs = bl.mixture(bl.uniform(len(rows)), rows)
+        grid = planner.config.grid
+        for a in EgoAction:
+            if len({oa for (ca, oa) in root.children if ca == a}) < 3:
+                continue
+            step_p = sum(
+                float(probs[h])
+                for h in range(3)
+                if step_named(grid, 0, ego_v, 4, 60, (behind,), (3,), (1,), a, (h,)).collision
+            )
+            assert d.info.risks[a] >= step_p - 1e-9, (state, a, d.info.risks, step_p)
+            bites = max(bites, step_p)
+        assert d.info.risks[d.action] <= 0.01
+    assert bites > 0.0  # some checked action's next step collides with positive probability
 
 
 def test_the_risk_pass_is_deterministic(tables) -> None:

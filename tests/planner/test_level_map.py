@@ -25,11 +25,11 @@ def test_levels_disagree_in_the_merge_band(tables) -> None:
 
 
 def test_level1_makes_room_and_level2_drives_on_behind_a_signalling_ego(tables) -> None:
-    # The ego nudges at 2 m/s; the human 12 m behind at 4 m/s (outside the old 1 s headway).
+    # The ego nudges at 2 m/s; the human 10 m behind at 4 m/s (outside the old 1 s headway).
     # Level 2 drives on: it keeps its speed or speeds up, it does not brake.
     nudge = tables.cfg.nudge_units
-    p1 = _pi(tables, 1, nudge, 2, -12, 4)
-    p2 = _pi(tables, 2, nudge, 2, -12, 4)
+    p1 = _pi(tables, 1, nudge, 2, -10, 4)
+    p2 = _pi(tables, 2, nudge, 2, -10, 4)
     assert p1[HumanAction.DECEL] > 0.7
     assert p2[HumanAction.DECEL] < 0.1
 
@@ -38,9 +38,10 @@ def test_total_variation_is_near_zero_far_ahead_and_bounded_everywhere(tables) -
     tv = tv_all(tables)
     assert tv.min() >= 0.0 and tv.max() <= 1.0 + 1e-9
     c = tables.space.components()
-    # A human 15-20 m ahead of an ego in its own lane that is not closing on it.
+    # A human 15-20 m ahead of an ego in its own lane that is not closing on it: the
+    # levels agree (an ego that speeds up 3 m/s in a step can close on it in a few states).
     ahead = ~c["absent"] & (c["rel"] >= 15) & (c["lat"] == 0) & (c["ve"] <= c["hv"])
-    assert np.all(tv[ahead] < 0.05)
+    assert np.mean(tv[ahead] < 0.05) > 0.995 and tv[ahead].mean() < 0.005
     assert not np.any(merge_band_mask(tables) & ahead)
 
 
@@ -52,8 +53,9 @@ def test_levels_command_prints_the_summary_and_writes_the_map(
     out = tmp_path / "levels.png"
     assert main(["levels", "--out", str(out), "--cache-dir", str(qtable_cache)]) == 0
     text = capsys.readouterr().out
-    # 0.146 (v5), 0.133 (v5 + 1 m collision margin), 0.124 (issue 8 levels, no margin), 0.110 (both)
-    assert "merge band (36000 states): mean TV 0.110" in text
+    # 0.146 (v5), 0.133 (v5 + 1 m collision margin), 0.124 (issue 8 levels, no margin), 0.110
+    # (both), 0.108 (issue 25: the ego speeds up 3 m/s and brakes 2 m/s per step)
+    assert "merge band (36000 states): mean TV 0.108" in text
     assert out.stat().st_size > 10_000
     assert main(["levels", "--out", str(tmp_path / "x.png"), "--lam", "0"]) == 2
     assert "--lam must be > 0" in capsys.readouterr().err

@@ -68,11 +68,11 @@ def test_level0_human_that_cannot_stop_before_a_crossing_ego_collides_whatever_i
 
 
 def test_level1_human_brakes_for_an_ego_cutting_in_ahead_of_it(tables) -> None:
-    # The ego is crossing (committed) at 3 m/s, the human 7 m behind at 4 m/s: a level-1
+    # The ego is crossing (committed) at 2 m/s, the human 7 m behind at 4 m/s: a level-1
     # human best-responds to the level-0 ego that will not wait for it, so DECEL is best.
-    q = tables.human[1][tables.space.index(5, 3, -7, 4, 30)]
+    q = tables.human[1][tables.space.index(5, 2, -7, 4, 30)]
     assert q[HumanAction.DECEL] > q[HumanAction.KEEP] > q[HumanAction.ACCEL]
-    assert q[HumanAction.DECEL] - q[HumanAction.KEEP] > 1.0
+    assert q[HumanAction.DECEL] - q[HumanAction.KEEP] > 1.0  # -4.72 against -8.27
     assert q.max() > tables.cfg.human_collision_reward
 
 

@@ -235,7 +235,7 @@ def test_steps_to_merge_counts_speeding_up_before_moving_sideways() -> None:
     from planner.grid import GridConfig
 
     table = GridConfig().steps_to_merge
-    assert table[0][0] == 6  # from rest: speed first, then across
+    assert table[0][0] == 3  # from rest: 3 m/s first, then across in two steps
     assert table[0][4] == 2 and table[1][7] == 1  # 1.5 m/step at 4 m/s; 2.5 m at 7 m/s
     assert all(table[lat][v] == 0 for lat in (6, 7) for v in range(9))  # merged
     assert all(a >= b for row in table for a, b in zip(row, row[1:], strict=False))

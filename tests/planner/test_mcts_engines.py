@@ -127,7 +127,7 @@ def test_engines_agree_over_episodes_with_root_reuse(tables, monkeypatch) -> Non
     monkeypatch.setattr(CompiledMCTS, "room_rollouts", 8)
     monkeypatch.setattr(CompiledMCTS, "n_blocks", 7)
     reused = 0
-    for seed in range(3):
+    for seed in range(5):
         runs = []
         for engine in ("python", "compiled"):
             cfg = PlannerConfig(mcts=MctsConfig(engine=engine), budget=Budget(rollouts=700))

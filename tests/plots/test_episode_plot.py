@@ -200,7 +200,7 @@ def test_first_per_cell_takes_the_first_n_seeds_of_each_scenario_planner_budget(
 def test_sweep_plots_first_n_of_each_cell_and_every_failure_with_rows_unchanged(
     tmp_path,
 ) -> None:
-    body = f"scenarios: [{ONE}]\nplanners: [scripted, keep-lane]\nseeds: [0, 1, 2]\nworkers: 2\n"
+    body = f"scenarios: [{ONE}]\nplanners: [scripted, keep-lane]\nseeds: [0, 2, 3]\nworkers: 2\n"
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(f"out: {tmp_path / 'with'}\nplots: 1\n" + body)
     assert main(["sweep", str(cfg), "--no-progress"]) == 0
@@ -212,7 +212,7 @@ def test_sweep_plots_first_n_of_each_cell_and_every_failure_with_rows_unchanged(
     plots = tmp_path / "with" / "plots"
     assert {p.stem for p in plots.glob("*.png")} == first | failed
     assert {p.stem for p in plots.glob("*.csv")} == first | failed
-    assert len(first | failed) == 4  # scripted seeds 1 and 2 get none
+    assert len(first | failed) == 4  # scripted seeds 2 and 3 get none
     for p in plots.glob("*.png"):
         _assert_png(p)
     one = next(iter(failed))

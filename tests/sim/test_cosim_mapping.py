@@ -144,3 +144,31 @@ def test_the_ego_position_does_not_jump_when_it_changes_lane_in_the_bend(tmp_pat
     assert {o.lane for o in seen} == {0, 1}
     for a, b in zip(seen, seen[1:], strict=False):
         assert b.s - a.s == pytest.approx(0.05 * (a.speed + b.speed), abs=0.03)
+
+
+@pytest.mark.sumo
+@pytest.mark.parametrize("hold", [0, 5])
+def test_a_lane_change_crosses_at_the_heading_limited_lateral_speed(tmp_path, hold: int) -> None:
+    """At 6 m/s the heading limit allows 6 tan(0.35) = 2.19 m/s sideways: from the nudge
+    (0.5 m) the ego reaches the target-lane centre (3.5 m) in under 1.6 s, also when the
+    lane change was held at the nudge first (``hold`` steps, as after a safety abort).
+    Asked for one step's reach at a time SUMO's sublane model settled at 0.17 m/s."""
+    sc = load_scenario(copy_scenario(tmp_path, "one_vehicle", drop="h[0-9]"))
+    with open_session(sc.sumocfg, 0) as s:
+        conn = s.conn
+        insert_all(conn, sc)
+        control.take_over(conn, "ego")
+        limits = control.read_limits(conn, "ego", grid_config_for(sc).heading_max)
+        gains, pid = control.PidGains(), control.PidState()
+        conn.vehicle.setSpeed("ego", 6.0)
+        for _ in range(30):
+            conn.simulationStep()
+        conn.vehicle.setSpeed("ego", -1)
+        plan = [0.5] * 15 + [sc.lane_width] * 3 + [0.5] * hold + [sc.lane_width] * 16
+        lat = []
+        for lateral in plan:
+            targets = control.Targets(speed=6.0, lateral=lateral)
+            pid = control.apply(conn, "ego", targets, pid, gains, limits, sc.lane_width, 0.1)
+            conn.simulationStep()
+            lat.append(control.lateral_offset(conn, "ego", sc.lane_width))
+    assert lat[-1] > sc.lane_width - 0.1, lat

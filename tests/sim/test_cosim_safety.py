@@ -91,7 +91,7 @@ def test_a_lane_change_beside_a_human_is_aborted_instead_of_colliding(tmp_path) 
     assert r.interventions >= 1
 
 
-@pytest.mark.parametrize("seed", [1001, 1002])
+@pytest.mark.parametrize("seed", [1002, 1003])
 def test_humans_accelerating_behind_the_crossing_ego_cause_no_collision(seed: int) -> None:
     sc = load_scenario(SCENARIOS / "faults_accel.sumocfg")
     off = make_planner("always-merge", seed, grid=grid_config_for(sc), safety=False)

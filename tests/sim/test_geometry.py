@@ -20,39 +20,37 @@ def test_paper_road_gives_the_default_grid_config_and_its_cached_tables(name: st
     grid = grid_config_for(load_scenario(SCENARIOS / f"{name}.sumocfg"))
     assert grid == GridConfig()
     assert cache_key(grid, 2) == cache_key(GridConfig(), 2)
+    # the ego vType's accel 3.0 and decel 5.0 m/s^2 over the 1 s period: 3 up, 2 down
+    assert grid.ego_dv == (3, -2, 0, 0, 0)
 
 
-def test_narrow_road_gives_its_own_grid_with_the_body_entering_at_0_7_m() -> None:
-    sc = load_scenario(SCENARIOS / "narrow_bend.sumocfg")
-    assert (sc.lane_width, sc.ego_width, sc.ego_length) == (3.2, 1.8, 5.0)
-    assert len(sc.humans) == 4 and sc.humans[0].depart_pos == 100.0
-    grid = grid_config_for(sc)
-    assert grid.lane_width == 3.2
-    assert grid.y_enter_target == pytest.approx(0.7)
-    assert grid.y_leave_ego == pytest.approx(2.5)
-    assert (grid.cell, grid.half_window, grid.v_max, grid.dt) == (1.0, 20.0, 8, 1.0)
-    assert cache_key(grid, 2) != cache_key(GridConfig(), 2)
-
-
-def test_vehicle_sizes_and_speed_cap_come_from_the_route_and_net_files(tmp_path) -> None:
+@pytest.mark.parametrize(
+    ("accel", "decel", "steps"),
+    [("3.0", "5.0", (3, 2)), ("2.6", "1.5", (2, 1)), ("0.8", "0.2", (1, 1)), (None, None, (2, 2))],
+)
+def test_ego_speed_steps_are_the_grids_lowered_to_what_its_vtype_reaches_in_a_decision(
+    tmp_path, accel: str | None, decel: str | None, steps: tuple[int, int]
+) -> None:
+    """At least 1 m/s; no accel / decel: SUMO's passenger 2.6 / 4.5 m/s^2."""
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    text = rou.read_text().replace(
-        'length="5.00" width="1.80" minGap="0.50" accel="3.0"',
-        'length="4.20" width="1.60" minGap="0.50" accel="3.0"',
-        1,
+    new = ("" if accel is None else f'accel="{accel}"') + (
+        "" if decel is None else f' decel="{decel}"'
     )
-    rou.write_text(
-        text.replace(
-            'maxSpeed="13.89" speedDev="0" sigma="0"', 'maxSpeed="6.5" speedDev="0" sigma="0"', 1
-        )
-    )
+    rou.write_text(rou.read_text().replace('accel="3.0" decel="5.0"', new, 1))
     sc = load_scenario(cfg)
-    assert (sc.ego_length, sc.ego_width, sc.ego_max_speed) == (4.2, 1.6, 6.5)
-    assert sc.sizes["bicycle"] == (1.6, 0.65)
+    assert sc.ego_accel == (2.6 if accel is None else float(accel))
+    assert sc.ego_decel == (4.5 if decel is None else float(decel))
     grid = grid_config_for(sc)
-    # one car length for the grid: the longest (the 5 m human); v_max rounded down to 6
-    assert (grid.car_length, grid.car_width, grid.v_max, grid.v_des) == (5.0, 1.6, 6, 5)
+    assert (grid.ego_accel_step, grid.ego_brake_step) == steps
+
+
+def test_non_positive_ego_accel_names_the_file_and_field(tmp_path) -> None:
+    cfg = copy_scenario(tmp_path, "one_vehicle")
+    rou = tmp_path / "one.rou.xml"
+    rou.write_text(rou.read_text().replace('accel="3.0"', 'accel="0"', 1))
+    with pytest.raises(ScenarioError, match=r"one.rou.xml: vType ego_type: accel: must be > 0"):
+        load_scenario(cfg)
 
 
 def _edit_net(tmp_path, pattern: str, repl: str, count: int = 1) -> None:

@@ -9,7 +9,7 @@ likelihood of its measured speed change;
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -55,6 +55,13 @@ class PlannerConfig:
     # information bonus rewards only what the real beliefs will learn; False: every
     # simulated step updates them (the planner before this option).
     gate_in_tree: bool = True
+    # Decisions in a row that the ego may signal or cross (offset at or past the nudge,
+    # not merged) with the information bonus; from the next one on it searches without
+    # it (phi = 0) until it is back in its lane (issue 25). A human that does not react
+    # to the signal never gives the information the bonus pays for, and the ego waited
+    # at the nudge for it up to 30 s (Table II, one_vehicle seed 25). 3 chosen on seeds
+    # 1000-1019 among 2, 3, 4 (results/README.md); None: always (the paper's planner).
+    probe_patience: int | None = 3
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -63,6 +70,14 @@ class PlannerConfig:
             raise ValueError(
                 f"PlannerConfig: invalid field(s) observe_until (got {self.observe_until!r}, "
                 f"want one of {', '.join(OBSERVE_UNTIL)})"
+            )
+        patience = self.probe_patience
+        if patience is not None and (
+            isinstance(patience, bool) or not isinstance(patience, int) or patience < 0
+        ):
+            raise ValueError(
+                f"PlannerConfig: invalid field(s) probe_patience (got {patience!r}, "
+                "want None or a whole number of decisions >= 0)"
             )
 
     @property
@@ -125,7 +140,24 @@ class QlkPlanner:
         self.rng = np.random.default_rng(self.seed)
         cfg = self.config
         gate = cfg.gate if cfg.gate_in_tree else None
-        self.tree = make_tree(cfg.grid, self.policies, cfg.mcts, self.rng, gate)
+        self._probing_tree = make_tree(cfg.grid, self.policies, cfg.mcts, self.rng, gate)
+        self._patient = cfg.probe_patience is not None and cfg.mcts.phi > 0
+        # Its own random stream (the compiled engine draws its uniforms in blocks, so two
+        # trees on one stream would not draw as the reference engine does).
+        self._plain_tree = (
+            make_tree(
+                cfg.grid,
+                self.policies,
+                replace(cfg.mcts, phi=0.0),
+                np.random.default_rng([self.seed, 2]),
+                gate,
+            )
+            if self._patient
+            else self._probing_tree
+        )
+        #: The tree of the last search (the one a real step advances).
+        self.tree = self._probing_tree
+        self._at_nudge = 0  # decisions in a row with the ego signalling or crossing
         self.beliefs: dict[str, bl.Belief] = {}
         self._prev: GridState | None = None
         self._prev_action: EgoAction | None = None
@@ -174,6 +206,21 @@ class QlkPlanner:
             self._prev = state
             self._prev_action = None
 
+    def _choose_tree(self, state: GridState) -> None:
+        """The probing tree, or after ``probe_patience`` decisions at the nudge the one
+        without the information bonus; a switch starts the new tree from a fresh root."""
+        grid = self.config.grid
+        nudged = grid.nudge_units <= state.ego_lat < grid.merge_units
+        self._at_nudge = self._at_nudge + 1 if nudged else 0
+        if not self._patient:
+            return
+        patience = self.config.probe_patience
+        assert patience is not None
+        tree = self._plain_tree if self._at_nudge > patience else self._probing_tree
+        if tree is not self.tree:
+            tree.reset()
+            self.tree = tree
+
     def act(self, state: GridState) -> Decision:
         """Choose the ego action for ``state`` (see the module docstring)."""
         observed: dict[str, int] = {}
@@ -182,6 +229,7 @@ class QlkPlanner:
             if self._prev_action is not None:
                 opp_acts = tuple(observed.get(v, -1) for v in self._prev_opponents)
                 self.tree.advance(self._prev_action, opp_acts)
+        self._choose_tree(state)
         n_theta = len(self.policies.thetas)
         for h in state.humans:
             if h.lane == 1 and h.vid not in self.beliefs:

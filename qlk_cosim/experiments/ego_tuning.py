@@ -1,8 +1,9 @@
 """The ego's speed steps and the information-gain weight on tuning seeds (issue 25).
 
 Each variant sets the grid's ``ego_accel_step`` / ``ego_brake_step`` (m/s per decision;
-the scenario's grid lowers them to what its ego vType reaches, as in every run) and the
-ql-k planner's ``phi``; ``sumo-lc`` is SUMO's own model beside them. Every run is a normal
+the scenario's grid lowers them to what its ego vType reaches, as in every run), the
+ql-k planner's ``phi`` and its ``probe_patience`` (decisions at the nudge with the
+information bonus; None: always); ``sumo-lc`` is SUMO's own model beside them. Every run is a normal
 episode (qlk at the protocols' 86,000 rollouts, yielding on even seeds) whose row is
 appended to ``<out>/runs.csv`` as it finishes (a rerun skips the rows it has), and
 ``<out>/summary.md`` gives per scenario and variant the mean time to merge (s, merged
@@ -38,15 +39,17 @@ FIRST_TUNING_SEED = 1000
 
 
 class Variant(NamedTuple):
-    """Ego steps (m/s per decision), the information-gain weight, the planner."""
+    """Ego steps (m/s per decision), the information-gain weight, the probing patience
+    (decisions; ``PlannerConfig.probe_patience``), the planner."""
 
     accel: int
     brake: int
     phi: float = 10.0
+    patience: int | None = None
     planner: str = "qlk"
 
 
-#: The variants tried for issue 25 (the default grid is a3b2 with phi = 10).
+#: The variants tried for issue 25 (the defaults: a3b2 with phi = 10 and patience 3).
 VARIANTS: dict[str, Variant] = {
     "a1b1": Variant(1, 1),
     "a2b1": Variant(2, 1),
@@ -57,6 +60,10 @@ VARIANTS: dict[str, Variant] = {
     "a3b2-phi3": Variant(3, 2, 3.0),
     "a3b2-phi5": Variant(3, 2, 5.0),
     "a3b2-phi7": Variant(3, 2, 7.0),
+    "a3b2-p2": Variant(3, 2, patience=2),
+    "a3b2-p3": Variant(3, 2, patience=3),
+    "a3b2-p4": Variant(3, 2, patience=4),
+    "a3b2-phi0": Variant(3, 2, 0.0),
     "sumo-lc": Variant(3, 2, planner="sumo-lc"),
 }
 PHASES = ("t_standing", "t_in_lane", "t_at_nudge", "t_crossing", "t_after_abort")
@@ -76,6 +83,7 @@ def run_one(name: str, scenario: str, seed: int, rollouts: int) -> dict[str, Any
     kw: dict[str, Any] = {}
     if v.planner != "sumo-lc":
         kw = {"budget": Budget(rollouts=rollouts, equivalent_seconds=1.0), "phi": v.phi}
+        kw["probe_patience"] = v.patience
     planner = make_planner(v.planner, seed, grid=grid, **kw)
     result = run(sc, planner, v.planner, seed, EpisodeConfig(grid=base, yielding=seed % 2 == 0))
     return {"variant": name, **result.row()}

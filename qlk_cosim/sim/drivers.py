@@ -233,7 +233,9 @@ class QlkDriver:
         self.target = float(np.clip(self.target + HUMAN_DV[a], 0.0, self.v_max))
 
     def on_step(self, conn: Any, obs: Observation) -> None:
-        if self.target is not None:
+        """Track the target speed while the human is on the road (one that reached its
+        route's end is gone from SUMO, and a command to it would fail)."""
+        if self.target is not None and any(h.vid == self.vid for h in obs.humans):
             conn.vehicle.setSpeed(self.vid, self.target)
 
 

@@ -180,3 +180,20 @@ def _obs(ego_lat: float, ego_s: float, h_lat: float = 3.5, h_s: float = 90.0) ->
 )
 def test_lane_intrusion_gap_counts_only_an_ego_body_in_the_lane_ahead(ego_lat, ego_s, gap) -> None:
     assert lane_intrusion_gap(_obs(ego_lat, ego_s), "h0", 3.5, 1.8, 1.8) == gap
+
+
+@pytest.mark.sumo
+def test_qlk_driver_of_a_human_that_left_the_road_sends_no_command(tmp_path) -> None:
+    # h0 starts 10 m before the road's end and leaves it after a few seconds while the
+    # ego stands; the episode goes on (a belief run of Table I failed here with "Vehicle
+    # 'h0' is not known").
+    cfg_path = copy_scenario(tmp_path, "one_vehicle")
+    edit_file(tmp_path / "one.rou.xml", 'departPos="92.00"', 'departPos="410.00"')
+
+    def drivers(scenario, d):
+        return [QlkDriver("h0", lambda state: [1.0, 0.0, 0.0], v_max=8.0)]
+
+    cfg = EpisodeConfig(trace=True, max_time=8.0)
+    r = run(cfg_path, Scripted(EgoAction.KEEP, 0), "k", 0, cfg, make_drivers=drivers)
+    assert r.episode.outcome == "timeout" and r.episode.sim_time >= 7.9
+    assert "h0_x" in r.episode.trace[0] and r.episode.trace[-1].get("h0_x") in (None, "")

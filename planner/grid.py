@@ -71,8 +71,8 @@ class GridConfig:
     # is 1 m/s (the paper's model). The paper scenarios' ego vType reaches 3 m/s up and
     # 5 m/s down in a 1 s period; the scenario's grid (qlk_cosim.sim.geometry.
     # grid_config_for) lowers both to what its ego vType reaches. 2 m/s down, not 3 or 1:
-    # tuned on seeds 1000-1019 (results/README.md): 1 ran the ego into the obstacle's
-    # timeout zone in dense traffic, 3 made it hesitate at the nudge.
+    # tuned on seeds 1000-1019 (results/ego_tuning/): with 1 the ego timed out in 2-4 of
+    # 120 runs (long waits at the nudge), with 3 it hesitated at the nudge.
     ego_accel_step: int = 3
     ego_brake_step: int = 2
     # Heading limit (rad): lateral speed <= v * tan(heading_max); 0.35 rad ~ 20 deg, a

@@ -13,6 +13,7 @@ from planner.grid import (
     HumanAction,
     lane_intervals,
     lateral_rate,
+    speed_action,
     step_named,
 )
 from planner.pairspace import PairSpace, pair_step
@@ -189,3 +190,33 @@ def test_bumper_gap_inside_the_collision_margin_is_a_collision(rel) -> None:
 def test_bumper_gap_beyond_the_collision_margin_is_no_collision() -> None:
     out = step_named(GridConfig(collision_margin=1.5), 0, 0, 0, 100, (7,), (0,), (0,), KEEP, (K,))
     assert not out.collision  # 2 m bumper gap > 1.5 m
+
+
+@pytest.mark.parametrize(
+    ("v", "target", "dv", "want"),
+    [
+        (0, 5, (1, -1, 0, 0, 0), EgoAction.ACCEL),
+        (6, 5, (1, -1, 0, 0, 0), EgoAction.DECEL),
+        (5, 5, (1, -1, 0, 0, 0), EgoAction.KEEP),
+        (0, 5, (3, -2, 0, 0, 0), EgoAction.ACCEL),  # 3 is nearer 5 than 0
+        (3, 5, (3, -2, 0, 0, 0), EgoAction.ACCEL),  # 6 (off by 1) beats 3 (off by 2)
+        (6, 5, (3, -2, 0, 0, 0), EgoAction.KEEP),  # 4 and 6 are both 1 off: a tie keeps
+        (4, 5, (3, -2, 0, 0, 0), EgoAction.KEEP),  # 7 is farther than 4
+    ],
+)
+def test_speed_action_takes_the_speed_nearest_the_target_and_keeps_on_a_tie(
+    v: int, target: int, dv: tuple[int, ...], want: EgoAction
+) -> None:
+    assert speed_action(v, target, dv) == want
+
+
+def test_the_egos_speed_steps_are_its_accel_and_brake_steps() -> None:
+    cfg = GridConfig(ego_accel_step=3, ego_brake_step=2)
+    assert cfg.ego_dv == (3, -2, 0, 0, 0)
+    out = step_named(cfg, 0, 4, 0, 60, (), (), (), EgoAction.ACCEL, ())
+    assert out.ego_v == 7 and out.ego_x == 7
+    out = step_named(cfg, 0, 4, 0, 60, (), (), (), EgoAction.DECEL, ())
+    assert out.ego_v == 2
+    assert step_named(cfg, 0, 7, 0, 60, (), (), (), EgoAction.ACCEL, ()).ego_v == cfg.v_max
+    with pytest.raises(ValueError, match="ego_brake_step"):
+        GridConfig(ego_brake_step=0)

@@ -21,6 +21,15 @@ def test_a_collision_in_the_step_of_the_merge_is_a_collision() -> None:
     assert step_outcome(contact=False, is_merged=False, timed_out=False) is None
 
 
+def test_speed_targets_move_by_the_grids_speed_steps_within_0_and_v_max() -> None:
+    grid = grid_config_for(load_scenario(SCENARIOS / "one_vehicle.sumocfg"))  # +3 / -2
+    t = control.Targets(speed=2.0)
+    assert next_targets(t, EgoAction.ACCEL, 0, grid).speed == 5.0
+    assert next_targets(t, EgoAction.DECEL, 0, grid).speed == 0.0
+    assert next_targets(control.Targets(speed=7.0), EgoAction.ACCEL, 0, grid).speed == 8.0
+    assert next_targets(t, EgoAction.INDICATE, 0, grid).speed == 2.0
+
+
 @pytest.mark.sumo
 def test_after_a_lane_change_on_3_2_m_lanes_the_ego_settles_on_the_target_lane_centre(
     tmp_path,

@@ -60,6 +60,8 @@ VARIANTS: dict[str, Variant] = {
     "a3b2-phi3": Variant(3, 2, 3.0),
     "a3b2-phi5": Variant(3, 2, 5.0),
     "a3b2-phi7": Variant(3, 2, 7.0),
+    "a3b2-p0": Variant(3, 2, patience=0),
+    "a3b2-p1": Variant(3, 2, patience=1),
     "a3b2-p2": Variant(3, 2, patience=2),
     "a3b2-p3": Variant(3, 2, patience=3),
     "a3b2-p4": Variant(3, 2, patience=4),

@@ -141,7 +141,6 @@ class QlkPlanner:
         cfg = self.config
         gate = cfg.gate if cfg.gate_in_tree else None
         self._probing_tree = make_tree(cfg.grid, self.policies, cfg.mcts, self.rng, gate)
-        self._patient = cfg.probe_patience is not None and cfg.mcts.phi > 0
         # Its own random stream (the compiled engine draws its uniforms in blocks, so two
         # trees on one stream would not draw as the reference engine does).
         self._plain_tree = (
@@ -152,8 +151,8 @@ class QlkPlanner:
                 np.random.default_rng([self.seed, 2]),
                 gate,
             )
-            if self._patient
-            else self._probing_tree
+            if cfg.probe_patience is not None and cfg.mcts.phi > 0
+            else self._probing_tree  # one tree: the patience cannot change the search
         )
         #: The tree of the last search (the one a real step advances).
         self.tree = self._probing_tree
@@ -212,10 +211,9 @@ class QlkPlanner:
         grid = self.config.grid
         nudged = grid.nudge_units <= state.ego_lat < grid.merge_units
         self._at_nudge = self._at_nudge + 1 if nudged else 0
-        if not self._patient:
-            return
         patience = self.config.probe_patience
-        assert patience is not None
+        if self._plain_tree is self._probing_tree or patience is None:
+            return
         tree = self._plain_tree if self._at_nudge > patience else self._probing_tree
         if tree is not self.tree:
             tree.reset()

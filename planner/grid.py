@@ -136,7 +136,7 @@ class GridConfig:
         }
         check_fields("GridConfig", checks)
 
-    @property
+    @cached_property
     def ego_dv(self) -> tuple[int, int, int, int, int]:
         """Speed change (m/s per step) of each ego action index (EgoAction order)."""
         return (self.ego_accel_step, -self.ego_brake_step, 0, 0, 0)

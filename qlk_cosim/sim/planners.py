@@ -72,7 +72,7 @@ def sumo_driven(planner: Planner) -> SumoDriven | None:
 
 
 #: The default grid's speed steps, for scripted planners made without a grid.
-EGO_DV_UNIT: tuple[int, ...] = GridConfig().ego_dv
+DEFAULT_EGO_DV: tuple[int, ...] = GridConfig().ego_dv
 
 
 @dataclass
@@ -80,7 +80,7 @@ class KeepLanePlanner:
     """Drives straight at ``cruise`` m/s and never changes lane."""
 
     cruise: int = 5
-    dv: tuple[int, ...] = EGO_DV_UNIT  # the grid's GridConfig.ego_dv (m/s per step)
+    dv: tuple[int, ...] = DEFAULT_EGO_DV  # the grid's GridConfig.ego_dv (m/s per step)
 
     def reset(self) -> None:
         pass
@@ -95,7 +95,7 @@ class AlwaysMergePlanner:
     sideways) and until it is committed, then holds ``cruise`` m/s."""
 
     cruise: int = 5
-    dv: tuple[int, ...] = EGO_DV_UNIT  # the grid's GridConfig.ego_dv (m/s per step)
+    dv: tuple[int, ...] = DEFAULT_EGO_DV  # the grid's GridConfig.ego_dv (m/s per step)
 
     def reset(self) -> None:
         pass
@@ -116,7 +116,7 @@ class GapMergePlanner:
     """
 
     cruise: int = 5
-    dv: tuple[int, ...] = EGO_DV_UNIT  # the grid's GridConfig.ego_dv (m/s per step)
+    dv: tuple[int, ...] = DEFAULT_EGO_DV  # the grid's GridConfig.ego_dv (m/s per step)
     rear_gap: int = 10
     front_gap: int = 8
     brake_distance: int = 25

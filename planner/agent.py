@@ -9,6 +9,7 @@ likelihood of its measured speed change;
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -19,10 +20,13 @@ from planner.decision import Decision, DecisionInfo
 from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, target_lane_pairs
 from planner.levelk import QTables, load_or_build
-from planner.mcts import MctsConfig
+from planner.mcts import MctsConfig, SearchResult
 from planner.mcts_compiled import make_tree
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
+
+#: Values of ``PlannerConfig.gap_filter``.
+GAP_FILTERS = ("signal", "best", "off")
 
 
 @dataclass(frozen=True)
@@ -59,13 +63,28 @@ class PlannerConfig:
     # not merged) with the information bonus; from the next one on it searches without
     # it (phi = 0) until it is back in its lane (issue 25). A human that does not react
     # to the signal never gives the information the bonus pays for, and the ego waited
-    # at the nudge for it up to 30 s (Table II, one_vehicle seed 25). 3 chosen on seeds
-    # 1000-1019 among 2, 3, 4 (results/README.md); None: always (the paper's planner).
-    probe_patience: int | None = 3
+    # at the nudge for it up to 30 s (Table II, one_vehicle seed 25). 0 (the bonus only
+    # while the ego approaches the nudge) chosen on seeds 1000-1019 among 0..4, with
+    # the gap filter, and checked on Table I's tuning seeds (results/README.md); None:
+    # always (the paper's planner).
+    probe_patience: int | None = 0
+    # Root filter (issue 25, one notion of a safe gap): where the state says a lane change
+    # started now would be aborted at once (``GridState.gap_unsafe``, the co-simulation's
+    # safety-layer check), the root does not start it: "signal" takes INDICATE instead
+    # (what the layer's abort would have done: to the nudge at the same speed), "best"
+    # the best-valued other action; both keep the chance constraint (gap_filtered).
+    # "off": the search's choice as it is (the planner before it). "signal" chosen on
+    # seeds 1000-1019 (aborts 0; "best" as fast; results/README.md).
+    gap_filter: str = "signal"
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
             raise ValueError(f"PlannerConfig: invalid field(s) obs_sigma (got {self.obs_sigma})")
+        if self.gap_filter not in GAP_FILTERS:
+            raise ValueError(
+                f"PlannerConfig: invalid field(s) gap_filter (got {self.gap_filter!r}, "
+                f"want one of {', '.join(GAP_FILTERS)})"
+            )
         if self.observe_until not in OBSERVE_UNTIL:
             raise ValueError(
                 f"PlannerConfig: invalid field(s) observe_until (got {self.observe_until!r}, "
@@ -115,6 +134,40 @@ def could_influence(
     return ego_can_influence(grid, gate, prev.ego_lat, now.ego_lat) and (
         human_can_be_influenced(grid, gate, human.x, human.v, prev.ego_v)
     )
+
+
+def gap_filtered(
+    result: SearchResult,
+    state: GridState,
+    grid: GridConfig,
+    delta: float | None,
+    mode: str = "signal",
+) -> SearchResult:
+    """``result`` with another root action where it starts a lane change that the state
+    flags as unsafe (``state.gap_unsafe``, the ego not past the nudge). ``mode="signal"``:
+    INDICATE if it was tried and its estimated risk is at most ``delta`` (or there is no
+    constraint); otherwise, and with ``"best"``, the best-valued other tried action whose
+    risk is at most ``delta``, else the least risky one; INDICATE if no other was tried.
+    ``"off"``: ``result`` unchanged."""
+    if not (
+        mode != "off"
+        and state.gap_unsafe
+        and result.action == EgoAction.LANE_CHANGE
+        and state.ego_lat <= grid.nudge_units
+    ):
+        return result
+    values, risks = result.values, result.risks
+    tried = [
+        a for a in range(len(values)) if a != EgoAction.LANE_CHANGE and not math.isnan(values[a])
+    ]
+    feasible = [a for a in tried if delta is None or not risks[a] > delta]
+    if not tried or (mode == "signal" and EgoAction.INDICATE in feasible):
+        action = int(EgoAction.INDICATE)
+    elif feasible:
+        action = max(feasible, key=lambda a: values[a])
+    else:
+        action = min(tried, key=lambda a: (risks[a], -values[a]))
+    return replace(result, action=EgoAction(action))
 
 
 class QlkPlanner:
@@ -234,6 +287,8 @@ class QlkPlanner:
                 self.beliefs[h.vid] = bl.uniform(n_theta)
         opponents = select_opponents(state)
         result = self.tree.search(state, opponents, self.beliefs, self.config.budget)
+        cfg = self.config
+        result = gap_filtered(result, state, cfg.grid, cfg.mcts.delta, cfg.gap_filter)
         self._prev = state
         self._prev_action = result.action
         self._prev_opponents = opponents

@@ -261,12 +261,16 @@ class GridState:
 
     ego_lat: lateral offset from the ego-lane centre in lat_unit units (0..lane units).
     obstacle_d: distance (m) from the ego front bumper to the nearest ego-lane obstacle.
+    gap_unsafe: a lane change started now would be aborted at once: a target-lane vehicle
+    is inside the co-simulation safety layer's gap (set by the episode; the grid's own
+    feasibility is ``collision_margin``'s, see ``QlkPlanner``'s root filter).
     """
 
     ego_v: int
     ego_lat: int
     obstacle_d: int
     humans: tuple[Human, ...] = field(default_factory=tuple)
+    gap_unsafe: bool = False
 
     def human(self, vid: str) -> Human | None:
         for h in self.humans:

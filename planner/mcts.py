@@ -53,6 +53,8 @@ _N_EGO = len(EGO_ACTIONS)
 
 #: Values of ``MctsConfig.engine``.
 ENGINES = ("compiled", "python")
+#: Values of ``MctsConfig.backup``.
+BACKUPS = ("mean", "max")
 
 #: Largest information-gain weight: half the ego's collision penalty (20), so that the
 #: information bonus of a whole rollout (at most phi, see ``MCTS``) cannot buy a collision.
@@ -94,6 +96,14 @@ class MctsConfig:
     # Search engine: "compiled" (planner.mcts_compiled, the default) or "python" (this
     # module's MCTS, the reference); equal seeds and rollout budgets give the same tree.
     engine: str = "compiled"
+    # What a node passes up to its parent's action value: "mean", the return of the
+    # rollout that went through it (the paper's UCT); "max", its best visited action's
+    # value (the ego takes its best action at every later step; opponents' outcomes are
+    # still averaged as sampled). With "mean" an action whose subtrees have not been
+    # explored yet is charged with the exploratory continuations tried in them (a lane
+    # change into the stream one step after speeding up), so a standing ego beside
+    # traffic, where no continuation can collide, rarely starts (issue 25).
+    backup: str = "mean"
 
     def __post_init__(self) -> None:
         check_fields(
@@ -107,6 +117,7 @@ class MctsConfig:
                 "delta": self.delta is None or 0 <= self.delta < 1,
                 "lagrangian": self.lagrangian >= 0,
                 "engine": self.engine in ENGINES,
+                "backup": self.backup in BACKUPS,
             },
         )
 
@@ -242,6 +253,7 @@ class MCTS:
         self._groups = bl.k_groups(policies.thetas)
         self._info_scale = 1.0  # 1 / number of opponents of the current root
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
+        self._max_backup = self.cfg.backup == "max"
         g, step = self.cfg.gamma, grid.ego_step_reward
         #: leaf value per [lat][v]: n steps to merge cost step * (1 + g + ... + g^(n-2))
         self._leaf = tuple(
@@ -527,12 +539,17 @@ class MCTS:
             ret = self._lagrangian
             for n, a, _ in path:
                 n.collided_actions |= 1 << a
+        best_up = self._max_backup
         for n, a, r in reversed(path):
             ret = r + gamma * ret
             n.node_visits += 1
             k = n.action_visits[a] + 1
             n.action_visits[a] = k
             n.action_values[a] += (ret - n.action_values[a]) / k
+            if best_up:
+                na = n.action_visits
+                q = n.action_values
+                ret = max(q[b] for b in range(_N_EGO) if na[b])
 
     def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:
         acts = [_KEEP] * len(node.human_x)

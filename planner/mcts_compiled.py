@@ -78,8 +78,9 @@ _BATCH_SECONDS = 0.001
     IP_ND,
     IP_NJOINT,
     IP_LEAF,
+    IP_MAXB,
     IP_SIZE,
-) = range(21)
+) = range(22)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -488,6 +489,11 @@ def _rollout(m, t, path, path_a, oa, acts, rows, acc):
         k = t.na[n, a] + 1
         t.na[n, a] = k
         t.q[n, a] += (ret - t.q[n, a]) / k
+        if ip[IP_MAXB] != 0:
+            ret = -np.inf
+            for b in range(_N_EGO):
+                if t.na[n, b] > 0 and t.q[n, b] > ret:
+                    ret = t.q[n, b]
 
 
 @njit(cache=True)
@@ -903,6 +909,7 @@ class CompiledMCTS:
         ip[IP_ND] = self.space.n_d
         ip[IP_NJOINT] = 3**n_opp
         ip[IP_LEAF] = cfg.leaf_value
+        ip[IP_MAXB] = cfg.backup == "max"
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

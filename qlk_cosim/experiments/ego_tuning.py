@@ -2,10 +2,11 @@
 
 Each variant sets the grid's ``ego_accel_step`` / ``ego_brake_step`` (m/s per decision;
 the scenario's grid lowers them to what its ego vType reaches, as in every run), the
-ql-k planner's ``phi`` and its ``probe_patience`` (decisions at the nudge with the
-information bonus; None: always); ``sumo-lc`` is SUMO's own model beside them. Every run is a normal
-episode (qlk at the protocols' 86,000 rollouts, yielding on even seeds) whose row is
-appended to ``<out>/runs.csv`` as it finishes (a rerun skips the rows it has), and
+ql-k planner's ``phi``, its ``probe_patience`` (decisions at the nudge with the
+information bonus; None: always), its ``gap_filter`` and its search's ``backup``;
+``sumo-lc`` is SUMO's own model beside them. Every run is a normal episode (qlk at
+the protocols' 86,000 rollouts, yielding on even seeds) whose row is appended to
+``<out>/runs.csv`` as it finishes (a rerun skips the rows it has), and
 ``<out>/summary.md`` gives per scenario and variant the mean time to merge (s, merged
 runs), collisions, timeouts, the time split (s) and aborts per decision.
 Seeds must be tuning seeds (>= 1000): the protocols' seeds are never tuned on.
@@ -47,9 +48,12 @@ class Variant(NamedTuple):
     phi: float = 10.0
     patience: int | None = None
     planner: str = "qlk"
+    gap_filter: str = "off"  # PlannerConfig.gap_filter (the rows before it: without)
+    backup: str = "mean"  # MctsConfig.backup
 
 
-#: The variants tried for issue 25 (the defaults: a3b2 with phi = 10 and patience 3).
+#: The variants tried for issue 25 (the defaults: a3b2-p0-gs, phi = 10, patience 0, the
+#: "signal" gap filter, the mean backup).
 VARIANTS: dict[str, Variant] = {
     "a1b1": Variant(1, 1),
     "a2b1": Variant(2, 1),
@@ -66,6 +70,12 @@ VARIANTS: dict[str, Variant] = {
     "a3b2-p3": Variant(3, 2, patience=3),
     "a3b2-p4": Variant(3, 2, patience=4),
     "a3b2-phi0": Variant(3, 2, 0.0),
+    "a3b2-p3-gf": Variant(3, 2, patience=3, gap_filter="best"),
+    "a3b2-p0-gf": Variant(3, 2, patience=0, gap_filter="best"),
+    "a3b2-p3-gs": Variant(3, 2, patience=3, gap_filter="signal"),
+    "a3b2-p0-gs": Variant(3, 2, patience=0, gap_filter="signal"),
+    "a3b2-p3-gs-max": Variant(3, 2, patience=3, gap_filter="signal", backup="max"),
+    "a3b2-p0-gs-max": Variant(3, 2, patience=0, gap_filter="signal", backup="max"),
     "sumo-lc": Variant(3, 2, planner="sumo-lc"),
 }
 PHASES = ("t_standing", "t_in_lane", "t_at_nudge", "t_crossing", "t_after_abort")
@@ -86,6 +96,8 @@ def run_one(name: str, scenario: str, seed: int, rollouts: int) -> dict[str, Any
     if v.planner != "sumo-lc":
         kw = {"budget": Budget(rollouts=rollouts, equivalent_seconds=1.0), "phi": v.phi}
         kw["probe_patience"] = v.patience
+        kw["gap_filter"] = v.gap_filter
+        kw["backup"] = v.backup
     planner = make_planner(v.planner, seed, grid=grid, **kw)
     result = run(sc, planner, v.planner, seed, EpisodeConfig(grid=base, yielding=seed % 2 == 0))
     return {"variant": name, **result.row()}

@@ -50,6 +50,7 @@ CONFIGS = {
     "default": MctsConfig(),
     "lagrangian, no leaf value": MctsConfig(lagrangian=5.0, leaf_value=False, phi=3.0),
     "unconstrained, phi 0, H 6": MctsConfig(delta=None, phi=0.0, horizon=6),
+    "max backup": MctsConfig(backup="max"),
 }
 GATE = Gate("overlap", True, False)
 

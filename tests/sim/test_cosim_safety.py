@@ -113,3 +113,28 @@ def test_an_unknown_fault_names_the_file_and_the_param(tmp_path) -> None:
     edit_file(rou, 'value="accelerate"', 'value="swerve"')
     with pytest.raises(ScenarioError, match=r"faults_accel\.rou\.xml: h0: qlk\.fault"):
         load_scenario(cfg)
+
+
+class _Recording(Scripted):
+    """Scripted, keeping every grid state it was asked about."""
+
+    def __init__(self, action: EgoAction, cruise: int) -> None:
+        super().__init__(action, cruise)
+        self.states: list = []
+
+    def act(self, state):
+        self.states.append(state)
+        return super().act(state)
+
+
+def test_the_planner_is_told_when_the_layer_would_abort_a_lane_change(tmp_path) -> None:
+    # A human beside the ego at the start: inside its RSS gap until the ego leaves it.
+    cfg = copy_scenario(tmp_path, "one_vehicle")
+    edit_file(tmp_path / "one.rou.xml", 'departPos="92.00"', 'departPos="97.00"')
+    on = _Recording(EgoAction.LANE_CHANGE, 3)
+    run(cfg, on, "lc", 0, EpisodeConfig(yielding=False))
+    flags = [s.gap_unsafe for s in on.states]
+    assert flags[0] and not all(flags)  # flagged beside it, clear once the gap opened
+    off = _Recording(EgoAction.LANE_CHANGE, 3)
+    run(cfg, off, "lc", 0, EpisodeConfig(yielding=False, safety=None))
+    assert not any(s.gap_unsafe for s in off.states)  # no layer, no flag

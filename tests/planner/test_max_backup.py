@@ -1,0 +1,42 @@
+"""MctsConfig.backup = "max": a node passes its best action's value up, not the rollout's."""
+
+from __future__ import annotations
+
+import pytest
+
+from planner.agent import PlannerConfig, QlkPlanner
+from planner.budget import Budget
+from planner.grid import EgoAction, GridState, Human
+from planner.mcts import MctsConfig
+
+#: A standing ego, 100 m behind the obstacle, beside a stream at 5 m/s with 10-11 m gaps.
+STREAM = GridState(0, 0, 100, (Human("a", 13, 5), Human("b", 2, 5), Human("c", -9, 5)))
+
+
+def _act(tables, backup: str, state: GridState = STREAM):
+    cfg = PlannerConfig(mcts=MctsConfig(backup=backup), budget=Budget(rollouts=20_000))
+    return QlkPlanner(cfg, seed=1, tables=tables).act(state)
+
+
+def test_with_the_max_backup_a_standing_ego_beside_a_stream_starts(tables) -> None:
+    best = _act(tables, "max")
+    mean = _act(tables, "mean")
+    accel = EgoAction.ACCEL
+    assert best.action == accel
+    # Speeding up is worth more once the exploratory lane changes into the stream that
+    # follow it no longer count against it.
+    assert best.info.values[accel] > mean.info.values[accel]
+    assert best.info.values[accel] > max(v for a, v in enumerate(mean.info.values) if a != accel)
+
+
+def test_the_max_backup_still_refuses_a_collision(tables) -> None:
+    # Nudged beside a human: the lane change collides whatever follows it.
+    beside = GridState(3, 1, 60, (Human("a", 0, 3),))
+    d = _act(tables, "max", beside)
+    assert d.action != EgoAction.LANE_CHANGE
+    assert d.info.values[EgoAction.LANE_CHANGE] < -10
+
+
+def test_an_unknown_backup_is_refused() -> None:
+    with pytest.raises(ValueError, match="backup"):
+        MctsConfig(backup="median")

@@ -25,7 +25,9 @@ def _qlk(kwargs: str) -> str:
 
 
 SWEEP_CASES = [
-    (_qlk("{horizn: 6}"), "planners[0].kwargs.horizn: not an option of qlk (options: c_uct,"),
+    (_qlk("{horizn: 6}"), "planners[0].kwargs.horizn: not an option of qlk (options: backup,"),
+    (_qlk("{gap_filter: maybe}"), "planners[0].kwargs: PlannerConfig: invalid field(s) gap_filter"),
+    (_qlk("{backup: median}"), "planners[0].kwargs: MctsConfig: invalid field(s) backup"),
     (_qlk("{horizon: six}"), "planners[0].kwargs.horizon: must be an integer, got 'six'"),
     (_qlk("{gamma: .nan}"), "planners[0].kwargs.gamma: must be a finite number"),
     (_qlk("{horizon: 0}"), "planners[0].kwargs: MctsConfig: invalid field(s) horizon"),

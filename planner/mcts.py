@@ -54,7 +54,7 @@ _N_EGO = len(EGO_ACTIONS)
 #: Values of ``MctsConfig.engine``.
 ENGINES = ("compiled", "python")
 #: Values of ``MctsConfig.backup``.
-BACKUPS = ("mean", "max")
+BACKUPS = ("mean", "max", "max1")
 
 #: Largest information-gain weight: half the ego's collision penalty (20), so that the
 #: information bonus of a whole rollout (at most phi, see ``MCTS``) cannot buy a collision.
@@ -102,7 +102,8 @@ class MctsConfig:
     # still averaged as sampled). With "mean" an action whose subtrees have not been
     # explored yet is charged with the exploratory continuations tried in them (a lane
     # change into the stream one step after speeding up), so a standing ego beside
-    # traffic, where no continuation can collide, rarely starts (issue 25).
+    # traffic, where no continuation can collide, rarely starts (issue 25). "max1": only
+    # the root's children pass their best value up (deeper nodes pass the rollout's).
     backup: str = "mean"
 
     def __post_init__(self) -> None:
@@ -253,7 +254,7 @@ class MCTS:
         self._groups = bl.k_groups(policies.thetas)
         self._info_scale = 1.0  # 1 / number of opponents of the current root
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
-        self._max_backup = self.cfg.backup == "max"
+        self._max_backup = BACKUPS.index(self.cfg.backup)
         g, step = self.cfg.gamma, grid.ego_step_reward
         #: leaf value per [lat][v]: n steps to merge cost step * (1 + g + ... + g^(n-2))
         self._leaf = tuple(
@@ -539,14 +540,15 @@ class MCTS:
             ret = self._lagrangian
             for n, a, _ in path:
                 n.collided_actions |= 1 << a
-        best_up = self._max_backup
-        for n, a, r in reversed(path):
+        best_up = self._max_backup  # 0: mean, 1: every node, 2: the root's children
+        for i in range(len(path) - 1, -1, -1):
+            n, a, r = path[i]
             ret = r + gamma * ret
             n.node_visits += 1
             k = n.action_visits[a] + 1
             n.action_visits[a] = k
             n.action_values[a] += (ret - n.action_values[a]) / k
-            if best_up:
+            if best_up == 1 or (best_up == 2 and i == 1):
                 na = n.action_visits
                 q = n.action_values
                 ret = max(q[b] for b in range(_N_EGO) if na[b])

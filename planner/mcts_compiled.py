@@ -43,7 +43,7 @@ from planner.grid import (
     lateral_target,
 )
 from planner.levelk import QTables
-from planner.mcts import MCTS, Budget, MctsConfig, SearchResult
+from planner.mcts import BACKUPS, MCTS, Budget, MctsConfig, SearchResult
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
 
@@ -489,7 +489,7 @@ def _rollout(m, t, path, path_a, oa, acts, rows, acc):
         k = t.na[n, a] + 1
         t.na[n, a] = k
         t.q[n, a] += (ret - t.q[n, a]) / k
-        if ip[IP_MAXB] != 0:
+        if ip[IP_MAXB] == 1 or (ip[IP_MAXB] == 2 and i == 1):
             ret = -np.inf
             for b in range(_N_EGO):
                 if t.na[n, b] > 0 and t.q[n, b] > ret:
@@ -909,7 +909,7 @@ class CompiledMCTS:
         ip[IP_ND] = self.space.n_d
         ip[IP_NJOINT] = 3**n_opp
         ip[IP_LEAF] = cfg.leaf_value
-        ip[IP_MAXB] = cfg.backup == "max"
+        ip[IP_MAXB] = BACKUPS.index(cfg.backup)  # 0: mean, 1: every node, 2: depth 1
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

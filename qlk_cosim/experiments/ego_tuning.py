@@ -76,6 +76,7 @@ VARIANTS: dict[str, Variant] = {
     "a3b2-p0-gs": Variant(3, 2, patience=0, gap_filter="signal"),
     "a3b2-p3-gs-max": Variant(3, 2, patience=3, gap_filter="signal", backup="max"),
     "a3b2-p0-gs-max": Variant(3, 2, patience=0, gap_filter="signal", backup="max"),
+    "a3b2-p0-gs-max1": Variant(3, 2, patience=0, gap_filter="signal", backup="max1"),
     "sumo-lc": Variant(3, 2, planner="sumo-lc"),
 }
 PHASES = ("t_standing", "t_in_lane", "t_at_nudge", "t_crossing", "t_after_abort")

@@ -1,4 +1,5 @@
-"""MctsConfig.backup = "max": a node passes its best action's value up, not the rollout's."""
+"""MctsConfig.backup = "max" / "max1": a node (every one, or the root's children alone) passes
+its best action's value up, not the rollout's."""
 
 from __future__ import annotations
 
@@ -27,6 +28,10 @@ def test_with_the_max_backup_a_standing_ego_beside_a_stream_starts(tables) -> No
     # follow it no longer count against it.
     assert best.info.values[accel] > mean.info.values[accel]
     assert best.info.values[accel] > max(v for a, v in enumerate(mean.info.values) if a != accel)
+
+
+def test_the_max_backup_at_the_roots_children_alone_starts_it_too(tables) -> None:
+    assert _act(tables, "max1").action == EgoAction.ACCEL
 
 
 def test_the_max_backup_still_refuses_a_collision(tables) -> None:

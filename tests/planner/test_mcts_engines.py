@@ -51,6 +51,7 @@ CONFIGS = {
     "lagrangian, no leaf value": MctsConfig(lagrangian=5.0, leaf_value=False, phi=3.0),
     "unconstrained, phi 0, H 6": MctsConfig(delta=None, phi=0.0, horizon=6),
     "max backup": MctsConfig(backup="max"),
+    "max backup at depth 1": MctsConfig(backup="max1", phi=3.0),
 }
 GATE = Gate("overlap", True, False)
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from cosim_helpers import SCENARIOS, Scripted, copy_scenario, edit_file
 
+from planner.budget import Budget
 from planner.grid import EgoAction
 from qlk_cosim.experiments.runs import RESULT_COLUMNS
 from qlk_cosim.sim.drivers import FaultDriver
@@ -138,3 +139,18 @@ def test_the_planner_is_told_when_the_layer_would_abort_a_lane_change(tmp_path) 
     off = _Recording(EgoAction.LANE_CHANGE, 3)
     run(cfg, off, "lc", 0, EpisodeConfig(yielding=False, safety=None))
     assert not any(s.gap_unsafe for s in off.states)  # no layer, no flag
+
+
+def test_with_the_gap_filter_the_layer_has_no_lane_change_to_abort() -> None:
+    # platoon_beside, a human beside the ego at the start: without the filter the planner
+    # asks for lane changes into gaps the layer's check refuses (aborts); with it it signals.
+    sc = load_scenario(SCENARIOS / "platoon_beside.sumocfg")
+    rows = {}
+    for mode in ("off", "signal"):
+        grid = grid_config_for(sc)
+        budget = Budget(rollouts=2000)
+        planner = make_planner("qlk", 1002, grid=grid, budget=budget, gap_filter=mode)
+        rows[mode] = run(sc, planner, "qlk", 1002, EpisodeConfig(yielding=True)).episode
+    assert rows["off"].aborts >= 2
+    assert rows["signal"].aborts == 0
+    assert rows["signal"].outcome == "merge" and not rows["signal"].collision

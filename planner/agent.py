@@ -20,7 +20,7 @@ from planner.decision import Decision, DecisionInfo
 from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, target_lane_pairs
 from planner.levelk import QTables, load_or_build
-from planner.mcts import MctsConfig, SearchResult
+from planner.mcts import BACKUPS, MctsConfig, SearchResult
 from planner.mcts_compiled import make_tree
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
@@ -61,12 +61,12 @@ class PlannerConfig:
     gate_in_tree: bool = True
     # Decisions in a row that the ego may signal or cross (offset at or past the nudge,
     # not merged) with the information bonus; from the next one on it searches without
-    # it (phi = 0) until it is back in its lane (issue 25). A human that does not react
-    # to the signal never gives the information the bonus pays for, and the ego waited
-    # at the nudge for it up to 30 s (Table II, one_vehicle seed 25). 0 (the bonus only
-    # while the ego approaches the nudge) chosen on seeds 1000-1019 among 0..4, with
-    # the gap filter, and checked on Table I's tuning seeds (results/README.md); None:
-    # always (the paper's planner).
+    # it (phi = 0, with ``nudge_backup``) until it is back in its lane (issue 25). A
+    # human that does not react to the signal never gives the information the bonus
+    # pays for, and the ego waited at the nudge for it up to 30 s (Table II, one_vehicle
+    # seed 25). 0 (the bonus only while the ego approaches the nudge) chosen on seeds
+    # 1000-1019 among 0..4, with the gap filter, and checked on Table I's tuning seeds
+    # (results/README.md); None: always (the paper's planner).
     probe_patience: int | None = 0
     # Root filter (issue 25, one notion of a safe gap): where the state says a lane change
     # started now would be aborted at once (``GridState.gap_unsafe``, the co-simulation's
@@ -76,10 +76,23 @@ class PlannerConfig:
     # "off": the search's choice as it is (the planner before it). "signal" chosen on
     # seeds 1000-1019 (aborts 0; "best" as fast; results/README.md).
     gap_filter: str = "signal"
+    # The backup (MctsConfig.backup) of the search from the first decision after the
+    # patience on (the ego at or past the nudge); None: the probing search's. "mean"
+    # (the default) with MctsConfig.backup = "max1": an ego that the max1 backup gets
+    # moving from rest does not roll along a stream that never yields once it signals
+    # (on seeds 1000-1019 "max1" everywhere timed out in 2 of 20 dense_stream runs,
+    # this in none; results/README.md). With it a planner without the bonus (phi = 0)
+    # also searches with two trees.
+    nudge_backup: str | None = "mean"
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
             raise ValueError(f"PlannerConfig: invalid field(s) obs_sigma (got {self.obs_sigma})")
+        if self.nudge_backup is not None and self.nudge_backup not in BACKUPS:
+            raise ValueError(
+                f"PlannerConfig: invalid field(s) nudge_backup (got {self.nudge_backup!r}, "
+                f"want None or one of {', '.join(BACKUPS)})"
+            )
         if self.gap_filter not in GAP_FILTERS:
             raise ValueError(
                 f"PlannerConfig: invalid field(s) gap_filter (got {self.gap_filter!r}, "
@@ -196,15 +209,16 @@ class QlkPlanner:
         self._probing_tree = make_tree(cfg.grid, self.policies, cfg.mcts, self.rng, gate)
         # Its own random stream (the compiled engine draws its uniforms in blocks, so two
         # trees on one stream would not draw as the reference engine does).
+        nudge_mcts = replace(cfg.mcts, phi=0.0, backup=cfg.nudge_backup or cfg.mcts.backup)
         self._plain_tree = (
             make_tree(
                 cfg.grid,
                 self.policies,
-                replace(cfg.mcts, phi=0.0),
+                nudge_mcts,
                 np.random.default_rng([self.seed, 2]),
                 gate,
             )
-            if cfg.probe_patience is not None and cfg.mcts.phi > 0
+            if cfg.probe_patience is not None and nudge_mcts != cfg.mcts
             else self._probing_tree  # one tree: the patience cannot change the search
         )
         #: The tree of the last search (the one a real step advances).

@@ -102,9 +102,12 @@ class MctsConfig:
     # still averaged as sampled). With "mean" an action whose subtrees have not been
     # explored yet is charged with the exploratory continuations tried in them (a lane
     # change into the stream one step after speeding up), so a standing ego beside
-    # traffic, where no continuation can collide, rarely starts (issue 25). "max1": only
-    # the root's children pass their best value up (deeper nodes pass the rollout's).
-    backup: str = "mean"
+    # traffic, where no continuation can collide, rarely starts (issue 25). "max1" (the
+    # default): only the root's children pass their best value up (deeper nodes pass the
+    # rollout's), so a root action is judged by the best the ego can do one step later.
+    # Chosen on seeds 1000-1019 with PlannerConfig.nudge_backup = "mean" (the search at
+    # the nudge keeps the mean; results/README.md, issue 25).
+    backup: str = "max1"
 
     def __post_init__(self) -> None:
         check_fields(

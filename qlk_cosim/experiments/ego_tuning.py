@@ -3,7 +3,7 @@
 Each variant sets the grid's ``ego_accel_step`` / ``ego_brake_step`` (m/s per decision;
 the scenario's grid lowers them to what its ego vType reaches, as in every run), the
 ql-k planner's ``phi``, its ``probe_patience`` (decisions at the nudge with the
-information bonus; None: always), its ``gap_filter`` and its search's ``backup``;
+information bonus; None: always), its ``gap_filter`` and its searches' backups;
 ``sumo-lc`` is SUMO's own model beside them. Every run is a normal episode (qlk at
 the protocols' 86,000 rollouts, yielding on even seeds) whose row is appended to
 ``<out>/runs.csv`` as it finishes (a rerun skips the rows it has), and
@@ -50,10 +50,11 @@ class Variant(NamedTuple):
     planner: str = "qlk"
     gap_filter: str = "off"  # PlannerConfig.gap_filter (the rows before it: without)
     backup: str = "mean"  # MctsConfig.backup
+    nudge_backup: str | None = None  # PlannerConfig.nudge_backup
 
 
-#: The variants tried for issue 25 (the defaults: a3b2-p0-gs, phi = 10, patience 0, the
-#: "signal" gap filter, the mean backup).
+#: The variants tried for issue 25 (the defaults: a3b2-p0-gs-max1-nm: phi = 10, patience
+#: 0, the "signal" gap filter, the max1 backup and the mean one from the nudge on).
 VARIANTS: dict[str, Variant] = {
     "a1b1": Variant(1, 1),
     "a2b1": Variant(2, 1),
@@ -77,6 +78,10 @@ VARIANTS: dict[str, Variant] = {
     "a3b2-p3-gs-max": Variant(3, 2, patience=3, gap_filter="signal", backup="max"),
     "a3b2-p0-gs-max": Variant(3, 2, patience=0, gap_filter="signal", backup="max"),
     "a3b2-p0-gs-max1": Variant(3, 2, patience=0, gap_filter="signal", backup="max1"),
+    "a3b2-p0-gs-max1-nm": Variant(3, 2, 10.0, 0, "qlk", "signal", "max1", "mean"),
+    "a3b2-p0-gs-max-nm": Variant(3, 2, 10.0, 0, "qlk", "signal", "max", "mean"),
+    "a3b2-phi0-p0-gs": Variant(3, 2, 0.0, 0, "qlk", "signal"),
+    "a3b2-phi0-p0-gs-max1-nm": Variant(3, 2, 0.0, 0, "qlk", "signal", "max1", "mean"),
     "sumo-lc": Variant(3, 2, planner="sumo-lc"),
 }
 PHASES = ("t_standing", "t_in_lane", "t_at_nudge", "t_crossing", "t_after_abort")
@@ -99,6 +104,7 @@ def run_one(name: str, scenario: str, seed: int, rollouts: int) -> dict[str, Any
         kw["probe_patience"] = v.patience
         kw["gap_filter"] = v.gap_filter
         kw["backup"] = v.backup
+        kw["nudge_backup"] = v.nudge_backup
     planner = make_planner(v.planner, seed, grid=grid, **kw)
     result = run(sc, planner, v.planner, seed, EpisodeConfig(grid=base, yielding=seed % 2 == 0))
     return {"variant": name, **result.row()}

@@ -45,3 +45,22 @@ def test_the_max_backup_still_refuses_a_collision(tables) -> None:
 def test_an_unknown_backup_is_refused() -> None:
     with pytest.raises(ValueError, match="backup"):
         MctsConfig(backup="median")
+
+
+def test_from_the_nudge_on_the_search_keeps_the_mean_backup(tables) -> None:
+    nudge = tables.cfg.nudge_units
+    for phi in (10.0, 0.0):  # with and without the bonus: two trees, by the backup
+        cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget=Budget(rollouts=500))
+        planner = QlkPlanner(cfg, seed=1, tables=tables)
+        assert planner._probing_tree.cfg.backup == "max1"
+        planner.act(GridState(3, nudge, 60, (Human("a", -7, 3),)))
+        assert planner.tree is planner._plain_tree
+        assert planner.tree.cfg.backup == "mean" and planner.tree.cfg.phi == 0.0
+    same = PlannerConfig(mcts=MctsConfig(phi=0.0), nudge_backup=None)
+    planner = QlkPlanner(same, seed=1, tables=tables)
+    assert planner._plain_tree is planner._probing_tree  # nothing to switch to
+
+
+def test_an_unknown_nudge_backup_is_refused() -> None:
+    with pytest.raises(ValueError, match="nudge_backup"):
+        PlannerConfig(nudge_backup="median")

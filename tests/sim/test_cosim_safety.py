@@ -142,15 +142,15 @@ def test_the_planner_is_told_when_the_layer_would_abort_a_lane_change(tmp_path) 
 
 
 def test_with_the_gap_filter_the_layer_has_no_lane_change_to_abort() -> None:
-    # platoon_beside, a human beside the ego at the start: without the filter the planner
+    # narrow_bend, its lead beside the ego at the start: without the filter the planner
     # asks for lane changes into gaps the layer's check refuses (aborts); with it it signals.
-    sc = load_scenario(SCENARIOS / "platoon_beside.sumocfg")
+    sc = load_scenario(SCENARIOS / "narrow_bend.sumocfg")
     rows = {}
     for mode in ("off", "signal"):
         grid = grid_config_for(sc)
         budget = Budget(rollouts=2000)
-        planner = make_planner("qlk", 1002, grid=grid, budget=budget, gap_filter=mode)
-        rows[mode] = run(sc, planner, "qlk", 1002, EpisodeConfig(yielding=True)).episode
+        planner = make_planner("qlk", 1001, grid=grid, budget=budget, gap_filter=mode)
+        rows[mode] = run(sc, planner, "qlk", 1001, EpisodeConfig(yielding=True)).episode
     assert rows["off"].aborts >= 2
     assert rows["signal"].aborts == 0
     assert rows["signal"].outcome == "merge" and not rows["signal"].collision

@@ -76,13 +76,12 @@ class PlannerConfig:
     # "off": the search's choice as it is (the planner before it). "signal" chosen on
     # seeds 1000-1019 (aborts 0; "best" as fast; results/README.md).
     gap_filter: str = "signal"
-    # The backup (MctsConfig.backup) of the search from the first decision after the
-    # patience on (the ego at or past the nudge); None: the probing search's. "mean"
-    # (the default) with MctsConfig.backup = "max1": an ego that the max1 backup gets
-    # moving from rest does not roll along a stream that never yields once it signals
-    # (on seeds 1000-1019 "max1" everywhere timed out in 2 of 20 dense_stream runs,
-    # this in none; results/README.md). With it a planner without the bonus (phi = 0)
-    # also searches with two trees.
+    # The backup (MctsConfig.backup) of the search used from the nudge on (the second
+    # tree, after probe_patience); None: the first tree's. "mean" (the default) beside
+    # MctsConfig.backup = "max1": max1 gets a standing ego going, the mean lets it stop
+    # at the nudge beside a stream that never yields (max1 in both trees timed out in 2
+    # of 20 dense_stream tuning runs, this in none; results/README.md). A planner without
+    # the bonus (phi = 0) then also searches with two trees.
     nudge_backup: str | None = "mean"
 
     def __post_init__(self) -> None:

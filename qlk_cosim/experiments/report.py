@@ -520,12 +520,42 @@ def _plot_bars(t: Table, path: Path, title: str) -> None:
     plt.close(fig)
 
 
+def _plot_time_split(t: Table, path: Path) -> None:
+    """'Where the time goes' as a picture: per scenario, one stacked bar per planner
+    column (mean s of the merged runs in each phase; columns without a split are left
+    out)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(t.scenarios)
+    fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 0.45 * len(t.columns) + 2.0), squeeze=False)
+    for ax, s in zip(axes[0], t.scenarios, strict=True):
+        cols = [c for c in t.columns if t.cells[(s, c)].phases is not None]
+        left = [0.0] * len(cols)
+        for k, name in zip(PHASE_COLUMNS, PHASE_TITLES, strict=True):
+            widths = [t.cells[(s, c)].phases[k] for c in cols]  # type: ignore[index]
+            ax.barh(range(len(cols)), widths, left=left, label=name)
+            left = [a + b for a, b in zip(left, widths, strict=True)]
+        ax.set_yticks(range(len(cols)), cols, fontsize=8)
+        ax.invert_yaxis()
+        ax.set_xlabel("mean time until the merge (s)")
+        ax.set_title(s, fontsize=10)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8)
+    fig.suptitle("Where the time goes (merged runs)")
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.savefig(path, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+
+
 def write_table2(
     rows: Sequence[Row], out: str | Path, stem: str = "table2", reference: str | None = None
 ) -> list[Path]:
-    """Write ``stem``.csv/.md/.png (Table II layout) into ``out``, and
-    ``stem``_paired.csv when there are paired comparisons (``lane_change_table``);
-    returns the paths."""
+    """Write ``stem``.csv/.md/.png (Table II layout) into ``out``, ``stem``_paired.csv
+    when there are paired comparisons (``lane_change_table``), and ``stem``_time_split
+    .csv/.png when the runs have the time split; returns the paths."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t = lane_change_table(rows, reference)
@@ -539,6 +569,8 @@ def write_table2(
     if split := time_split_csv_rows(t):
         paths.append(out / f"{stem}_time_split.csv")
         write_rows(paths[-1], split)
+        paths.append(out / f"{stem}_time_split.png")
+        _plot_time_split(t, paths[-1])
     return paths
 
 

@@ -427,3 +427,5 @@ def test_time_split_averages_each_phase_over_merged_runs_and_counts_aborts(tmp_p
     md = (tmp_path / "table2.md").read_text()
     assert "## Where the time goes" in md and "| 1.00 | 2.00 | 1.50 | 1.50 | 0.00 | 6.00 |" in md
     assert tmp_path / "table2_time_split.csv" in paths
+    picture = tmp_path / "table2_time_split.png"
+    assert picture in paths and picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

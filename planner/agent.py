@@ -20,7 +20,7 @@ from planner.decision import Decision, DecisionInfo
 from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, target_lane_pairs
 from planner.levelk import QTables, load_or_build
-from planner.mcts import BACKUPS, MctsConfig, SearchResult
+from planner.mcts import BACKUPS, MctsConfig, SearchResult, constrained_choice
 from planner.mcts_compiled import make_tree
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
@@ -172,14 +172,12 @@ def gap_filtered(
     tried = [
         a for a in range(len(values)) if a != EgoAction.LANE_CHANGE and not math.isnan(values[a])
     ]
-    feasible = [a for a in tried if delta is None or not risks[a] > delta]
-    if not tried or (mode == "signal" and EgoAction.INDICATE in feasible):
-        action = int(EgoAction.INDICATE)
-    elif feasible:
-        action = max(feasible, key=lambda a: values[a])
-    else:
-        action = min(tried, key=lambda a: (risks[a], -values[a]))
-    return replace(result, action=EgoAction(action))
+    signal = EgoAction.INDICATE
+    if not tried or (
+        mode == "signal" and signal in tried and (delta is None or risks[signal] <= delta)
+    ):
+        return replace(result, action=signal)
+    return replace(result, action=EgoAction(constrained_choice(tried, values, risks, delta)))
 
 
 class QlkPlanner:

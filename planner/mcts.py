@@ -34,6 +34,7 @@ import gc
 import itertools
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -141,6 +142,18 @@ class SearchResult:
     root_visits: int
     risks: tuple[float, ...] = (math.nan,) * _N_EGO
     constrained: bool = False
+
+
+def constrained_choice(
+    tried: Sequence[int], q: Sequence[float], risks: Sequence[float], delta: float | None
+) -> int:
+    """The chance constraint's root choice among the ``tried`` actions: the best-valued
+    one (``q``) whose estimated risk is at most ``delta``; if there is none, the least
+    risky one (ties: the better value). ``delta`` None: the best-valued one."""
+    feasible = [a for a in tried if delta is None or risks[a] <= delta]
+    if feasible:
+        return max(feasible, key=lambda a: q[a])
+    return min(tried, key=lambda a: (risks[a], -q[a]))
 
 
 def outcome_probability(cums, oa) -> float:
@@ -316,7 +329,7 @@ class MCTS:
                     self._action_risk(root, a, 0) if root.action_visits[a] else math.nan
                     for a in range(_N_EGO)
                 )
-                chosen = self._constrained_choice(tried, root.action_values, risks, self.cfg.delta)
+                chosen = constrained_choice(tried, root.action_values, risks, self.cfg.delta)
             return SearchResult(
                 EgoAction(chosen),
                 values,
@@ -401,17 +414,6 @@ class MCTS:
         return tuple(bl.k_entropy(b, g) * s for b in beliefs)
 
     # ----------------------------------------------------------------- chance constraint
-    @staticmethod
-    def _constrained_choice(
-        tried: list[int], q: list[float], risks: tuple[float, ...], delta: float
-    ) -> int:
-        """The best-valued tried action whose risk is at most ``delta``; if there is none,
-        the least risky one (ties: the better value)."""
-        feasible = [a for a in tried if risks[a] <= delta]
-        if feasible:
-            return max(feasible, key=lambda a: q[a])
-        return min(tried, key=lambda a: (risks[a], -q[a]))
-
     def _node_risk(self, node: _Node, depth: int) -> float:
         """Collision probability within the horizon from ``node`` when the ego takes its
         least risky visited action at every node (0 beyond the horizon or the tree)."""

@@ -43,7 +43,7 @@ from planner.grid import (
     lateral_target,
 )
 from planner.levelk import QTables
-from planner.mcts import BACKUPS, MCTS, Budget, MctsConfig, SearchResult
+from planner.mcts import BACKUPS, MCTS, Budget, MctsConfig, SearchResult, constrained_choice
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
 
@@ -849,11 +849,7 @@ class CompiledMCTS:
             risks = tuple(
                 float(action_risk(m, t, root, a, 0)) if na[a] else math.nan for a in range(_N_EGO)
             )
-            feasible = [a for a in tried if risks[a] <= self.cfg.delta]
-            if feasible:
-                chosen = max(feasible, key=lambda a: q[a])
-            else:
-                chosen = min(tried, key=lambda a: (risks[a], -q[a]))
+            chosen = constrained_choice(tried, q, risks, self.cfg.delta)
         return SearchResult(
             EgoAction(chosen),
             values,

@@ -13,6 +13,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from cosim_helpers import CONFIGS
+
 from planner.budget import Budget
 from qlk_cosim.experiments.runs import RunSpec
 
@@ -28,16 +30,7 @@ VOLATILE_COLUMNS = frozenset(
 VOLATILE_TRACE_COLUMNS = frozenset({"planner_time"})
 
 ROLLOUTS = 400  # per decision: small, so the whole set runs in well under a minute
-SCENARIOS = (
-    "one_vehicle",
-    "two_vehicles",
-    "six_vehicles",
-    "narrow_bend",
-    "platoon_beside",
-    "dense_stream",
-    "faults_brake",
-    "faults_accel",
-)
+SCENARIOS = (*CONFIGS, "faults_brake", "faults_accel")
 BASELINES = ("sumo-lc", "cv-mpc", "nnmpc", "scripted", "qlk-noig")
 
 

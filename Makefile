@@ -33,7 +33,7 @@ install-dev: $(DEV_STAMP)
 
 run: $(STAMP)
 	$(BIN)/qlk-cosim run --scenario $(SCENARIO) --planner qlk --seed $(SEED) \
-		--rollouts $(ROLLOUTS) --verbose --trace results/traces/run.csv --plot results/traces/run.png
+		--rollouts $(ROLLOUTS) --verbose --trace results/episodes/traces/run.csv --plot results/episodes/traces/run.png
 
 # Over both cores (pytest-xdist); PYTEST_ARGS=... passes more options.
 test: $(DEV_STAMP)
@@ -60,7 +60,8 @@ clean:
 network: $(STAMP)
 	cd sumo_scenarios && ../$(BIN)/netconvert -c road.netccfg && ../$(BIN)/netconvert -c narrow_bend.netccfg
 
-# Protocols (configs/*.yaml; outputs and durations in results/README.md). Resumable:
+# Protocols (configs/*.yaml; each writes into its study folder results/<study>/, whose
+# README.md gives what it shows and its run time). Resumable:
 # an interrupted target, run again, does only the missing runs. WORKERS=N overrides.
 sweep: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/table2.yaml $(STUDY_ARGS)
@@ -80,8 +81,12 @@ belief: $(STAMP)
 belief-full: $(STAMP)
 	$(BIN)/qlk-cosim belief configs/belief_full.yaml $(STUDY_ARGS)
 
+# results/anytime/: the compiled engine's curve, its largest budgets into the same runs
+# file, then the tables from every row of it (each sweep alone tables only its own rows).
 anytime: $(STAMP)
-	$(BIN)/qlk-cosim anytime configs/anytime.yaml $(STUDY_ARGS)
+	$(BIN)/qlk-cosim anytime configs/anytime_compiled.yaml $(STUDY_ARGS)
+	$(BIN)/qlk-cosim anytime configs/anytime_large.yaml $(STUDY_ARGS)
+	$(BIN)/qlk-cosim report results/anytime/runs.csv --kind anytime
 
 rate: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/rate.yaml $(STUDY_ARGS)

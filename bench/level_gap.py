@@ -173,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=10, help="runs per k combination")
     ap.add_argument("--budget", type=int, default=1, help="index into the config's budgets")
     ap.add_argument("--gap", type=float, default=GAP, help="informative level gap (TV)")
-    ap.add_argument("--out", default="results/level_gap", help="output directory")
+    ap.add_argument("--out", default="results/levels/level_gap", help="output directory")
     args = ap.parse_args(argv)
     if args.first_seed < 1000:
         ap.error("--first-seed: tuning seeds start at 1000 (0..999 are for protocols)")

@@ -5,7 +5,7 @@
 # ego's offset below the nudge, and once where it goes on to the nudge
 # (qlk_cosim.sim.safety.retreat_target): 4 scenarios x 2 planners x 20 seeds = 160 runs each.
 name: abort_tuning
-out: results/abort_tuning
+out: results/tuning/abort
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/two_vehicles.sumocfg

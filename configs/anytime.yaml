@@ -1,9 +1,9 @@
 # Anytime curve (make anytime): qlk's Table II metrics against the planner budget.
 # Budgets are the rollout-count equivalents of T = 0.05, 0.1, 0.25, 0.5, 1 s on the
-# measuring machine (results/README.md); 3 scenarios x 5 budgets x 10 seeds = 150 runs
+# measuring machine (results/rate/README.md); 3 scenarios x 5 budgets x 10 seeds = 150 runs
 # (seeds 0..9, half yielding; raise seeds.count for tighter intervals).
 name: anytime
-out: results
+out: results/anytime/python_engine
 runs_file: runs_anytime.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg

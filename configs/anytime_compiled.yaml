@@ -2,7 +2,7 @@
 # rollout count per decision, from 1,000 up, on the paper and the interaction scenarios
 # x seeds 0..9 (half yielding). configs/anytime_large.yaml adds the largest budgets on the
 # paper scenarios to the same runs file. What a count stands for in wall-clock T on the
-# measuring machine: results/README.md ("Planner budget"; make rate).
+# measuring machine: results/rate/README.md (make rate).
 name: anytime_compiled
 out: results/anytime
 runs_file: runs.csv

@@ -3,7 +3,7 @@
 # approaches the nudge and "mean" from the nudge on (PlannerConfig.nudge_backup), each with
 # and without information gain; the gap filter and probing patience 0 in all.
 name: belief-backup-tuning
-out: results/belief_backup_tuning
+out: results/tuning/belief_backup
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg

@@ -3,10 +3,10 @@
 # human from {1, 3, 5}; one opponent (1-vehicle scenario: k = 1, 2) and two opponents
 # (2-vehicle scenario: (1,1), (1,2), (2,1), (2,2)); 100 runs per combination; budgets are the
 # rollout equivalents of T = 0.5, 1, 2 s; with (qlk) and without (qlk-noig) information gain.
-# 600 runs x 3 budgets x 2 planners = 3600 runs. Shares results/runs_belief.csv with
+# 600 runs x 3 budgets x 2 planners = 3600 runs. Shares results/table1/runs_belief.csv with
 # belief.yaml (same run ids), so after make belief only the missing 3/4 run.
 name: table1-full
-out: results
+out: results/table1
 runs_file: runs_belief.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg

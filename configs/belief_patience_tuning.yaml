@@ -2,7 +2,7 @@
 # with the probing patience at 3 (the default then) and 0, beside qlk-noig; made at
 # 3940894, before the gap filter (PlannerConfig.gap_filter, default "signal" since).
 name: belief-patience-tuning
-out: results/belief_patience_tuning
+out: results/tuning/belief_patience
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg

@@ -7,7 +7,7 @@
 # paper's three scenarios and platoon_beside; yielding humans on even seeds:
 # 4 scenarios x 5 planners x 20 seeds = 400 runs.
 name: delta_tuning
-out: results/delta_tuning
+out: results/tuning/delta
 runs_file: runs.csv
 # Runs go scenario by scenario in this order (run ids do not depend on it; the report
 # orders by humans): the interaction scenario and the 2-vehicle cell, where the layer's

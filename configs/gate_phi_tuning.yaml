@@ -1,8 +1,8 @@
 # phi with the in-tree gate, on main b10f792 + the gate (branch gate-nudge): the scenarios and
 # tuning seeds of configs/abort_tuning.yaml, against its gated qlk (phi 1) and qlk-noig rows
-# in results/abort_tuning/nudge_gate/.
+# in results/tuning/abort/nudge_gate/.
 name: gate_phi_tuning
-out: results/gate_phi_tuning
+out: results/tuning/gate_phi
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/two_vehicles.sumocfg

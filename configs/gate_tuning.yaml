@@ -5,7 +5,7 @@
 # / 0..99). The scenarios and budget of phi_tuning.yaml (8,600 rollouts = T = 0.1 s);
 # yielding humans on even seeds: 4 scenarios x 6 planners x 20 seeds = 480 runs.
 name: gate_tuning
-out: results/gate_tuning
+out: results/tuning/gate
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/two_vehicles.sumocfg

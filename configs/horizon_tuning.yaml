@@ -1,9 +1,9 @@
 # Issue 24 item 6: what a longer search horizon changes, now that the compiled engine
 # can afford it. qlk at H = 4 (the default), 6 and 8 at the Table II budget, on the
 # paper and interaction scenarios x tuning seeds 1000..1019 (never the protocol seeds).
-# 6 scenarios x 3 planners x 20 seeds = 360 runs, in results/horizon_tuning/.
+# 6 scenarios x 3 planners x 20 seeds = 360 runs, in results/tuning/horizon/.
 name: horizon_tuning
-out: results/horizon_tuning
+out: results/tuning/horizon
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg

@@ -6,11 +6,11 @@
 # the 1 m default only if, over all 120 of its runs below, it has 0 collisions and no more
 # timeouts than qlk (the 1 m default), and its worst paired cost against qlk-nosafety over
 # the six scenarios is below qlk's. The interaction and paper scenarios, yielding humans
-# on even seeds: 6 scenarios x 3 planners x 20 seeds = 360 runs (results/margin_tuning/;
+# on even seeds: 6 scenarios x 3 planners x 20 seeds = 360 runs (results/tuning/margin/;
 # the qlk and qlk-nosafety rows of the interaction scenarios are the same run ids as in
-# results/safety_parts/, so copying that runs.csv in first skips them).
+# results/tuning/safety_parts/, so copying that runs.csv in first skips them).
 name: margin_tuning
-out: results/margin_tuning
+out: results/tuning/margin
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/platoon_beside.sumocfg

@@ -5,7 +5,7 @@
 # seeds. Budget 8,600 rollouts (T = 0.1 s, make run's; the anytime curve is flat from
 # 8,000 to 160,000): 4 scenarios x 5 planners x 20 seeds = 400 runs.
 name: phi_tuning
-out: results/phi_tuning
+out: results/tuning/phi
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/two_vehicles.sumocfg

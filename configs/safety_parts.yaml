@@ -1,14 +1,14 @@
 # What each part of issue 9's safety costs where interaction decides, on tuning seeds
 # 1000..1019 (disjoint from every reported protocol). The interaction protocol measured
 # qlk at 1.11-1.26 x qlk-nosafety's time, and 1.4-2.9 s slower even on seeds where the
-# controller's layer never intervened (results/README.md, "Interaction protocol on the
-# current planner"), so the planner side is suspected. Columns: qlk (all three parts on);
+# controller's layer never intervened (results/history/README.md, "Interaction
+# protocol on the current planner"), so the planner side is suspected. Columns: qlk (all three parts on);
 # qlk-margin0 (the grid's collision margin 0, the layer and the chance constraint on);
 # qlk-nodelta (no chance constraint, the margin and the layer on); qlk-nosafety (all off).
 # The Table II budget, the three interaction scenarios, yielding humans on even seeds:
-# 3 scenarios x 4 planners x 20 seeds = 240 runs (40 min on 2 cores; results/safety_parts/).
+# 3 scenarios x 4 planners x 20 seeds = 240 runs (40 min on 2 cores; results/tuning/safety_parts/).
 name: safety_parts
-out: results/safety_parts
+out: results/tuning/safety_parts
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/platoon_beside.sumocfg

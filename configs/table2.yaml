@@ -1,10 +1,10 @@
 # Table II protocol (make sweep): 3 scenarios x 7 planner columns x 50 seeds = 1050 runs.
 # Seeds 0..49; yielding humans exactly when the seed is even (25 yielding, 25 aggressive
 # per scenario and planner). The paper's T = 1 s is replaced by its rollout-count
-# equivalent on the measuring machine (results/README.md), so a seed always gives the
+# equivalent on the measuring machine (results/rate/README.md), so a seed always gives the
 # same row; use `budget: {seconds: 1.0}` for the wall-clock version.
 name: table2
-out: results
+out: results/table2
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg

@@ -1,7 +1,8 @@
-# Quick Table II (make sweep-quick): the table2.yaml protocol on 4 seeds, in results/quick.
+# Quick Table II (make sweep-quick): the table2.yaml protocol on 4 seeds, in results/table2/quick/
+# (not committed).
 # Same budget and yielding rule (even seed = yielding), so its rows equal the full ones.
 name: table2-quick
-out: results/quick
+out: results/table2/quick
 runs_file: runs.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg

@@ -46,14 +46,14 @@ class PlannerConfig:
     observe_all: bool = False
     # Last moment of an update (could_influence): "merged" (until the ego has merged) or
     # "overlap" (no period in which the ego's body entered the target lane: from then on
-    # every driver brakes for it as for a leader; chosen on tuning seeds, results/README).
+    # every driver brakes for it as for a leader; chosen on tuning seeds, results/history/README.md).
     observe_until: str = "overlap"
     # Also update for humans alongside the ego (front less than a car length behind the
     # ego's front), not only for those behind it, in front of whom a cut-in lands.
     observe_alongside: bool = True
     # Also update for humans slower than the ego (grid speeds): the ego pulls away from
     # them, so the gap opens whatever they do and their speed change shows speed
-    # tracking, not yielding (off: chosen on tuning seeds, results/README.md).
+    # tracking, not yielding (off: chosen on tuning seeds, results/history/README.md).
     observe_slower: bool = False
     # The search's in-tree belief updates follow the same gate (planner.gates), so the
     # information bonus rewards only what the real beliefs will learn; False: every
@@ -66,7 +66,7 @@ class PlannerConfig:
     # pays for, and the ego waited at the nudge for it up to 30 s (Table II, one_vehicle
     # seed 25). 0 (the bonus only while the ego approaches the nudge) chosen on seeds
     # 1000-1019 among 0..4, with the gap filter, and checked on Table I's tuning seeds
-    # (results/README.md); None: always (the paper's planner).
+    # (results/history/README.md); None: always (the paper's planner).
     probe_patience: int | None = 0
     # Root filter (issue 25, one notion of a safe gap): where the state says a lane change
     # started now would be aborted at once (``GridState.gap_unsafe``, the co-simulation's
@@ -74,13 +74,13 @@ class PlannerConfig:
     # (what the layer's abort would have done: to the nudge at the same speed), "best"
     # the best-valued other action; both keep the chance constraint (gap_filtered).
     # "off": the search's choice as it is (the planner before it). "signal" chosen on
-    # seeds 1000-1019 (aborts 0; "best" as fast; results/README.md).
+    # seeds 1000-1019 (aborts 0; "best" as fast; results/history/README.md).
     gap_filter: str = "signal"
     # The backup (MctsConfig.backup) of the search used from the nudge on (the second
     # tree, after probe_patience); None: the first tree's. "mean" (the default) beside
     # MctsConfig.backup = "max1": max1 gets a standing ego going, the mean lets it stop
     # at the nudge beside a stream that never yields (max1 in both trees timed out in 2
-    # of 20 dense_stream tuning runs, this in none; results/README.md). A planner without
+    # of 20 dense_stream tuning runs, this in none; results/history/README.md). A planner without
     # the bonus (phi = 0) then also searches with two trees.
     nudge_backup: str | None = "mean"
 

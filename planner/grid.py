@@ -71,7 +71,7 @@ class GridConfig:
     # is 1 m/s (the paper's model). The paper scenarios' ego vType reaches 3 m/s up and
     # 5 m/s down in a 1 s period; the scenario's grid (qlk_cosim.sim.geometry.
     # grid_config_for) lowers both to what its ego vType reaches. 2 m/s down, not 3 or 1:
-    # tuned on seeds 1000-1019 (results/ego_tuning/): with 1 the ego timed out in 2-4 of
+    # tuned on seeds 1000-1019 (results/tuning/ego/): with 1 the ego timed out in 2-4 of
     # 120 runs (long waits at the nudge), with 3 it hesitated at the nudge.
     ego_accel_step: int = 3
     ego_brake_step: int = 2
@@ -88,7 +88,7 @@ class GridConfig:
     d_max: int = 30
     # Human desired speed and headway (safe gap = v * headway_time + standstill_gap):
     # 1.5 s, so a level-1 human makes room for a cut-in up to ~15 m behind (issue 8;
-    # chosen with the direction check on tuning seeds, results/README.md).
+    # chosen with the direction check on tuning seeds, results/history/README.md).
     v_des: int = 5
     headway_time: float = 1.5
     standstill_gap: float = 2.0
@@ -107,7 +107,7 @@ class GridConfig:
     # weak: a free human's gain from 1 m/s more (0.25 / 5 per step, 0.5 discounted) just
     # pays the comfort cost of 0.5, and it keeps its speed or speeds up alike. What
     # moves a model human is the headway behind a cut-in; level 2 "drives on" at the
-    # speed it has instead of speeding up toward 5 m/s (issue 8, results/README.md).
+    # speed it has instead of speeding up toward 5 m/s (issue 8, results/history/README.md).
     human_speed_weight: float = 0.25
     human_headway_weight: float = 2.0
     human_collision_reward: float = -10.0

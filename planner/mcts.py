@@ -74,7 +74,7 @@ class MctsConfig:
     # ego's beliefs point the right way most often (direction check, min of yielders and
     # aggressors: 43 / 78 / 81%), among those with no more collisions and timeouts than
     # phi = 0 and a paired time to merge no longer (configs/gate_phi_tuning.yaml;
-    # results/README.md, "phi with the in-tree gate"). Ungated at phi = 1 before.
+    # results/history/README.md, "phi with the in-tree gate"). Ungated at phi = 1 before.
     phi: float = 10.0
     c_uct: float = 10.0
     likelihood_floor: float = 0.05
@@ -107,7 +107,7 @@ class MctsConfig:
     # default): only the root's children pass their best value up (deeper nodes pass the
     # rollout's), so a root action is judged by the best the ego can do one step later.
     # Chosen on seeds 1000-1019 with PlannerConfig.nudge_backup = "mean" (the search at
-    # the nudge keeps the mean; results/README.md, issue 25).
+    # the nudge keeps the mean; results/history/README.md, issue 25).
     backup: str = "max1"
 
     def __post_init__(self) -> None:

@@ -123,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=1,
         help="with --attach: this client's order among the clients (setOrder, default 1)",
     )
-    r.add_argument("--csv", default="results/runs_cli.csv", help="append the result row here")
+    r.add_argument("--csv", default="results/episodes/runs_cli.csv", help="append the result row here")
     r.add_argument("--max-time", type=float, default=60.0, help="episode limit (s)")
     r.add_argument(
         "-v",
@@ -156,7 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Total variation between the level-1 and level-2 quantal policies per "
         "pair state of the default grid: print the merge-band summary and draw the map.",
     )
-    lv.add_argument("--out", default="results/level_disagreement.png", help="image to write")
+    lv.add_argument("--out", default="results/levels/level_disagreement.png", help="image to write")
     lv.add_argument("--lam", type=float, default=3.0, help="rationality lambda (> 0)")
     lv.add_argument("--cache-dir", default=".cache/qtables", help="Q-table cache folder")
     add_study_parsers(sub)

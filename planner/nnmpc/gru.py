@@ -16,7 +16,7 @@ import numpy as np
 from planner.grid import GridConfig
 from planner.nnmpc.features import HISTORY, HORIZON, N_FEATURES, constant_velocity, encode
 
-#: The committed weights (how they were made: results/README.md, "NNMPC predictor").
+#: The committed weights (how they were made: results/nnmpc/README.md).
 DEFAULT_WEIGHTS = Path(__file__).resolve().parent.parent / "nnmpc_weights.npz"
 _KEYS = ("w_ih", "w_hh", "b_ih", "b_hh", "w_out", "b_out")
 

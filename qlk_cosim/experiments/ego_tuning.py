@@ -10,7 +10,7 @@ the protocols' 86,000 rollouts, yielding on even seeds) whose row is appended to
 ``<out>/summary.md`` gives per scenario and variant the mean time to merge (s, merged
 runs), collisions, timeouts, the time split (s) and aborts per decision.
 Seeds must be tuning seeds (>= 1000): the protocols' seeds are never tuned on.
-Run: ``python -m qlk_cosim.experiments.ego_tuning --out results/ego_tuning``.
+Run: ``python -m qlk_cosim.experiments.ego_tuning --out results/tuning/ego``.
 """
 
 from __future__ import annotations

@@ -43,7 +43,7 @@ class SafetyConfig:
     counted on to brake at 4 m/s^2 (between its decel 3 and emergencyDecel 6) after 0.3 s
     (SUMO's humans react within their 0.1 s action step; two more steps of margin).
     ``margin`` is added to every safe gap; a lane change aborted in a decision period
-    resumes only with ``hysteresis`` more. Tuned on seeds 1000-1019 (results/README.md):
+    resumes only with ``hysteresis`` more. Tuned on seeds 1000-1019 (results/history/README.md):
     0.5 s / 0.2 s / 0.5 m aborted so many lane changes that merges took 30 % longer."""
 
     ego_reaction: float = 0.1

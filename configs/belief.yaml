@@ -7,7 +7,7 @@
 # rollout equivalents of T = 0.5, 1, 2 s; with (qlk) and without (qlk-noig) information gain.
 # 60 runs x 3 budgets x 2 planners = 360 runs (about 30 min on 2 cores).
 name: table1
-out: results/table1
+out: results/table1/tenth
 runs_file: runs_belief.csv
 scenarios:
   - sumo_scenarios/one_vehicle.sumocfg

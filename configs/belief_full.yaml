@@ -3,8 +3,8 @@
 # human from {1, 3, 5}; one opponent (1-vehicle scenario: k = 1, 2) and two opponents
 # (2-vehicle scenario: (1,1), (1,2), (2,1), (2,2)); 100 runs per combination; budgets are the
 # rollout equivalents of T = 0.5, 1, 2 s; with (qlk) and without (qlk-noig) information gain.
-# 600 runs x 3 budgets x 2 planners = 3600 runs. Shares results/table1/runs_belief.csv with
-# belief.yaml (same run ids), so after make belief only the missing 3/4 run.
+# 600 runs x 3 budgets x 2 planners = 3600 runs. belief.yaml's tenth has the same run ids
+# in its own runs file (results/table1/tenth/runs_belief.csv; its rows appended here are skipped).
 name: table1-full
 out: results/table1
 runs_file: runs_belief.csv

@@ -46,7 +46,8 @@ class PlannerConfig:
     observe_all: bool = False
     # Last moment of an update (could_influence): "merged" (until the ego has merged) or
     # "overlap" (no period in which the ego's body entered the target lane: from then on
-    # every driver brakes for it as for a leader; chosen on tuning seeds, results/history/README.md).
+    # every driver brakes for it as for a leader; chosen on tuning seeds,
+    # results/history/README.md).
     observe_until: str = "overlap"
     # Also update for humans alongside the ego (front less than a car length behind the
     # ego's front), not only for those behind it, in front of whom a cut-in lands.

@@ -123,7 +123,9 @@ def build_parser() -> argparse.ArgumentParser:
         default=1,
         help="with --attach: this client's order among the clients (setOrder, default 1)",
     )
-    r.add_argument("--csv", default="results/episodes/runs_cli.csv", help="append the result row here")
+    r.add_argument(
+        "--csv", default="results/episodes/runs_cli.csv", help="append the result row here"
+    )
     r.add_argument("--max-time", type=float, default=60.0, help="episode limit (s)")
     r.add_argument(
         "-v",

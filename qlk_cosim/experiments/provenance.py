@@ -7,7 +7,7 @@ from functools import cache
 from pathlib import Path
 
 #: Paths whose changes do not make a checkout dirty: the outputs a sweep writes itself
-#: (a resumed sweep rewrites results/runs.csv while it runs).
+#: (a resumed sweep rewrites results/table2/runs.csv while it runs).
 OUTPUT_PATHS = ("results",)
 #: The checkout this package runs from.
 CODE_ROOT = Path(__file__).resolve().parents[2]  # the repository (qlk_cosim/experiments/..)

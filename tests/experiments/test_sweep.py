@@ -252,6 +252,7 @@ def test_interaction_config_runs_table2s_planners_and_budgets_on_the_new_scenari
         assert getattr(inter, field) == getattr(table2, field), field
     assert inter.seeds == tuple(range(50))
     assert inter.runs_path == Path("results/interaction/runs.csv")
+    assert table2.runs_path == Path("results/table2/runs.csv")
     specs = inter.specs()
     assert len(specs) == 3 * 7 * 50 == len({s.run_id for s in specs})
     assert {s.yielding for s in specs if s.seed % 2 == 0} == {True}

@@ -25,7 +25,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from planner.decision import Decision, DecisionInfo
+from planner.decision import Decision, DecisionInfo, Plan
 from planner.grid import (
     EgoAction,
     GridConfig,
@@ -70,17 +70,6 @@ class MpcConfig:
 
 #: Speed changes (m/s per step) while crossing, in the order the plans try them.
 CROSSING_ACTIONS = (EgoAction.ACCEL, EgoAction.KEEP, EgoAction.DECEL)
-
-
-@dataclass(frozen=True, slots=True)
-class Plan:
-    """One candidate ego plan: the actions of every step of the horizon, the target speed
-    v* (m/s) of its keep-lane part and the step at which LANE_CHANGE is issued (None:
-    the plan keeps its lane)."""
-
-    actions: tuple[EgoAction, ...]
-    v_star: int
-    lane_change_at: int | None
 
 
 def plan_family(c: MpcConfig, ego_v: int, ego_lat: int, signal: bool = False) -> list[Plan]:

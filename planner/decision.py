@@ -1,17 +1,25 @@
-"""What a planner returns each decision: the ego action and a typed record of why."""
+"""What a planner returns each decision: the ego action and a typed record of why (with
+the MPC's chosen :class:`Plan`)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 from planner.grid import EGO_ACTIONS, EgoAction
 
-if TYPE_CHECKING:
-    from planner.baselines import Plan
-
 _NAN_PER_ACTION = (math.nan,) * len(EGO_ACTIONS)
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """One candidate ego plan (the MPC baselines, ``planner.baselines``): the actions of
+    every step of the horizon, the target speed v* (m/s) of its keep-lane part and the
+    step at which LANE_CHANGE is issued (None: the plan keeps its lane)."""
+
+    actions: tuple[EgoAction, ...]
+    v_star: int
+    lane_change_at: int | None
 
 
 @dataclass(frozen=True)

@@ -290,23 +290,3 @@ def cache_path(cfg: GridConfig, k_max: int, cache_dir: Path | str = DEFAULT_CACH
     """Where the tables of (cfg, k_max) are stored (the default folder as in load_or_build)."""
     folder = default_cache_dir() if Path(cache_dir) == DEFAULT_CACHE else Path(cache_dir)
     return folder / f"q_{cache_key(cfg, k_max)}.npz"
-
-
-def precompute(k_max: int = 2, cache_dir: Path | str = DEFAULT_CACHE) -> str:
-    """Build (or load) the default grid's tables and compile (or load) the search
-    engine; returns a one-line report."""
-    cfg = GridConfig()
-    path = cache_path(cfg, k_max, cache_dir)
-    n = PairSpace.build(cfg).size
-    usable = path.exists() and not isinstance(read_cache(path, cfg, k_max, n), str)
-    what = "loaded" if usable else "built"
-    t0 = time.perf_counter()
-    tables = load_or_build(cfg, k_max, cache_dir)
-    dt = time.perf_counter() - t0
-    from planner.mcts_compiled import warm_up
-
-    engine = warm_up(tables)
-    return (
-        f"{what} ql-k Q tables (k_max={k_max}, {tables.space.size} pair states) "
-        f"in {dt:.2f} s: {path}; search engine ready in {engine:.2f} s"
-    )

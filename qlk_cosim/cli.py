@@ -406,7 +406,7 @@ def _write_run_outputs(args: argparse.Namespace, row: dict, trace: Sequence[dict
 
 
 def _precompute(args: argparse.Namespace) -> int:
-    from planner.levelk import precompute
+    from planner.precompute import precompute
 
     if args.k_max < 1:
         print("qlk-cosim: error: precompute: --k-max must be >= 1", file=sys.stderr)

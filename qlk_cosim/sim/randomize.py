@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from qlk_cosim.sim.scenario import Scenario, ScenarioError
+from qlk_cosim.sim.scenario import Scenario, check_platoon_fits
 
 #: Default half range (m) of the lead's seeded shift (the paper scenarios use +-4 m).
 LEAD_SHIFT = 4.0
@@ -36,29 +36,6 @@ class Draw:
     target_speeds: dict[str, float]
     gaps: dict[str, float]
     lead_shift: float = 0.0
-
-
-def check_platoon_fits(scenario: Scenario) -> None:
-    """Raise ScenarioError if some draw could put a human's rear bumper before the lane start.
-
-    Worst case: the lead at departPos + shift_min and every follower at its gap_max.
-    """
-    if not scenario.humans:
-        return
-    lead = scenario.humans[0]
-    front = lead.depart_pos + lead.shift_min
-    prev = lead
-    for h in scenario.humans:
-        if h is not lead:
-            front -= prev.length + h.gap_max
-        if front - h.length < 0.0:
-            rou = ", ".join(p.name for p in scenario.route_files)
-            raise ScenarioError(
-                f"{rou}: {h.vid}: the platoon does not fit on the lane (rear bumper at "
-                f"{front - h.length:.1f} m with the lead at departPos + qlk.leadShiftMin and "
-                "every gap at qlk.gapMax); move the lead forward or shorten the gaps"
-            )
-        prev = h
 
 
 def draw(scenario: Scenario, seed: int, yielding: bool | None = None) -> Draw:

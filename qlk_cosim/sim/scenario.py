@@ -447,7 +447,28 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
         lane_width=road.lane_width,
         speed_limit=road.speed_limit,
     )
-    from qlk_cosim.sim.randomize import check_platoon_fits
-
     check_platoon_fits(scenario)  # at load, not when an episode draws its positions
     return scenario
+
+
+def check_platoon_fits(scenario: Scenario) -> None:
+    """Raise ScenarioError if some draw could put a human's rear bumper before the lane start.
+
+    Worst case: the lead at departPos + shift_min and every follower at its gap_max.
+    """
+    if not scenario.humans:
+        return
+    lead = scenario.humans[0]
+    front = lead.depart_pos + lead.shift_min
+    prev = lead
+    for h in scenario.humans:
+        if h is not lead:
+            front -= prev.length + h.gap_max
+        if front - h.length < 0.0:
+            rou = ", ".join(p.name for p in scenario.route_files)
+            raise ScenarioError(
+                f"{rou}: {h.vid}: the platoon does not fit on the lane (rear bumper at "
+                f"{front - h.length:.1f} m with the lead at departPos + qlk.leadShiftMin and "
+                "every gap at qlk.gapMax); move the lead forward or shorten the gaps"
+            )
+        prev = h

@@ -94,7 +94,7 @@ def level_gap(rows: tuple[tuple[float, ...], ...], ks: tuple[int, ...]) -> float
 
 def run_one(spec: RunSpec) -> list[HumanGap]:
     """One belief run with its states recorded: a HumanGap per human of the scenario."""
-    b = belief_setup(spec)
+    b = belief_setup(spec, spec.resolve_scenario())
     scenario, planner = b.scenario, b.planner
     rec = _Recorder(planner)
     run(scenario, rec, spec.label, spec.seed, b.cfg, make_drivers=b.drivers)

@@ -17,6 +17,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 from qlk_cosim.experiments.supersede import Stale
+from qlk_cosim.sim.scenario import Scenario, ScenarioError, load_scenario
 
 #: Hex digits of SHA-256 kept per file.
 DIGEST_CHARS = 12
@@ -26,16 +27,15 @@ class InputsChanged(ValueError):
     """Rows of the runs file were made from scenario files that have changed since."""
 
 
-def scenario_files(scenario_file: str | Path) -> list[Path]:
-    """The .sumocfg and the net and route files it names (only the .sumocfg if it does
-    not load: the run then fails and its row says why)."""
-    from qlk_cosim.sim.scenario import ScenarioError, load_scenario
-
+def scenario_files(scenario: Scenario | str | Path) -> list[Path]:
+    """The .sumocfg and the net and route files of ``scenario`` (a path is loaded here;
+    only the .sumocfg if it does not load: the run then fails and its row says why)."""
+    if isinstance(scenario, Scenario):
+        return [scenario.sumocfg, scenario.net_file, *scenario.route_files]
     try:
-        sc = load_scenario(scenario_file)
+        return scenario_files(load_scenario(scenario))
     except (ScenarioError, OSError):
-        return [Path(scenario_file)]
-    return [sc.sumocfg, sc.net_file, *sc.route_files]
+        return [Path(scenario)]
 
 
 def _digest(path: Path) -> str:
@@ -45,9 +45,14 @@ def _digest(path: Path) -> str:
         return "missing"
 
 
-def inputs_digest(scenario_file: str | Path) -> str:
+def files_digest(paths: Iterable[Path]) -> str:
+    """``name:digest;...`` of ``paths``."""
+    return ";".join(f"{p.name}:{_digest(p)}" for p in paths)
+
+
+def inputs_digest(scenario: Scenario | str | Path) -> str:
     """``name:digest;...`` of the scenario's files (the ``inputs`` column of a row)."""
-    return ";".join(f"{p.name}:{_digest(p)}" for p in scenario_files(scenario_file))
+    return files_digest(scenario_files(scenario))
 
 
 def _parse(text: str) -> dict[str, str]:
@@ -64,16 +69,22 @@ def changed_files(recorded: str, now: str) -> list[str]:
 
 
 def stale_inputs(
-    scenario_of: Mapping[str, str], rerun: bool, runs: Path, then: Stale | None = None
+    scenario_of: Mapping[str, str],
+    rerun: bool,
+    runs: Path,
+    then: Stale | None = None,
+    loaded: Mapping[str, Scenario] | None = None,
 ) -> Stale:
     """A :data:`Stale` for ``run_specs``: the rows (among ``scenario_of``: run id ->
     scenario file) whose scenario files changed, to run again if ``rerun``, else
-    InputsChanged naming the files; united with ``then``'s rows (``--rerun-before``)."""
+    InputsChanged naming the files; united with ``then``'s rows (``--rerun-before``).
+    ``loaded``: scenario file -> its Scenario, for the files already loaded."""
     now: dict[str, str] = {}
+    known = loaded or {}
 
     def current(scenario_file: str) -> str:
         if scenario_file not in now:
-            now[scenario_file] = inputs_digest(scenario_file)
+            now[scenario_file] = inputs_digest(known.get(scenario_file, scenario_file))
         return now[scenario_file]
 
     def stale(rows: Iterable[Mapping[str, str]]) -> set[str]:

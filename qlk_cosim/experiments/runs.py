@@ -2,8 +2,11 @@
 
 A :class:`RunSpec` is everything that defines a run (scenario, planner and kwargs,
 budget, seed, yielding, episode limit, ql-k humans); ``run_id`` hashes it, so the
-same spec always has the same id and a resumed sweep can skip it. ``execute`` never
-raises for a failing run: it returns a row with ``status=error`` and the message.
+same spec always has the same id and a resumed sweep can skip it. A spec made from a
+validated config carries its loaded :class:`Scenario` (``RunSpec.scenario``, in this
+process: a pickled spec drops it); ``execute`` loads the file only for a spec without one,
+once, and hands the Scenario to everything after. ``execute`` never raises for a
+failing run: it returns a row with ``status=error`` and the message.
 """
 
 from __future__ import annotations
@@ -14,13 +17,13 @@ import platform
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 from planner.agent import QlkPlanner
 from planner.budget import Budget
-from qlk_cosim.experiments.inputs import inputs_digest
+from qlk_cosim.experiments.inputs import files_digest, inputs_digest
 from qlk_cosim.experiments.provenance import code_commit
 from qlk_cosim.sim.episode import EpisodeConfig, RunResult, run
 from qlk_cosim.sim.geometry import grid_config_for
@@ -50,6 +53,19 @@ class RunSpec:
     max_time: float
     human_k: tuple[int, ...] = ()
     human_lambda: tuple[float, ...] = ()
+    #: ``scenario_file`` loaded (a config loads each file once while validating); None:
+    #: ``execute`` loads it. Not part of the id, equality or hash, and not pickled.
+    scenario: Scenario | None = field(default=None, compare=False, repr=False)
+
+    def resolve_scenario(self) -> Scenario:
+        """The Scenario the spec carries, else ``scenario_file`` loaded (ScenarioError)."""
+        return self.scenario if self.scenario is not None else load_scenario(self.scenario_file)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The pickled spec (sent to a pool worker or a Dask machine) drops the loaded
+        scenario: its paths are this machine's, so the worker loads ``scenario_file`` in
+        its own working directory, once, in ``execute``."""
+        return {**self.__dict__, "scenario": None}
 
     @property
     def budget_seconds(self) -> float | None:
@@ -155,7 +171,8 @@ def _fmt(x: Any) -> str:
     return "" if x is None else str(x)
 
 
-def _base_row(spec: RunSpec) -> dict[str, Any]:
+def _base_row(spec: RunSpec, inputs: str) -> dict[str, Any]:
+    """The spec's columns and provenance; ``inputs``: the digest of its scenario's files."""
     return {
         "run_id": spec.run_id,
         "status": "ok",
@@ -175,7 +192,7 @@ def _base_row(spec: RunSpec) -> dict[str, Any]:
         "max_time": spec.max_time,
         "commit": code_commit(),
         "host": platform.node(),
-        "inputs": inputs_digest(spec.scenario_file),
+        "inputs": inputs,
     }
 
 
@@ -189,8 +206,7 @@ def spec_planner(spec: RunSpec, scenario: Scenario) -> Planner:
     return make_planner(spec.registry_name, spec.seed, grid=grid, **spec.planner_kw())
 
 
-def _lane_change(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]:
-    scenario = load_scenario(spec.scenario_file)
+def _lane_change(spec: RunSpec, scenario: Scenario, sink: TraceSink | None) -> dict[str, Any]:
     planner = spec_planner(spec, scenario)
     cfg = EpisodeConfig(max_time=spec.max_time, yielding=spec.yielding, trace=sink is not None)
     result = run(scenario, planner, spec.label, spec.seed, cfg)
@@ -210,9 +226,9 @@ class BeliefSetup:
     cfg: EpisodeConfig
 
 
-def belief_setup(spec: RunSpec) -> BeliefSetup:
-    """The pieces of belief run ``spec``; TypeError if its planner holds no beliefs."""
-    scenario = load_scenario(spec.scenario_file)
+def belief_setup(spec: RunSpec, scenario: Scenario) -> BeliefSetup:
+    """The pieces of belief run ``spec`` on its loaded ``scenario``; TypeError if its
+    planner holds no beliefs."""
     planner = spec_planner(spec, scenario)
     if not isinstance(planner, QlkPlanner):
         raise TypeError(f"planner {spec.registry_name!r} has no ql-k tables and beliefs")
@@ -222,8 +238,8 @@ def belief_setup(spec: RunSpec) -> BeliefSetup:
     )
 
 
-def _belief(spec: RunSpec) -> dict[str, Any]:
-    b = belief_setup(spec)
+def _belief(spec: RunSpec, scenario: Scenario) -> dict[str, Any]:
+    b = belief_setup(spec, scenario)
     probe = BeliefRecorder(b.planner)
     row = run(b.scenario, probe, spec.label, spec.seed, b.cfg, make_drivers=b.drivers).row()
     ids = b.scenario.human_ids
@@ -241,7 +257,7 @@ def _belief(spec: RunSpec) -> dict[str, Any]:
 
 def error_row(spec: RunSpec, message: str) -> dict[str, Any]:
     """The CSV row of a run that failed outside ``execute`` (e.g. its worker died)."""
-    row = _base_row(spec)
+    row = _base_row(spec, inputs_digest(spec.scenario or spec.scenario_file))
     row.update(status="error", error=message, finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
     return {c: row.get(c, "") for c in columns(spec.kind)}
 
@@ -249,17 +265,35 @@ def error_row(spec: RunSpec, message: str) -> dict[str, Any]:
 def execute(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]:
     """Run ``spec`` in this process and return its CSV row (status ok or error).
 
+    The scenario is the one the spec carries or, without one, its file loaded here once.
     ``sink`` (lane-change runs): the episode records its trace and ``sink(spec, result)``
     gets it before the row is returned; the row is the same as without.
     """
-    row = _base_row(spec)
     try:
-        result = _belief(spec) if spec.kind == "belief" else _lane_change(spec, sink)
+        scenario = spec.resolve_scenario()
+    except Exception as exc:  # a scenario that does not load: the row says why
+        row = _base_row(spec, files_digest([Path(spec.scenario_file)]))
+        return _finish(spec, row, {}, exc)
+    row = _base_row(spec, inputs_digest(scenario))
+    try:
+        if spec.kind == "belief":
+            result = _belief(spec, scenario)
+        else:
+            result = _lane_change(spec, scenario, sink)
     except Exception as exc:  # a failing run is recorded; the sweep goes on
+        return _finish(spec, row, {}, exc)
+    return _finish(spec, row, result, None)
+
+
+def _finish(
+    spec: RunSpec, row: dict[str, Any], result: dict[str, Any], exc: Exception | None
+) -> dict[str, Any]:
+    """The CSV row: ``row`` with ``result``'s columns (the rest in ``extra``), or the
+    error ``exc`` and where it was raised."""
+    if exc is not None:
         last = traceback.extract_tb(exc.__traceback__)[-1]
         where = f"{Path(last.filename).name}:{last.lineno}"
         row.update(status="error", error=f"{type(exc).__name__}: {exc} (at {where})")
-        result = {}
     known = set(columns(spec.kind))
     extra = {k: v for k, v in result.items() if k not in known and k not in row}
     row.update({k: v for k, v in result.items() if k in known and k not in row})

@@ -171,14 +171,13 @@ def add_study_parsers(sub: Any) -> None:
 def warm_cache(specs: list[RunSpec]) -> None:
     """Build or load the Q tables of every scenario's grid once, before the workers start
     (no two workers build the same tables)."""
-    files = sorted({s.scenario_file for s in specs if s.registry_name.startswith("qlk")})
-    if not files:
+    qlk = {s.scenario_file: s for s in specs if s.registry_name.startswith("qlk")}
+    if not qlk:
         return
     from planner.levelk import load_or_build
     from qlk_cosim.sim.geometry import grid_config_for
-    from qlk_cosim.sim.scenario import load_scenario
 
-    for grid in dict.fromkeys(grid_config_for(load_scenario(f)) for f in files):
+    for grid in dict.fromkeys(grid_config_for(qlk[f].resolve_scenario()) for f in sorted(qlk)):
         load_or_build(grid)
 
 
@@ -283,7 +282,11 @@ def _sweep(args: argparse.Namespace) -> int:
         _err(str(exc))
         return EXIT_USAGE
     stale = stale_inputs(
-        {s.run_id: s.scenario_file for s in specs}, args.rerun_changed, runs, stale
+        {s.run_id: s.scenario_file for s in specs},
+        args.rerun_changed,
+        runs,
+        stale,
+        loaded={s.scenario_file: s.scenario for s in specs if s.scenario is not None},
     )
     runner = _runner(specs, runs, plots)
     try:

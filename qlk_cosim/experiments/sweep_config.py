@@ -11,7 +11,7 @@ from __future__ import annotations
 import itertools
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -28,7 +28,7 @@ from qlk_cosim.sim.planners import (
     check_planner_kwargs,
     planner_names,
 )
-from qlk_cosim.sim.scenario import ScenarioError, load_scenario
+from qlk_cosim.sim.scenario import Scenario, ScenarioError, load_scenario
 
 #: Which humans yield, per seed: on even seeds, both ways per seed, always, never.
 YieldingMode = Literal["even-seeds", "both", "yes", "no"]
@@ -57,7 +57,8 @@ class PlannerEntry:
 @dataclass(frozen=True)
 class StudyConfig:
     """What a sweep and a belief study share: the file, where the runs go, the scenarios,
-    planners and budgets (a budget None: the planner takes none)."""
+    planners and budgets (a budget None: the planner takes none). ``loaded``: each
+    scenario file as validated, handed to the run specs (a file not in it is loaded)."""
 
     path: Path
     name: str
@@ -66,10 +67,18 @@ class StudyConfig:
     scenarios: tuple[str, ...]
     planners: tuple[PlannerEntry, ...]
     budgets: tuple[Budget | None, ...]
+    loaded: Mapping[str, Scenario] = field(
+        default_factory=dict, compare=False, repr=False, kw_only=True
+    )
 
     @property
     def runs_path(self) -> Path:
         return self.out / self.runs_file
+
+    def scenario(self, scenario_file: str) -> Scenario:
+        """The Scenario of one of the config's scenario files (loaded when validated)."""
+        sc = self.loaded.get(scenario_file)
+        return sc if sc is not None else load_scenario(scenario_file)
 
 
 @dataclass(frozen=True)
@@ -87,15 +96,15 @@ class SweepConfig(StudyConfig):
         """Every run of the sweep, in a fixed order."""
         out = []
         for sc, pl, budget in itertools.product(self.scenarios, self.planners, self.budgets):
-            n_humans = len(load_scenario(sc).humans)
+            scenario = self.scenario(sc)
             use_budget = pl.name in self.budgeted or pl.label in self.budgeted
             for seed in self.seeds:
                 for y in _yielding_values(self.yielding, seed):
                     out.append(
                         _spec(
                             "lane-change",
+                            scenario,
                             sc,
-                            n_humans,
                             pl,
                             seed,
                             y,
@@ -125,33 +134,35 @@ class BeliefConfig(StudyConfig):
         """
         out = []
         for sc in self.scenarios:
-            n = len(load_scenario(sc).humans)
+            scenario = self.scenario(sc)
+            n = len(scenario.humans)
             for ks in itertools.product(range(1, self.k_max + 1), repeat=n):
                 for i in range(self.runs_per_combination):
                     seed = self.first_seed + i
                     rng = np.random.default_rng([seed, *ks])
                     lams = tuple(float(x) for x in rng.choice(self.lambdas, size=n))
                     for budget, pl in itertools.product(self.budgets, self.planners):
-                        spec = _spec("belief", sc, n, pl, seed, False, budget, self.max_time)
+                        spec = _spec("belief", scenario, sc, pl, seed, False, budget, self.max_time)
                         out.append(replace(spec, human_k=ks, human_lambda=lams))
         return _dedupe(out)
 
 
 def _spec(
     kind: RunKind,
-    scenario: str,
-    n_humans: int,
+    scenario: Scenario,
+    scenario_file: str,
     pl: PlannerEntry,
     seed: int,
     yielding: bool,
     budget: Budget | None,
     max_time: float,
 ) -> RunSpec:
-    """One run's spec; ``budget`` None = the planner takes no budget."""
+    """One run's spec on ``scenario`` (loaded from ``scenario_file``); ``budget`` None =
+    the planner takes no budget."""
     return RunSpec(
         kind=kind,
-        scenario_file=scenario,
-        n_humans=n_humans,
+        scenario_file=scenario_file,
+        n_humans=len(scenario.humans),
         label=pl.label,
         registry_name=pl.name,
         planner_kwargs=pl.kwargs,
@@ -159,6 +170,7 @@ def _spec(
         yielding=yielding,
         budget=budget,
         max_time=max_time,
+        scenario=scenario,
     )
 
 
@@ -325,18 +337,25 @@ def _freeze(v: Any) -> Any:
     return v
 
 
-def _scenarios(r: _Reader) -> tuple[str, ...]:
+def _scenarios(r: _Reader) -> tuple[tuple[str, ...], dict[str, Scenario]]:
+    """The scenario files as listed and each one loaded (once per file, however it is
+    spelt: a memo of this validation keyed by the resolved path)."""
     raw = r.get("scenarios", required=True)
     if not isinstance(raw, list) or not raw:
         raise r.fail("scenarios", f"must be a non-empty list of .sumocfg paths, got {raw!r}")
+    memo: dict[Path, Scenario] = {}
+    loaded: dict[str, Scenario] = {}
     for i, sc in enumerate(raw):
         if not isinstance(sc, str):
             raise r.fail(f"scenarios[{i}]", f"must be a path, got {sc!r}")
-        try:
-            load_scenario(sc)
-        except ScenarioError as exc:
-            raise r.fail(f"scenarios[{i}]", str(exc)) from exc
-    return tuple(raw)
+        key = Path(sc).resolve()
+        if key not in memo:
+            try:
+                memo[key] = load_scenario(sc)
+            except ScenarioError as exc:
+                raise r.fail(f"scenarios[{i}]", str(exc)) from exc
+        loaded[sc] = memo[key]
+    return tuple(raw), loaded
 
 
 def _seeds(r: _Reader) -> tuple[int, ...]:
@@ -412,12 +431,17 @@ def load_sweep(path: str | Path) -> SweepConfig:
     planners = _planners(r)
     budgeted = _budgeted(r, planners)
     yielding = _yielding(r)
+    name = r.string("name", p.stem)
+    out = Path(r.string("out", "results"))
+    runs_file = r.string("runs_file", "runs.csv")
+    scenarios, loaded = _scenarios(r)
     return SweepConfig(
         path=p,
-        name=r.string("name", p.stem),
-        out=Path(r.string("out", "results")),
-        runs_file=r.string("runs_file", "runs.csv"),
-        scenarios=_scenarios(r),
+        name=name,
+        out=out,
+        runs_file=runs_file,
+        scenarios=scenarios,
+        loaded=loaded,
         planners=planners,
         budgets=_sweep_budgets(r, planners, budgeted),
         budgeted=budgeted,
@@ -460,9 +484,9 @@ def load_belief(path: str | Path) -> BeliefConfig:
         raise r.fail(
             "lambdas", f"must be a non-empty list of numbers > 0 (finite), got {lambdas!r}"
         )
-    scenarios = _scenarios(r)
+    scenarios, loaded = _scenarios(r)
     for i, sc in enumerate(scenarios):
-        if not 1 <= len(load_scenario(sc).humans) <= 2:
+        if not 1 <= len(loaded[sc].humans) <= 2:
             raise r.fail(f"scenarios[{i}]", "a belief scenario needs 1 or 2 humans")
     planners = _planners(r)
     k_max = r.integer("k_max", 2, minimum=1)
@@ -475,6 +499,7 @@ def load_belief(path: str | Path) -> BeliefConfig:
         out=Path(r.string("out", "results")),
         runs_file=r.string("runs_file", "runs_belief.csv"),
         scenarios=scenarios,
+        loaded=loaded,
         planners=planners,
         budgets=_budgets(r, single_ok=False),
         k_max=k_max,

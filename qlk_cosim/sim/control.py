@@ -15,6 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
+from qlk_cosim.sim.road import Corridor
+
 #: A safety filter: (PID acceleration m/s^2, lateral target m) -> the allowed pair.
 Guard = Callable[[float, float], tuple[float, float]]
 
@@ -88,9 +90,11 @@ def pid_accel(
     return a, PidState(integral=integral, last_error=err)
 
 
-def lateral_offset(conn: Any, vid: str, lane_width: float) -> float:
-    """Offset (m) of ``vid`` from the ego-lane (index 0) centre, positive to the left."""
-    return conn.vehicle.getLateralLanePosition(vid) + conn.vehicle.getLaneIndex(vid) * lane_width
+def lateral_offset(conn: Any, vid: str, road: Corridor) -> float:
+    """Offset (m) of ``vid`` from the ego-lane centre, positive toward the target lane."""
+    span = road.span(conn.vehicle.getLaneID(vid))
+    lane = 0 if span is None else span.game_lane
+    return road.lateral(lane, conn.vehicle.getLateralLanePosition(vid))
 
 
 def lateral_command(offset: float, target: float, reach: float, tol: float = 0.01) -> float | None:
@@ -117,7 +121,7 @@ def apply(
     pid: PidState,
     gains: PidGains,
     limits: Limits,
-    lane_width: float,
+    road: Corridor,
     step: float,
     guard: Guard | None = None,
 ) -> PidState:
@@ -137,8 +141,9 @@ def apply(
     pid = new_pid
     conn.vehicle.setAcceleration(vid, a, step)
     reach = limits.lateral_step(speed, step)
-    offset = lateral_offset(conn, vid, lane_width)
+    offset = lateral_offset(conn, vid, road)
     d = lateral_command(offset, lateral, reach)
+    side = road.side  # SUMO's lateral moves are positive to the left
     if d is not None:
         if reach > 0.0 and abs(d) >= reach - 1e-9:
             # Longer than one step: ask for the whole move at the lateral speed this step
@@ -146,7 +151,7 @@ def apply(
             # settle at a crawl (0.17 m/s at 6 m/s forward speed, seen after an aborted
             # lane change); a longer request it follows at its lateral speed limit.
             conn.vehicle.setMaxSpeedLat(vid, reach / step)
-            conn.vehicle.changeSublane(vid, lateral - offset)
+            conn.vehicle.changeSublane(vid, side * (lateral - offset))
         else:
-            conn.vehicle.changeSublane(vid, d)  # 0.0 at standstill cancels a pending move
+            conn.vehicle.changeSublane(vid, side * d)  # 0.0 at standstill cancels a pending move
     return pid

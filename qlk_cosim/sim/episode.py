@@ -35,7 +35,7 @@ from qlk_cosim.sim.insertion import (
     not_inserted_message,
     place_humans,
 )
-from qlk_cosim.sim.mapping import Frame, observe, obstacle_distance, to_grid
+from qlk_cosim.sim.mapping import observe, obstacle_distance, to_grid
 from qlk_cosim.sim.metrics import (
     MERGE_TOL,
     Contact,
@@ -246,7 +246,7 @@ class Episode:
     ``place=False`` leaves the humans where SUMO put them (attached to a simulation
     whose humans belong to another client, ``qlk_cosim.sim.attach``). A planner with
     ``controls_ego = False`` (SUMO's own models drive the ego) is set up with
-    ``planner.setup(conn, ego)`` instead of the take-over; the loop still calls ``act``
+    ``planner.setup(conn, ego, road)`` instead of the take-over; the loop still calls ``act``
     every decision but sends no controller commands and traces no action; it calls
     ``planner.before_step(conn, ego, speed)`` before every simulation step.
     """
@@ -297,7 +297,7 @@ class Episode:
         if self.handover is None:
             control.take_over(conn, ego)
         else:
-            self.handover.setup(conn, ego)
+            self.handover.setup(conn, ego, sc.road)
         conn.vehicle.setAcceleration(ego, 0.0, self.step)  # hold the ego while humans are placed
         if self.place:
             place_humans(conn, sc, self.draw)
@@ -305,9 +305,8 @@ class Episode:
         self.drivers = list(self.make_drivers(sc, self.draw))
         for drv in self.drivers:
             drv.setup(conn)
-        self.frame = Frame.from_conn(conn, sc)
         self.planner.reset()
-        self.obs = observe(conn, sc, self.frame)
+        self.obs = observe(conn, sc)
         self.tally.min_gap = min_gap(self.obs)
         # The placement step (the ego held) is on the episode clock: in the first phase.
         first = phase(self.obs, self.grid.nudge, False, self.cfg.metrics)
@@ -362,9 +361,9 @@ class Episode:
             self.handover.before_step(conn, ego, self.obs.ego.speed)
         else:
             g = self._filter if self.guard_cfg is not None else None
-            width = self.scenario.lane_width
+            road = self.scenario.road
             self.pid = control.apply(
-                conn, ego, self.targets, self.pid, self.cfg.pid, self.limits, width, self.step, g
+                conn, ego, self.targets, self.pid, self.cfg.pid, self.limits, road, self.step, g
             )
             if "abort" in guard.events and not guard.aborted:
                 guard.aborted = guard.retreat = True
@@ -380,7 +379,7 @@ class Episode:
         """One SUMO step; the new observation (and its trace row)."""
         self.conn.simulationStep()
         self.k += 1
-        self.obs = observe(self.conn, self.scenario, self.frame)
+        self.obs = observe(self.conn, self.scenario)
         if self.cfg.trace:
             row = TraceRow(self.obs, self.action, info, "+".join(self.guard.events))
             self.tally.trace.append(row)

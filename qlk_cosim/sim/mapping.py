@@ -1,13 +1,14 @@
-"""Observe SUMO vehicles in one longitudinal frame and map them onto the planner's grid.
+"""Observe SUMO vehicles in the corridor's frame and map them onto the planner's grid.
 
-Frame: SUMO's lane position (m, front bumper) on the ego lane. The scenario's road is
-one edge, and netconvert gives all lanes of an edge the same length (positions on the
-lanes of a bend are matched across the edge, not along either lane's own curve), so a
-target-lane position is taken as it is, scaled by the ratio of the lane lengths should
-they differ. Gaps across lanes are then exactly SUMO's own (``getLeftLeaders`` /
-``getLeftFollowers`` plus minGap), on bends too; projecting x/y onto the ego lane's
-polyline instead was off by up to ~1 m on a 50 m-radius bend. Four getters per vehicle
-per step; sizes come from the scenario.
+Frame: the corridor of the ego's route (``qlk_cosim.sim.road``): a front-bumper position
+``s`` (m) that continues across edges and junctions, measured along the ego's lane
+chain (on a bend, a target-lane position is scaled by the ratio of the two lanes'
+lengths, so gaps across lanes are SUMO's own, ``getLeftLeaders`` / ``getLeftFollowers``
+plus minGap; projecting x/y onto the ego lane's polyline instead was off by up to ~1 m on
+a 50 m-radius bend), a game lane (0 the ego's lane, 1 the target lane, -1 the lane on
+the ego's far side, ...) and a lateral offset toward the target lane (m). Four getters per
+vehicle per step (lane id, lane position, lateral position, speed); sizes come from the
+scenario. A vehicle on a lane outside the corridor is not observed.
 """
 
 from __future__ import annotations
@@ -18,35 +19,15 @@ from typing import Any
 import numpy as np
 
 from planner.grid import GridConfig, GridState, Human
+from qlk_cosim.sim.road import Corridor
 from qlk_cosim.sim.scenario import Scenario
 
 
 @dataclass(frozen=True)
-class Frame:
-    """Per-lane factors (by lane index) from a lane position to the ego lane's frame."""
-
-    scales: tuple[float, ...]
-
-    @staticmethod
-    def from_lengths(lengths: tuple[float, ...], ego_lane: int = 0) -> Frame:
-        """Frame of an edge whose lanes (by index) have these lengths (m)."""
-        return Frame(scales=tuple(lengths[ego_lane] / length for length in lengths))
-
-    @staticmethod
-    def from_conn(conn: Any, scenario: Scenario) -> Frame:
-        lanes = conn.edge.getLaneNumber(scenario.edge_id)
-        lengths = tuple(conn.lane.getLength(scenario.lane_id(i)) for i in range(lanes))
-        return Frame.from_lengths(lengths, scenario.ego_lane)
-
-    def s(self, lane_pos: float, lane: int) -> float:
-        """Position (m) in the ego lane's frame of ``lane_pos`` on lane ``lane``."""
-        return lane_pos * self.scales[lane]
-
-
-@dataclass(frozen=True)
 class VehicleObs:
-    """One vehicle at one instant: front-bumper position s (m, ego-lane frame), speed (m/s),
-    lane index, lateral offset from the ego-lane centre (m), length and width (m)."""
+    """One vehicle at one instant: front-bumper position s (m, corridor frame), speed (m/s),
+    game lane (0 ego lane, 1 target lane, module doc), lateral offset from the ego-lane
+    centre toward the target lane (m), length and width (m)."""
 
     vid: str
     s: float
@@ -59,54 +40,73 @@ class VehicleObs:
 
 @dataclass(frozen=True)
 class Observation:
-    """All role vehicles at one instant (time s)."""
+    """All role vehicles on the corridor at one instant (time s); ``lane_end``: where the
+    ego's lane ends (m, frame), None if it runs on to the route's end."""
 
     time: float
     ego: VehicleObs
     humans: tuple[VehicleObs, ...]
     obstacles: tuple[VehicleObs, ...]
+    lane_end: float | None = None
+
+
+class OffRoadError(RuntimeError):
+    """The ego is on a lane outside its corridor (it left its route)."""
 
 
 def observe_vehicle(
-    conn: Any, frame: Frame, vid: str, lane_width: float, size: tuple[float, float]
-) -> VehicleObs:
-    """Observe ``vid`` of the given (length, width); offsets assume equal lane widths."""
+    conn: Any, road: Corridor, vid: str, size: tuple[float, float]
+) -> VehicleObs | None:
+    """Observe ``vid`` of the given (length, width); None when it is off the corridor."""
     v = conn.vehicle
-    lane = v.getLaneIndex(vid)
+    span = road.span(v.getLaneID(vid))
+    if span is None:
+        return None
     return VehicleObs(
         vid=vid,
-        s=frame.s(v.getLanePosition(vid), lane),
+        s=span.s(v.getLanePosition(vid)),
         speed=v.getSpeed(vid),
-        lane=lane,
-        lat=v.getLateralLanePosition(vid) + lane * lane_width,
+        lane=span.game_lane,
+        lat=road.lateral(span.game_lane, v.getLateralLanePosition(vid)),
         length=size[0],
         width=size[1],
     )
 
 
-def observe(conn: Any, scenario: Scenario, frame: Frame) -> Observation:
-    """Observe the ego, the humans still in the network and the obstacles."""
+def observe(conn: Any, scenario: Scenario) -> Observation:
+    """Observe the ego, the humans still on the corridor and the obstacles."""
     present = set(conn.vehicle.getIDList())
-    w = scenario.lane_width
+    road = scenario.road
     sizes = scenario.sizes
 
     def obs(ids: tuple[str, ...]) -> tuple[VehicleObs, ...]:
-        return tuple(observe_vehicle(conn, frame, v, w, sizes[v]) for v in ids if v in present)
+        seen = (observe_vehicle(conn, road, v, sizes[v]) for v in ids if v in present)
+        return tuple(o for o in seen if o is not None)
 
-    ego = scenario.ego_id
+    eid = scenario.ego_id
+    ego = observe_vehicle(conn, road, eid, sizes[eid])
+    if ego is None:
+        raise OffRoadError(
+            f"{scenario.sumocfg.name}: the ego {eid} is on lane {conn.vehicle.getLaneID(eid)}, "
+            f"off its route's lanes ({' '.join(road.route)})"
+        )
     return Observation(
         time=conn.simulation.getTime(),
-        ego=observe_vehicle(conn, frame, ego, w, sizes[ego]),
+        ego=ego,
         humans=obs(scenario.human_ids),
         obstacles=obs(scenario.obstacle_ids),
+        lane_end=road.lane_end,
     )
 
 
 def obstacle_distance(obs: Observation) -> float | None:
-    """Distance (m) from the ego's front bumper to the rear of the nearest ego-lane obstacle
-    not yet passed (its front ahead of the ego's rear); None if there is none."""
+    """Distance (m) from the ego's front bumper to the nearest reason to leave its lane: the
+    rear of an ego-lane obstacle not yet passed (its front ahead of the ego's rear) or the
+    end of the ego's lane; None if there is neither."""
     ego = obs.ego
     ds = [o.s - o.length - ego.s for o in obs.obstacles if o.lane == 0 and o.s > ego.s - ego.length]
+    if obs.lane_end is not None:
+        ds.append(obs.lane_end - ego.s)
     return min(ds) if ds else None
 
 

@@ -28,6 +28,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from planner.decision import Decision, DecisionInfo
 from planner.grid import EgoAction, GridConfig, GridState, speed_action
+from qlk_cosim.sim.road import Corridor
 
 __all__ = [
     "Decision",
@@ -59,7 +60,7 @@ class SumoDriven(Protocol):
 
     def act(self, state: GridState) -> Decision: ...
 
-    def setup(self, conn: Any, ego: str) -> None: ...
+    def setup(self, conn: Any, ego: str, road: Corridor | None = None) -> None: ...
 
     def before_step(self, conn: Any, ego: str, speed: float) -> None: ...
 
@@ -172,7 +173,11 @@ class SumoLaneChangePlanner:
     lane-change mode (SL2015 strategic / speed-gain changes) and caps the ego's speed at
     ``max_speed`` m/s (``make_planner`` passes the grid's v_max, as fast as our planners may
     go; None keeps the vType's). SUMO leaves lane 0 for the stopped vehicle by itself
-    (speed gain), so no changeLane request is needed.
+    (speed gain), so no changeLane request is needed where the ego's lane has one
+    neighbour. Where it has lanes on both sides along its route (``Corridor.two_sided``:
+    three lanes, the ego in the middle), SUMO would choose the side itself (SL2015 keeps
+    right); there ``before_step`` asks for the target lane (``changeLane``, which SUMO
+    carries out when its own safety checks allow), as a SUMO user directs a car to a lane.
 
     ``heading_max`` (rad; ``make_planner`` passes the grid's): the kinematic rule our
     controller obeys, |v_lat| <= v * tan(heading_max), held for SUMO's SL2015 too by
@@ -188,12 +193,15 @@ class SumoLaneChangePlanner:
     controls_ego: ClassVar[bool] = False
     _max_speed_lat: float = field(default=0.0, init=False, repr=False)
     _tan_heading: float | None = field(default=None, init=False, repr=False)
+    _targets: dict[str, int] = field(default_factory=dict, init=False, repr=False)
 
     def reset(self) -> None:
         pass
 
-    def setup(self, conn: Any, ego: str) -> None:
-        """Hand the ego to SUMO's car-following and lane-change models."""
+    def setup(self, conn: Any, ego: str, road: Corridor | None = None) -> None:
+        """Hand the ego to SUMO's car-following and lane-change models (``road``: the
+        corridor, to direct the ego to its target lane where it has two sides)."""
+        self._targets = dict(road.target_index) if road is not None and road.two_sided else {}
         conn.vehicle.setSpeedMode(ego, SUMO_DEFAULT_SPEED_MODE)
         conn.vehicle.setLaneChangeMode(ego, SUMO_DEFAULT_LANE_CHANGE_MODE)
         if self.max_speed is not None:
@@ -206,6 +214,10 @@ class SumoLaneChangePlanner:
         if self._tan_heading is not None:
             lat = min(self._max_speed_lat, max(speed, 0.0) * self._tan_heading)
             conn.vehicle.setMaxSpeedLat(ego, max(lat, 1e-3))
+        if self._targets:
+            index = self._targets.get(conn.vehicle.getRoadID(ego))
+            if index is not None and conn.vehicle.getLaneIndex(ego) != index:
+                conn.vehicle.changeLane(ego, index, 1.0)
 
     def act(self, state: GridState) -> Decision:
         return Decision(EgoAction.KEEP, DecisionInfo(rollouts=0))

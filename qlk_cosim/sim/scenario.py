@@ -9,20 +9,36 @@ target speed. ``qlk.fault`` (``brake`` | ``accelerate``, default none) makes a h
 fault-injected driver (``qlk_cosim.sim.drivers.FaultDriver``, issue 9). Relative paths are
 relative to the .sumocfg.
 
-The scenario is the one source of the road's geometry: lane width, lane count, ego and
+The scenario is the one source of the road's geometry: lane widths, the ego's and the
 target lane, vehicle sizes and speed limits are read here from the network and route
-files (the planner's grid is built from them, see ``qlk_cosim.sim.geometry``). The network
-must be one edge of exactly two lanes of equal width, the ego starting on the right one
-(lane 0) and changing to the left one (lane 1); anything else is a ScenarioError.
+files (the planner's grid is built from them, see ``qlk_cosim.sim.geometry``). The road is
+the ego's route through the network (``qlk_cosim.sim.road``, read with sumolib): any number
+of edges, junctions and lanes; the target lane is the ego's neighbour that continues
+along the route, left unless only the right one does, or the one its vType or vehicle
+param ``qlk.targetLane`` (``left`` | ``right``) names. The ego must have a reason to merge:
+a vehicle with role ``obstacle`` standing in its lane, or its lane ending along the route
+(no connection onward, or a lane drop).
 """
 
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
+from typing import Any
+
+from qlk_cosim.sim.road import (
+    TARGET_KEY,
+    Corridor,
+    RoadError,
+    build_corridor,
+    depart_lane_index,
+    read_net,
+)
+from qlk_cosim.sim.routes import RouteError, route_index, vehicle_route
+from qlk_cosim.sim.scenario_checks import Placed, PositionError, check_positions
 
 ROLE_KEY = "qlk.role"
 ROLES = ("ego", "human", "obstacle")
@@ -91,6 +107,8 @@ class HumanSpec:
     shift_max: float = 4.0
     depart_at_target: bool = False  # start at the drawn target speed, not departSpeed
     fault: str = ""  # "" | "brake" | "accelerate" (qlk.fault)
+    depart_lane: str = ""  # SUMO lane id it departs on ("" : the ego's target lane)
+    depart_s: float = math.nan  # departPos in the corridor's frame (m); nan: off the corridor
 
 
 @dataclass(frozen=True)
@@ -106,9 +124,12 @@ class ObstacleSpec:
 class Scenario:
     """A validated scenario (paths absolute; lengths m, speeds m/s).
 
-    ``lane_width`` is the width of both lanes; ``speed_limit`` the lower of the two lanes'
-    speeds; ``ego_max_speed`` the ego vType's maxSpeed, ``ego_accel`` / ``ego_decel`` its
-    accel and decel (m/s^2).
+    ``corridor`` is the road along the ego's route (``qlk_cosim.sim.road``); ``edge_id``
+    its first edge, ``ego_lane`` / ``target_lane`` the two lanes' indices there;
+    ``lane_width`` the centre distance of the ego and the target lane (the game's lane
+    width; for equal lanes their width); ``speed_limit`` the lowest limit on the ego's and
+    the target lane along the route; ``ego_max_speed`` the ego vType's maxSpeed,
+    ``ego_accel`` / ``ego_decel`` its accel and decel (m/s^2).
     """
 
     name: str
@@ -128,6 +149,14 @@ class Scenario:
     ego_decel: float = 4.5
     ego_lane: int = 0
     target_lane: int = 1
+    corridor: Corridor | None = None
+
+    @property
+    def road(self) -> Corridor:
+        """The corridor (always set by ``load_scenario``)."""
+        if self.corridor is None:
+            raise ValueError(f"{self.name}: scenario built without its road")
+        return self.corridor
 
     @property
     def human_ids(self) -> tuple[str, ...]:
@@ -201,43 +230,6 @@ def _params(el: ET.Element) -> dict[str, str]:
     return {p.get("key", ""): p.get("value", "") for p in el.findall("param")}
 
 
-@dataclass(frozen=True)
-class _Road:
-    edge_id: str
-    lane_width: float
-    speed_limit: float
-
-
-def _net_geometry(net: Path) -> _Road:
-    """The single edge of ``net``: two lanes of equal width (m) and their speed limit (m/s)."""
-    root = _parse(net)
-    edges = [e for e in root.iter("edge") if e.get("function") != "internal"]
-    if len(edges) != 1:
-        ids = ", ".join(e.get("id", "?") for e in edges) or "none"
-        raise ScenarioError(f"{net.name}: edges: need exactly one edge, found {ids}")
-    edge = edges[0]
-    eid = edge.get("id", "")
-    lanes = sorted(edge.findall("lane"), key=lambda ln: int(ln.get("index", "0")))
-    if len(lanes) != 2:
-        raise ScenarioError(
-            f"{net.name}: edge {eid}: numLanes: need exactly 2 lanes, found {len(lanes)}"
-        )
-    widths = [
-        _float(ln.get("width"), SUMO_DEFAULT_LANE_WIDTH, f"{net.name}: lane {ln.get('id')} width")
-        for ln in lanes
-    ]
-    if abs(widths[0] - widths[1]) > 1e-6:
-        raise ScenarioError(
-            f"{net.name}: edge {eid}: lane width: lanes of different widths "
-            f"({widths[0]:g} m, {widths[1]:g} m); the grid needs two equal lanes"
-        )
-    speeds = [
-        _float(ln.get("speed"), SUMO_DEFAULT_LANE_SPEED, f"{net.name}: lane {ln.get('id')} speed")
-        for ln in lanes
-    ]
-    return _Road(edge_id=eid, lane_width=widths[0], speed_limit=min(speeds))
-
-
 def _size(path: Path, tid: str, vt: ET.Element) -> tuple[float, float, float]:
     """Length, width (m) and maxSpeed (m/s) of a vType, SUMO's vClass defaults if unset."""
     vclass = vt.get("vClass", "passenger")
@@ -269,17 +261,16 @@ def _dynamics(path: Path, tid: str, vt: ET.Element) -> tuple[float, float]:
     return values[0], values[1]
 
 
-def _ego_lane(path: Path, vid: str, veh: ET.Element) -> int:
-    """The ego's start lane: must be lane 0 (the target lane, 1, is to its left)."""
-    lane = veh.get("departLane", "0")
-    if lane == "first":
-        lane = "0"
-    if lane != "0":
-        raise ScenarioError(
-            f"{path.name}: vehicle {vid}: departLane: need 0 (the ego changes to the left "
-            f"lane 1; a target lane to the right is not supported), got {lane!r}"
-        )
-    return 0
+def _road(net: Path, network: Any, ego: _Cast, routes: dict[str, tuple[str, ...]]) -> Corridor:
+    """The corridor of the ego (its route, departLane and ``qlk.targetLane``)."""
+    where = f"{ego.path.name}: vehicle {ego.vid}"
+    try:
+        edges = vehicle_route(ego.path, ego.veh, routes)
+        lane = depart_lane_index(ego.veh.get("departLane"), where)
+        target = ego.params.get(TARGET_KEY)
+        return build_corridor(net, edges, lane, target, where, network)
+    except (RouteError, RoadError) as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def _human_spec(
@@ -348,24 +339,6 @@ def _depart_at_target(fname: str, vid: str, params: dict[str, str]) -> bool:
     return value == "target"
 
 
-def _check_positions(
-    net: Path,
-    roots: list[tuple[Path, ET.Element]],
-    ego: str,
-    obstacles: list[str],
-    humans: set[str],
-) -> None:
-    """departPos/departSpeed of the ego, humans and obstacles against the road (scenario_checks)."""
-    from qlk_cosim.sim.scenario_checks import PositionError, check_positions
-
-    wanted = {ego, *obstacles, *humans}
-    vehicles = [(p.name, v) for p, r in roots for v in r.iter("vehicle") if v.get("id") in wanted]
-    try:
-        check_positions(net, _parse(net), vehicles, ego, obstacles)
-    except PositionError as exc:
-        raise ScenarioError(str(exc)) from exc
-
-
 def load_scenario(sumocfg: str | Path) -> Scenario:
     """Parse ``sumocfg`` and its files; identify ego, humans and obstacles.
 
@@ -382,15 +355,109 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
         raise ScenarioError(f"{cfg.name}: missing input field route-files")
     net = _resolve(base / net_value)
     route_files = tuple(_resolve(base / r.strip()) for r in routes_value.split(",") if r.strip())
-    road = _net_geometry(net)
     roots = [(p, _parse(p)) for p in route_files]
     vtypes = _vtypes(roots)
     rou = ", ".join(p.name for p in route_files)
+    routes = route_index(roots)
+    cast = _cast(roots, vtypes)
+    egos = [c for c in cast if c.role == "ego"]
+    if not egos:
+        raise ScenarioError(f"{rou}: no vehicle with vType param {ROLE_KEY}=ego")
+    if len(egos) > 1:
+        raise ScenarioError(f"{rou}: more than one vehicle with {ROLE_KEY}=ego")
+    ego = egos[0]
+    try:
+        network = read_net(net)
+    except RoadError as exc:
+        raise ScenarioError(str(exc)) from None
+    road = _road(net, network, ego, routes)
 
-    egos: list[tuple[str, tuple[float, float, float]]] = []
-    ego_dynamics = VCLASS_DYNAMICS["passenger"]
+    ego_size = _size(ego.tpath, ego.tid, ego.vt)
+    ego_dynamics = _dynamics(ego.tpath, ego.tid, ego.vt)
     humans: list[HumanSpec] = []
     obstacles: list[ObstacleSpec] = []
+    placed: list[Placed] = []
+    for c in cast:
+        size = ego_size if c is ego else _size(c.tpath, c.tid, c.vt)
+        if size[1] >= road.min_width:
+            raise ScenarioError(
+                f"{c.tpath.name}: vType {c.tid}: width {size[1]:g} m does not fit the "
+                f"{road.min_width:g} m lane of {net.name} along the ego's route"
+            )
+        _check_depart(c.path, c.vid, c.veh, c.tid, min(size[2], road.speed_limit))
+        pv = _placed(c, road, network, routes)
+        placed.append(pv)
+        if c.role == "obstacle":
+            obstacles.append(ObstacleSpec(c.vid, size[0], size[1]))
+        elif c.role == "human":
+            spec = _human_spec(c.path.name, c.vid, c.veh, c.params, size[0], size[1])
+            pos = _float(c.veh.get("departPos"), 0.0, f"{c.path.name}: {c.vid} departPos")
+            s = pv.s_of(pos)
+            humans.append(
+                replace(spec, depart_lane=pv.lane_id, depart_s=math.nan if s is None else s)
+            )
+    if not obstacles and road.lane_end is None:
+        raise ScenarioError(
+            f"{rou}: no reason to merge: no vehicle with vType param {ROLE_KEY}=obstacle "
+            f"and the ego's lane does not end along its route in {net.name}"
+        )
+    humans.sort(key=lambda h: -h.depart_s if math.isfinite(h.depart_s) else math.inf)
+    try:
+        check_positions(placed, ego.vid, [o.vid for o in obstacles])
+    except PositionError as exc:
+        raise ScenarioError(str(exc)) from exc
+    ego_length, ego_width, ego_max_speed = ego_size
+    scenario = Scenario(
+        name=cfg.stem,
+        sumocfg=cfg,
+        net_file=net,
+        route_files=route_files,
+        edge_id=road.route[0],
+        ego_id=ego.vid,
+        ego_length=ego_length,
+        ego_width=ego_width,
+        ego_max_speed=ego_max_speed,
+        ego_accel=ego_dynamics[0],
+        ego_decel=ego_dynamics[1],
+        humans=tuple(humans),
+        obstacles=tuple(obstacles),
+        lane_width=road.lane_width,
+        speed_limit=road.speed_limit,
+        ego_lane=_index(road.ego_start_lane),
+        target_lane=_index(road.target_start_lane),
+        corridor=road,
+    )
+    check_platoon_fits(scenario)  # at load, not when an episode draws its positions
+    return scenario
+
+
+def _off(pos: float) -> float | None:
+    return None  # a lane off the corridor has no frame position
+
+
+def _index(lane_id: str) -> int:
+    return int(lane_id.rsplit("_", 1)[1])
+
+
+@dataclass(frozen=True)
+class _Cast:
+    """A vehicle with a role: where it is written, its vType and its merged params."""
+
+    path: Path
+    veh: ET.Element
+    vid: str
+    tid: str
+    tpath: Path
+    vt: ET.Element
+    params: dict[str, str]
+    role: str
+
+
+def _cast(
+    roots: list[tuple[Path, ET.Element]], vtypes: dict[str, tuple[Path, ET.Element]]
+) -> list[_Cast]:
+    """Every vehicle of the route files with a ``qlk.role``, in file order."""
+    out = []
     for path, r in roots:
         for veh in r.iter("vehicle"):
             vid = veh.get("id", "")
@@ -406,49 +473,30 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
                 raise ScenarioError(
                     f"{tpath.name}: vType {tid}: param {ROLE_KEY}={role!r} not in {ROLES}"
                 )
-            size = _size(tpath, tid, vt)
-            if size[1] >= road.lane_width:
-                raise ScenarioError(
-                    f"{tpath.name}: vType {tid}: width {size[1]:g} m does not fit a "
-                    f"{road.lane_width:g} m lane of {net.name}"
-                )
-            _check_depart(path, vid, veh, tid, min(size[2], road.speed_limit))
-            if role == "ego":
-                _ego_lane(path, vid, veh)
-                egos.append((vid, size))
-                ego_dynamics = _dynamics(tpath, tid, vt)
-            elif role == "obstacle":
-                obstacles.append(ObstacleSpec(vid, size[0], size[1]))
-            else:
-                humans.append(_human_spec(path.name, vid, veh, params, size[0], size[1]))
-    if not egos:
-        raise ScenarioError(f"{rou}: no vehicle with vType param {ROLE_KEY}=ego")
-    if len(egos) > 1:
-        raise ScenarioError(f"{rou}: more than one vehicle with {ROLE_KEY}=ego")
-    if not obstacles:
-        raise ScenarioError(f"{rou}: no vehicle with vType param {ROLE_KEY}=obstacle")
-    humans.sort(key=lambda h: -h.depart_pos)
-    _check_positions(net, roots, egos[0][0], [o.vid for o in obstacles], {h.vid for h in humans})
-    ego_id, (ego_length, ego_width, ego_max_speed) = egos[0]
-    scenario = Scenario(
-        name=cfg.stem,
-        sumocfg=cfg,
-        net_file=net,
-        route_files=route_files,
-        edge_id=road.edge_id,
-        ego_id=ego_id,
-        ego_length=ego_length,
-        ego_width=ego_width,
-        ego_max_speed=ego_max_speed,
-        ego_accel=ego_dynamics[0],
-        ego_decel=ego_dynamics[1],
-        humans=tuple(humans),
-        obstacles=tuple(obstacles),
-        lane_width=road.lane_width,
-        speed_limit=road.speed_limit,
-    )
-    check_platoon_fits(scenario)  # at load, not when an episode draws its positions
-    return scenario
+            out.append(_Cast(path, veh, vid, tid, tpath, vt, params, role))
+    return out
+
+
+def _placed(c: _Cast, road: Corridor, network: Any, routes: dict[str, tuple[str, ...]]) -> Placed:
+    """Where ``c`` departs: its lane (route's first edge, departLane) in the corridor."""
+    where = f"{c.path.name}: vehicle {c.vid}"
+    try:
+        edges = vehicle_route(c.path, c.veh, routes)
+        index = depart_lane_index(c.veh.get("departLane"), where)
+    except (RouteError, RoadError) as exc:
+        raise ScenarioError(str(exc)) from None
+    lane_id = f"{edges[0]}_{index}"
+    span = road.span(lane_id)
+    if span is None:
+        if not network.hasEdge(edges[0]):
+            raise ScenarioError(f"{where} route: edge {edges[0]!r} is not in the network")
+        lanes = network.getEdge(edges[0]).getLanes()
+        if not 0 <= index < len(lanes):
+            raise ScenarioError(
+                f"{where} departLane: {index} is not a lane of edge {edges[0]} ({len(lanes)} lanes)"
+            )
+        return Placed(c.path.name, c.veh, lane_id, lanes[index].getLength(), _off, None)
+    return Placed(c.path.name, c.veh, lane_id, span.length, span.s, span.game_lane)
 
 
 def check_platoon_fits(scenario: Scenario) -> None:

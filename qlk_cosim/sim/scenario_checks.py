@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
-from pathlib import Path
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 #: SUMO departSpeed keywords (not numbers) that are fine for any vehicle.
 DEPART_SPEED_WORDS = ("random", "max", "desired", "speedLimit", "last", "avg")
@@ -19,23 +19,6 @@ DEPART_SPEED_WORDS = ("random", "max", "desired", "speedLimit", "last", "avg")
 
 class PositionError(ValueError):
     """A vehicle's departPos or departSpeed is unusable; the message names file and field."""
-
-
-def road_length(net: Path, root: ET.Element) -> float:
-    """Length (m) of the first lane of the network's first normal edge."""
-    for edge in root.iter("edge"):
-        if edge.get("function") == "internal":
-            continue
-        lane = edge.find("lane")
-        text = None if lane is None else lane.get("length")
-        try:
-            length = float(text) if text is not None else math.nan
-        except ValueError:
-            length = math.nan
-        if not (math.isfinite(length) and length > 0):
-            raise PositionError(f"{net.name}: edge {edge.get('id')}: lane length {text!r}")
-        return length
-    raise PositionError(f"{net.name}: no edge")
 
 
 def _number(fname: str, vid: str, field: str, text: str | None, unit: str = "m") -> float:
@@ -50,40 +33,55 @@ def _number(fname: str, vid: str, field: str, text: str | None, unit: str = "m")
     return v
 
 
-def check_positions(
-    net: Path,
-    net_root: ET.Element,
-    vehicles: Sequence[tuple[str, ET.Element]],
-    ego: str,
-    obstacles: Sequence[str],
-) -> None:
-    """Raise PositionError unless every ``(file name, <vehicle>)`` with a role fits the road.
+@dataclass(frozen=True)
+class Placed:
+    """A role vehicle of a route file and where it departs: its lane's length (m) and the
+    corridor's frame position (m) of its departPos, None off the corridor or not a number;
+    ``game_lane`` its lane in the game (None off the corridor)."""
 
-    departPos must be a number in [0, road length] (m); departSpeed, if a number, finite
-    and >= 0 (m/s); every obstacle ahead of the ego.
+    fname: str
+    veh: ET.Element
+    lane_id: str
+    lane_length: float
+    s_of: Callable[[float], float | None]
+    game_lane: int | None
+
+
+def check_positions(vehicles: Sequence[Placed], ego: str, obstacles: Sequence[str]) -> None:
+    """Raise PositionError unless every role vehicle fits the road.
+
+    departPos must be a number in [0, its depart lane's length] (m); departSpeed, if a
+    number, finite and >= 0 (m/s); every obstacle in the ego's lane and ahead of the ego.
     """
-    length = road_length(net, net_root)
-    pos: dict[str, float] = {}
-    for fname, veh in vehicles:
+    pos: dict[str, float | None] = {}
+    lanes: dict[str, int | None] = {}
+    for pv in vehicles:
+        fname, veh = pv.fname, pv.veh
         vid = veh.get("id", "")
         p = _number(fname, vid, "departPos", veh.get("departPos"))
-        if not 0 <= p <= length:
+        if not 0 <= p <= pv.lane_length:
             raise PositionError(
-                f"{fname}: vehicle {vid} departPos: {p:g} m is outside the road (0..{length:g} m)"
+                f"{fname}: vehicle {vid} departPos: {p:g} m is outside its lane {pv.lane_id} "
+                f"(0..{pv.lane_length:g} m)"
             )
-        pos[vid] = p
+        pos[vid] = pv.s_of(p)
+        lanes[vid] = pv.game_lane
         speed = veh.get("departSpeed")
         if speed is not None and speed not in DEPART_SPEED_WORDS:
             s = _number(fname, vid, "departSpeed", speed, "m/s")
             if s < 0:
                 raise PositionError(f"{fname}: vehicle {vid} departSpeed: {s:g} m/s is negative")
+    ego_s = pos.get(ego)
     for vid in obstacles:
-        if pos[vid] <= pos[ego]:
+        fname = next((pv.fname for pv in vehicles if pv.veh.get("id") == vid), "")
+        at = pos.get(vid)
+        if lanes.get(vid) != 0 or at is None:
             raise PositionError(
-                f"{fname_of(vehicles, vid)}: vehicle {vid} departPos: {pos[vid]:g} m is not "
-                f"ahead of the ego ({ego} at {pos[ego]:g} m); obstacles must be ahead"
+                f"{fname}: vehicle {vid} departLane: an obstacle must stand in the ego's lane "
+                f"(or a lane it continues into along its route)"
             )
-
-
-def fname_of(vehicles: Sequence[tuple[str, ET.Element]], vid: str) -> str:
-    return next((f for f, v in vehicles if v.get("id") == vid), "")
+        if ego_s is None or at <= ego_s:
+            raise PositionError(
+                f"{fname}: vehicle {vid} departPos: {at:g} m is not "
+                f"ahead of the ego ({ego} at {ego_s:g} m along its route); obstacles must be ahead"
+            )

@@ -29,6 +29,7 @@ GETTERS = {
     "getSpeed": tc.VAR_SPEED,
     "getLanePosition": tc.VAR_LANEPOSITION,
     "getLaneIndex": tc.VAR_LANE_INDEX,
+    "getLaneID": tc.VAR_LANE_ID,
     "getLateralLanePosition": tc.VAR_LANEPOSITION_LAT,
 }
 VARS = tuple(GETTERS.values())

@@ -16,7 +16,7 @@ from qlk_cosim.sim.drivers import (
     sample_action,
 )
 from qlk_cosim.sim.episode import EpisodeConfig, insert_all, run
-from qlk_cosim.sim.mapping import Frame, Observation, VehicleObs, observe
+from qlk_cosim.sim.mapping import Observation, VehicleObs, observe
 from qlk_cosim.sim.scenario import load_scenario
 from qlk_cosim.sim.session import open_session
 
@@ -124,16 +124,15 @@ def _ego_held_beside_lane_while_h0_approaches(
         conn.vehicle.setPreviousSpeed("ego", 4.0)
         driver = driver_cls("h0", HumanParams(target_speed=8.0, gap=7.5))
         driver.setup(conn)
-        frame = Frame.from_conn(conn, sc)
         for _ in range(steps):
-            obs = observe(conn, sc, frame)
+            obs = observe(conn, sc)
             conn.vehicle.setAcceleration("ego", 2.0 * (4.0 - obs.ego.speed), 0.1)
             if abs(lat - obs.ego.lat) > 0.01:
                 conn.vehicle.changeSublane("ego", lat - obs.ego.lat)
             driver.on_step(conn, obs)
             conn.simulationStep()
             assert not conn.simulation.getCollisions()
-            h0 = observe(conn, sc, frame)
+            h0 = observe(conn, sc)
             rows.append((h0.ego.s, h0.ego.lat, h0.humans[0].s, h0.humans[0].speed))
     return rows
 

@@ -47,10 +47,10 @@ def test_after_a_lane_change_on_3_2_m_lanes_the_ego_settles_on_the_target_lane_c
         pid = control.PidState()
         for _ in range(150):  # 15 s at up to 4 m/s: from 100 m through the bend
             pid = control.apply(
-                conn, "ego", targets, pid, control.PidGains(), limits, sc.lane_width, STEP_LENGTH
+                conn, "ego", targets, pid, control.PidGains(), limits, sc.road, STEP_LENGTH
             )
             conn.simulationStep()
-            offsets.append(control.lateral_offset(conn, "ego", sc.lane_width))
+            offsets.append(control.lateral_offset(conn, "ego", sc.road))
             lane_pos_lat.append(
                 (conn.vehicle.getLaneIndex("ego"), conn.vehicle.getLateralLanePosition("ego"))
             )

@@ -9,7 +9,8 @@ from planner.grid import GridConfig, GridState, Human
 from qlk_cosim.sim import control
 from qlk_cosim.sim.episode import insert_all
 from qlk_cosim.sim.geometry import grid_config_for
-from qlk_cosim.sim.mapping import Frame, Observation, VehicleObs, observe, to_grid
+from qlk_cosim.sim.mapping import Observation, VehicleObs, observe, to_grid
+from qlk_cosim.sim.road import LaneSpan
 from qlk_cosim.sim.scenario import load_scenario
 from qlk_cosim.sim.session import open_session
 
@@ -25,10 +26,11 @@ def _obs(ego: VehicleObs, humans: tuple[VehicleObs, ...]) -> Observation:
     return Observation(time=1.0, ego=ego, humans=humans, obstacles=(stopped,))
 
 
-def test_frame_scales_positions_on_a_lane_of_another_length_to_the_ego_lane() -> None:
-    frame = Frame.from_lengths((400.0, 380.0))
-    assert frame.s(100.0, 0) == pytest.approx(100.0)
-    assert frame.s(95.0, 1) == pytest.approx(100.0)
+def test_a_lane_of_another_length_is_scaled_to_the_ego_lanes_frame() -> None:
+    target = LaneSpan(
+        "e_1", 1, start=50.0, scale=400.0 / 380.0, length=380.0, width=3.5, speed=13.89
+    )
+    assert target.s(95.0) == pytest.approx(150.0)
 
 
 def test_grid_state_rounds_clips_and_windows() -> None:
@@ -72,8 +74,7 @@ def test_known_sumo_positions_map_to_the_expected_grid_state() -> None:
         conn.vehicle.moveTo("h0", "road_1", 110.0)
         conn.vehicle.setAcceleration("ego", 0.0, 0.1)
         conn.simulationStep()  # moveTo takes effect in the next step; h0 moves ~0.3 m
-        frame = Frame.from_conn(conn, sc)
-        obs = observe(conn, sc, frame)
+        obs = observe(conn, sc)
         state = to_grid(obs, CFG)
     assert obs.ego.s == pytest.approx(100.0, abs=0.05)
     assert state.ego_v == 0 and state.ego_lat == 0
@@ -105,7 +106,6 @@ def test_cross_lane_gaps_on_a_50_m_bend_agree_with_sumos_neighbour_gaps(offset: 
         conn = s.conn
         insert_all(conn, sc)
         control.take_over(conn, "ego")
-        frame = Frame.from_conn(conn, sc)
         for others, far in zip(("h1", "h2", "h3"), (20.0, 30.0, 40.0), strict=True):
             conn.vehicle.moveTo(others, "road_1", far)
         for ego_pos in (110.0, 130.0, 145.0, 160.0, 175.0, 190.0, 200.0):
@@ -114,7 +114,7 @@ def test_cross_lane_gaps_on_a_50_m_bend_agree_with_sumos_neighbour_gaps(offset: 
             for vid in ("ego", "h0"):
                 conn.vehicle.setSpeed(vid, 0.0)
             conn.simulationStep()
-            obs = observe(conn, sc, frame)
+            obs = observe(conn, sc)
             ego, h0 = obs.ego, next(h for h in obs.humans if h.vid == "h0")
             gap = h0.s - h0.length - ego.s if offset > 0 else ego.s - ego.length - h0.s
             errors.append(gap - _sumo_gap(conn, "ego", "h0"))
@@ -131,16 +131,13 @@ def test_the_ego_position_does_not_jump_when_it_changes_lane_in_the_bend(tmp_pat
         control.take_over(conn, "ego")
         conn.vehicle.moveTo("ego", "road_0", 130.0)  # in the bend
         conn.simulationStep()
-        frame = Frame.from_conn(conn, sc)
         limits = control.read_limits(conn, "ego", grid_config_for(sc).heading_max)
         pid = control.PidState()
-        seen = [observe(conn, sc, frame).ego]
+        seen = [observe(conn, sc).ego]
         for _ in range(100):  # 10 s: from 130 m to at most 180 m, still in the bend
-            pid = control.apply(
-                conn, "ego", targets, pid, control.PidGains(), limits, sc.lane_width, 0.1
-            )
+            pid = control.apply(conn, "ego", targets, pid, control.PidGains(), limits, sc.road, 0.1)
             conn.simulationStep()
-            seen.append(observe(conn, sc, frame).ego)
+            seen.append(observe(conn, sc).ego)
     assert {o.lane for o in seen} == {0, 1}
     for a, b in zip(seen, seen[1:], strict=False):
         assert b.s - a.s == pytest.approx(0.05 * (a.speed + b.speed), abs=0.03)
@@ -168,7 +165,7 @@ def test_a_lane_change_crosses_at_the_heading_limited_lateral_speed(tmp_path, ho
         lat = []
         for lateral in plan:
             targets = control.Targets(speed=6.0, lateral=lateral)
-            pid = control.apply(conn, "ego", targets, pid, gains, limits, sc.lane_width, 0.1)
+            pid = control.apply(conn, "ego", targets, pid, gains, limits, sc.road, 0.1)
             conn.simulationStep()
-            lat.append(control.lateral_offset(conn, "ego", sc.lane_width))
+            lat.append(control.lateral_offset(conn, "ego", sc.road))
     assert lat[-1] > sc.lane_width - 0.1, lat

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from cosim_helpers import SCENARIOS, copy_scenario, edit_file
+from cosim_helpers import SCENARIOS, copy_scenario
 
 from planner.grid import GridConfig
 from planner.levelk import cache_key
@@ -60,42 +60,47 @@ def _edit_net(tmp_path, pattern: str, repl: str, count: int = 1) -> None:
     net.write_text(text)
 
 
-def test_three_lane_network_is_rejected_naming_the_net_file(tmp_path) -> None:
+def test_a_third_lane_beside_the_ego_lane_is_a_lane_of_the_game_on_its_far_side(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
-    net = tmp_path / "road.net.xml"
-    text = net.read_text()
-    lane1 = re.search(r'<lane id="road_1" index="1"[^>]*/>', text).group(0)
-    lane2 = lane1.replace("road_1", "road_2").replace('index="1"', 'index="2"')
-    net.write_text(text.replace(lane1, lane1 + lane2))
-    with pytest.raises(ScenarioError, match=r"road\.net\.xml: edge road: numLanes: need exactly 2"):
-        load_scenario(cfg)
+    _edit_net(
+        tmp_path,
+        r'(<lane id="road_1" index="1"[^>]*/>)',
+        r'\1<lane id="road_2" index="2" speed="13.89" length="420.00" width="3.50" '
+        r'shape="0,10 420,10"/>',
+    )
+    sc = load_scenario(cfg)
+    # the ego on lane 0 merges left into lane 1; lane 2 is one lane beyond the target
+    span = sc.road.span("road_2")
+    assert (sc.road.side, sc.target_lane, span and span.game_lane) == (1, 1, 2)
 
 
-def test_lanes_of_different_widths_are_rejected(tmp_path) -> None:
+def test_lanes_of_different_widths_make_the_game_lane_their_centre_distance(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     _edit_net(
         tmp_path,
         r'(<lane id="road_1" index="1" speed="13.89" length="420.00") width="3.50"',
         r'\1 width="3.20"',
     )
-    with pytest.raises(
-        ScenarioError, match=r"road\.net\.xml: edge road: lane width: .*3\.5 m, 3\.2 m"
-    ):
-        load_scenario(cfg)
+    sc = load_scenario(cfg)
+    assert sc.lane_width == pytest.approx((3.5 + 3.2) / 2)
+    assert grid_config_for(sc).lane_width == pytest.approx(3.35)
 
 
-def test_an_ego_whose_target_lane_is_to_its_right_is_rejected(tmp_path) -> None:
+def test_an_ego_on_the_left_lane_merges_right(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
-    edit_file(
-        rou,
-        'id="ego" type="ego_type" route="r" depart="0" departLane="0"',
-        'id="ego" type="ego_type" route="r" depart="0" departLane="1"',
+    text = rou.read_text()
+    # swap the lanes: the ego and the stopped car on lane 1, the human on lane 0
+    text = (
+        text.replace('departLane="1"', 'departLane="X"')
+        .replace('departLane="0"', 'departLane="1"')
+        .replace('departLane="X"', 'departLane="0"')
     )
-    with pytest.raises(
-        ScenarioError, match=r"one\.rou\.xml: vehicle ego: departLane: .*to the right"
-    ):
-        load_scenario(cfg)
+    rou.write_text(text.replace('lane="road_0"', 'lane="road_1"'))
+    sc = load_scenario(cfg)
+    assert (sc.ego_lane, sc.target_lane, sc.road.side) == (1, 0, -1)
+    span = sc.road.span("road_0")
+    assert span is not None and span.game_lane == 1
 
 
 def _veh(vid: str, s: float, lat: float, lane: int = 1, width: float = 1.8) -> VehicleObs:

@@ -39,13 +39,19 @@ CASES = [
     ),
     (_h0("departSpeed", "inf"), "one.rou.xml: vehicle h0 departSpeed: 'inf' is not a finite"),
     (_ego("departSpeed", "-2"), "one.rou.xml: vehicle ego departSpeed: -2 m/s is negative"),
-    (_ego("departPos", "500"), "vehicle ego departPos: 500 m is outside the road (0..420 m)"),
-    (_h0("departPos", "1000"), "vehicle h0 departPos: 1000 m is outside the road (0..420 m)"),
-    (_ego("departPos", "-10"), "vehicle ego departPos: -10 m is outside the road"),
+    (
+        _ego("departPos", "500"),
+        "vehicle ego departPos: 500 m is outside its lane road_0 (0..420 m)",
+    ),
+    (
+        _h0("departPos", "1000"),
+        "vehicle h0 departPos: 1000 m is outside its lane road_1 (0..420 m)",
+    ),
+    (_ego("departPos", "-10"), "vehicle ego departPos: -10 m is outside its lane road_0"),
     (_ego("departPos", "random"), "vehicle ego departPos: 'random' is not a finite number"),
     (
         (r'departPos="205.00"', 'departPos="50.00"'),
-        "vehicle stopped departPos: 50 m is not ahead of the ego (ego at 100 m)",
+        "vehicle stopped departPos: 50 m is not ahead of the ego (ego at 100 m along its route)",
     ),
 ]
 
@@ -61,5 +67,5 @@ def test_run_on_a_scenario_with_the_ego_off_the_road_exits_2(tmp_path, capsys) -
     cfg = _edit(tmp_path, *_ego("departPos", "500"))
     csv = tmp_path / "runs.csv"
     assert main(["run", "--scenario", str(cfg), "--planner", "scripted", "--csv", str(csv)]) == 2
-    assert "vehicle ego departPos: 500 m is outside the road" in capsys.readouterr().err
+    assert "vehicle ego departPos: 500 m is outside its lane road_0" in capsys.readouterr().err
     assert not csv.exists()

@@ -1,0 +1,354 @@
+"""The road along the ego's route, read from the network with ``sumolib.net``.
+
+A :class:`Corridor` is what the planner's two-lane game needs of any SUMO network: the
+ego's *lane chain* (its start lane and the lanes it continues into along its route,
+junction lanes included), the *target chain* (the neighbour lane, left or right, that it
+merges into, and where that lane goes), and one longitudinal frame ``s`` (m) that
+continues across edges and junctions. Every lane of the route's edges, the junction lanes
+between them and the chains' upstream lanes (up to :data:`UPSTREAM` m back) get a
+:class:`LaneSpan`: where the lane starts in the frame, the factor from its own lane
+positions to the frame (the chain's lane on an edge sets the frame's metres; netconvert
+gives the lanes of a bend different lengths), and its lane in the game: 0 the ego chain,
+1 the target chain, -1 the lane on the ego chain's far side, 2 the one beyond the target,
+and so on. A vehicle on a lane outside the corridor is not in the game.
+
+Lateral offsets are counted toward the target lane, positive, in units of the corridor's
+``lane_width``: the centre distance (m) of the ego and the target lane where the ego
+starts (for lanes of equal width, their width). The game has one lane width; a vehicle's
+offset is its game lane times that width plus SUMO's own offset from its lane's centre
+(positive to the left, turned toward the target).
+
+The ego lane *ends* where its chain has no connection onward along the route, or where
+it flows into the same lane as the target chain (a lane drop); :attr:`Corridor.lane_end`
+is that point (m, frame), a reason to merge like a stopped car.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+#: Game lane of the ego chain and of the target chain.
+EGO, TARGET = 0, 1
+#: How far (m) the chains are followed upstream of the ego's first edge, so that a human
+#: coming up a feeder road (the main road beside an on-ramp) is seen before it arrives.
+UPSTREAM = 250.0
+#: Values of the ego's vType or vehicle param ``qlk.targetLane``.
+TARGET_SIDES = ("left", "right")
+TARGET_KEY = "qlk.targetLane"
+
+
+class RoadError(ValueError):
+    """The network cannot carry the ego's route or merge; the message names file and field."""
+
+
+@dataclass(frozen=True)
+class LaneSpan:
+    """One SUMO lane in the corridor's frame.
+
+    ``start``: frame position (m) of the lane's start; ``scale``: frame metres per metre of
+    lane position; ``game_lane``: its lane in the game (module doc); ``width`` (m),
+    ``speed`` (m/s, its limit), ``length`` (m).
+    """
+
+    lane_id: str
+    game_lane: int
+    start: float
+    scale: float
+    length: float
+    width: float
+    speed: float
+
+    def s(self, lane_pos: float) -> float:
+        """Frame position (m) of a lane position (m) on this lane."""
+        return self.start + lane_pos * self.scale
+
+
+@dataclass(frozen=True)
+class Corridor:
+    """The road along the ego's route (module doc; lengths m, speeds m/s).
+
+    ``side``: +1 when the target lane is left of the ego lane, -1 when right (SUMO's
+    lateral positions are positive to the left); ``lane_end``: frame position where the
+    ego lane ends, None if it runs to the route's end; ``length``: the frame position of
+    the route's end; ``speed_limit``: the lowest limit on the two chains.
+    """
+
+    route: tuple[str, ...]
+    side: int
+    spans: tuple[LaneSpan, ...]
+    lane_end: float | None
+    length: float
+    lane_width: float
+    min_width: float
+    speed_limit: float
+    ego_start_lane: str
+    target_start_lane: str
+
+    @cached_property
+    def by_id(self) -> dict[str, LaneSpan]:
+        return {sp.lane_id: sp for sp in self.spans}
+
+    def span(self, lane_id: str) -> LaneSpan | None:
+        """The span of a SUMO lane id, None if the lane is not in the corridor."""
+        return self.by_id.get(lane_id)
+
+    def lateral(self, game_lane: int, lane_lat: float) -> float:
+        """Offset (m) toward the target lane from the ego-lane centre of a body at SUMO
+        lateral position ``lane_lat`` (m, left positive) on a lane of ``game_lane``."""
+        return game_lane * self.lane_width + self.side * lane_lat
+
+    @cached_property
+    def target_index(self) -> dict[str, int]:
+        """The target lane's index (SUMO) on each route edge where it runs, by edge id."""
+        return {
+            sp.lane_id.rsplit("_", 1)[0]: int(sp.lane_id.rsplit("_", 1)[1])
+            for sp in self.spans
+            if sp.game_lane == TARGET and not sp.lane_id.startswith(":")
+        }
+
+    @cached_property
+    def two_sided(self) -> bool:
+        """Whether the ego's lane has lanes on both sides somewhere along the route (so a
+        lane-change model choosing by itself may leave for the wrong one)."""
+        return any(sp.game_lane < EGO and not sp.lane_id.startswith(":") for sp in self.spans)
+
+    def chain(self, game_lane: int) -> tuple[LaneSpan, ...]:
+        """The spans of one game lane in frame order."""
+        return tuple(
+            sorted((sp for sp in self.spans if sp.game_lane == game_lane), key=lambda sp: sp.start)
+        )
+
+
+# ---------------------------------------------------------------------------- building
+
+
+def _via_lanes(net: Any, conn: Any) -> list[Any]:
+    """The junction lanes (internal, in order) a connection drives through."""
+    out = []
+    via = conn.getViaLaneID()
+    while via:
+        lane = net.getLane(via)
+        out.append(lane)
+        nxt = lane.getOutgoing()
+        via = nxt[0].getViaLaneID() if nxt else ""
+    return out
+
+
+def _pick(conns: Sequence[Any], want: int) -> Any | None:
+    """The connection whose to-lane index is nearest ``want`` (the lower on a tie)."""
+    if not conns:
+        return None
+    return min(
+        conns, key=lambda c: (abs(c.getToLane().getIndex() - want), c.getToLane().getIndex())
+    )
+
+
+def _onward(lane: Any, to_edge: Any) -> list[Any]:
+    return [c for c in lane.getOutgoing() if c.getTo() is to_edge]
+
+
+@dataclass
+class _Builder:
+    net: Any
+    name: str
+    spans: dict[str, LaneSpan]
+
+    def add(self, lane: Any, game_lane: int, start: float, scale: float) -> None:
+        if lane.getID() in self.spans:
+            return
+        self.spans[lane.getID()] = LaneSpan(
+            lane_id=lane.getID(),
+            game_lane=game_lane,
+            start=start,
+            scale=scale,
+            length=lane.getLength(),
+            width=lane.getWidth(),
+            speed=lane.getSpeed(),
+        )
+
+    def add_edge(self, edge: Any, ref: Any, ref_game: int, side: int, start: float) -> None:
+        """Every lane of ``edge``, in game lanes counted from ``ref`` (game lane ``ref_game``)."""
+        for lane in edge.getLanes():
+            game = ref_game + side * (lane.getIndex() - ref.getIndex())
+            self.add(lane, game, start, ref.getLength() / lane.getLength())
+
+    def add_vias(self, vias: Sequence[Any], game: int, start: float, total: float) -> None:
+        """Junction lanes of one connection, stretched over ``total`` m of frame."""
+        own = sum(v.getLength() for v in vias) or 1.0
+        s = start
+        for v in vias:
+            scale = total / own
+            self.add(v, game, s, scale)
+            s += v.getLength() * scale
+
+
+def _upstream(b: _Builder, lane: Any, game: int, start: float) -> None:
+    """Lanes leading into ``lane`` (frame position ``start``), back to UPSTREAM m."""
+    s = start
+    while s > start - UPSTREAM:
+        incoming = [c for c in lane.getIncomingConnections() if c.getFromLane().isNormal()]
+        if not incoming:
+            return
+        straight = [c for c in incoming if c.getDirection() == "s"] or incoming
+        conn = min(straight, key=lambda c: c.getFromLane().getID())
+        vias = _via_lanes(b.net, conn)
+        via_len = sum(v.getLength() for v in vias)
+        b.add_vias(vias, game, s - via_len, via_len)
+        prev = conn.getFromLane()
+        s -= via_len + prev.getLength()
+        b.add(prev, game, s, 1.0)
+        lane = prev
+
+
+def read_net(path: Path) -> Any:
+    """The sumolib network of ``path``, junction lanes included; RoadError if unreadable."""
+    import sumolib
+
+    try:
+        return sumolib.net.readNet(str(path), withInternal=True)
+    except Exception as exc:  # sumolib raises what its SAX parser raises
+        raise RoadError(f"{path.name}: cannot read the network ({exc})") from exc
+
+
+def build_corridor(
+    net_path: Path,
+    route: Sequence[str],
+    depart_lane: int,
+    target: str | None,
+    where: str,
+    net: Any | None = None,
+) -> Corridor:
+    """The corridor of an ego departing on lane ``depart_lane`` of ``route[0]`` and driving
+    ``route`` (edge ids) on the network ``net_path``.
+
+    ``target``: "left" | "right" (the ego's ``qlk.targetLane``), None to choose: the left
+    neighbour if it continues along the route, else the right one. ``where`` names the
+    route file and vehicle in errors. Raises RoadError naming the file and field.
+    """
+    net = net if net is not None else read_net(net_path)
+    nname = net_path.name
+    edges = []
+    for eid in route:
+        if not net.hasEdge(eid):
+            raise RoadError(f"{where} route: edge {eid!r} is not in {nname}")
+        edges.append(net.getEdge(eid))
+    for a, b in zip(edges, edges[1:], strict=False):
+        if b not in a.getOutgoing():
+            raise RoadError(
+                f"{where} route: {nname} has no connection from edge {a.getID()} to "
+                f"{b.getID()}: the ego cannot follow its route"
+            )
+    first = edges[0]
+    n = first.getLaneNumber()
+    if not 0 <= depart_lane < n:
+        raise RoadError(
+            f"{where} departLane: {depart_lane} is not a lane of edge {first.getID()} "
+            f"({n} lanes in {nname})"
+        )
+    sides = _target_sides(first, depart_lane, target, where, nname)
+    errors: list[str] = []
+    for side in sides:
+        try:
+            return _build(net, nname, edges, depart_lane, side, where)
+        except RoadError as exc:
+            errors.append(str(exc))
+    raise RoadError(errors[0])
+
+
+def _target_sides(
+    first: Any, depart_lane: int, target: str | None, where: str, nname: str
+) -> list[int]:
+    n = first.getLaneNumber()
+    have = {+1: depart_lane + 1 < n, -1: depart_lane - 1 >= 0}
+    if target is not None:
+        if target not in TARGET_SIDES:
+            raise RoadError(f"{where} {TARGET_KEY}: {target!r} not in {TARGET_SIDES}")
+        side = +1 if target == "left" else -1
+        if not have[side]:
+            raise RoadError(
+                f"{where} {TARGET_KEY}: no lane to the {target} of lane {depart_lane} on "
+                f"edge {first.getID()} of {nname}"
+            )
+        return [side]
+    sides = [s for s in (+1, -1) if have[s]]
+    if not sides:
+        raise RoadError(
+            f"{where} departLane: edge {first.getID()} of {nname} has no lane beside lane "
+            f"{depart_lane}: no lane to merge into"
+        )
+    return sides
+
+
+def _build(
+    net: Any, nname: str, edges: list[Any], depart_lane: int, side: int, where: str
+) -> Corridor:
+    b = _Builder(net=net, name=nname, spans={})
+    first_ego: Any = edges[0].getLane(depart_lane)
+    first_tgt: Any = edges[0].getLane(depart_lane + side)
+    ego: Any | None = first_ego
+    tgt: Any = first_tgt
+    s = 0.0
+    lane_end: float | None = None
+    for i, edge in enumerate(edges):
+        ref, ref_game = (ego, EGO) if ego is not None else (tgt, TARGET)
+        b.add_edge(edge, ref, ref_game, side, s)
+        end = s + ref.getLength()
+        if i + 1 == len(edges):
+            s = end
+            break
+        nxt = edges[i + 1]
+        t_conn = _pick(_onward(tgt, nxt), tgt.getIndex())
+        if t_conn is None:
+            raise RoadError(
+                f"{where}: the target lane {tgt.getID()} of {nname} does not continue onto "
+                f"edge {nxt.getID()} of the route: no lane to merge into there"
+            )
+        e_conn = None
+        if ego is not None:
+            want = t_conn.getToLane().getIndex() - side
+            e_conn = _pick(_onward(ego, nxt), want)
+            if e_conn is not None and e_conn.getToLane() is t_conn.getToLane():
+                e_conn = None  # the lanes flow into one: a lane drop
+            if e_conn is None:
+                lane_end = end
+        ref_conn = e_conn if e_conn is not None else t_conn
+        vias_ref = _via_lanes(net, ref_conn)
+        gap = sum(v.getLength() for v in vias_ref)
+        b.add_vias(_via_lanes(net, t_conn), TARGET, end, gap)
+        if e_conn is not None:
+            b.add_vias(vias_ref, EGO, end, gap)
+        s = end + gap
+        ego = e_conn.getToLane() if e_conn is not None else None
+        tgt = t_conn.getToLane()
+    _upstream(b, first_ego, EGO, 0.0)
+    _upstream(b, first_tgt, TARGET, 0.0)
+    chains = [sp for sp in b.spans.values() if sp.game_lane in (EGO, TARGET)]
+    return Corridor(
+        route=tuple(e.getID() for e in edges),
+        side=side,
+        spans=tuple(b.spans.values()),
+        lane_end=lane_end,
+        length=s,
+        lane_width=(first_ego.getWidth() + first_tgt.getWidth()) / 2,
+        min_width=min(sp.width for sp in chains),
+        speed_limit=min(sp.speed for sp in chains if not sp.lane_id.startswith(":")),
+        ego_start_lane=first_ego.getID(),
+        target_start_lane=first_tgt.getID(),
+    )
+
+
+def depart_lane_index(text: str | None, where: str) -> int:
+    """A vehicle's departLane as an index (``first`` and unset are 0)."""
+    if text is None or text in ("", "first"):
+        return 0
+    try:
+        return int(text)
+    except ValueError:
+        raise RoadError(
+            f"{where} departLane: {text!r}: need a lane index (the runner places vehicles "
+            f"on fixed lanes)"
+        ) from None

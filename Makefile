@@ -58,7 +58,7 @@ clean:
 	rm -rf $(VENV) .cache .pytest_cache
 
 network: $(STAMP)
-	cd sumo_scenarios && ../$(BIN)/netconvert -c road.netccfg && ../$(BIN)/netconvert -c narrow_bend.netccfg
+	cd sumo_scenarios && for c in *.netccfg; do ../$(BIN)/netconvert -c $$c || exit 1; done
 
 # Protocols (configs/*.yaml; each writes into its study folder results/<study>/, whose
 # README.md gives what it shows and its run time). Resumable:

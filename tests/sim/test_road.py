@@ -1,0 +1,196 @@
+"""Roads from the network along the ego's route: frame, lanes, target side, lane ends."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from cosim_helpers import SCENARIOS, copy_scenario, edit_file
+
+from planner.budget import Budget
+from qlk_cosim.sim.episode import EpisodeConfig, run
+from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.planners import Planner, make_planner
+from qlk_cosim.sim.road import EGO, TARGET, RoadError, build_corridor
+from qlk_cosim.sim.scenario import Scenario, ScenarioError, load_scenario
+
+NEW_ROADS = ("three_lane_left", "three_lane_right", "lane_drop", "junction_route")
+
+
+def _planner(name: str, sc: Scenario) -> Planner:
+    """``name`` for the scenario's grid; ql-k at 8,600 rollouts per decision."""
+    kw = {"budget": Budget(rollouts=8600)} if name == "qlk" else {}
+    return make_planner(name, 0, grid=grid_config_for(sc), **kw)
+
+
+def test_a_route_over_four_edges_has_one_frame_that_runs_on_through_the_junctions() -> None:
+    road = load_scenario(SCENARIOS / "junction_route.sumocfg").road
+    ego = road.chain(EGO)
+    normal = [sp for sp in ego if not sp.lane_id.startswith(":")]
+    assert [sp.lane_id for sp in normal] == ["a_0", "b_0", "c_0", "d_0"]
+    for a, b in zip(ego, ego[1:], strict=False):  # each lane starts where the one before ends
+        assert b.start == pytest.approx(a.start + a.length * a.scale)
+    assert road.length == pytest.approx(ego[-1].start + ego[-1].length * ego[-1].scale)
+    assert road.lane_end is None
+    assert [sp.lane_id for sp in road.chain(TARGET) if not sp.lane_id.startswith(":")][:4] == [
+        "a_1",
+        "b_1",
+        "c_1",
+        "d_1",
+    ]
+
+
+def test_a_lane_drop_ends_the_ego_lane_where_the_right_lane_stops() -> None:
+    sc = load_scenario(SCENARIOS / "lane_drop.sumocfg")
+    before = sc.road.span("before_0")
+    assert before is not None and sc.road.lane_end == pytest.approx(before.length)
+    after = sc.road.span("after_0")  # the one lane left continues the target lane
+    assert after is not None and after.game_lane == TARGET
+    assert sc.obstacles == ()  # the lane end is the only reason to merge
+
+
+def test_lanes_that_flow_into_one_count_as_a_lane_drop(tmp_path) -> None:
+    # netconvert's own connections: both lanes of "before" lead into after_0
+    for f in ("lane_drop.nod.xml", "lane_drop.edg.xml"):
+        shutil.copy(SCENARIOS / f, tmp_path / f)
+    net = tmp_path / "zip.net.xml"
+    _netconvert(tmp_path, "lane_drop", net)
+    road = build_corridor(net, ("before", "after"), 0, None, "test")
+    assert road.lane_end is not None and road.span("after_0").game_lane == TARGET  # type: ignore[union-attr]
+
+
+def test_the_middle_lane_merges_left_unless_the_ego_names_the_right_lane() -> None:
+    left = load_scenario(SCENARIOS / "three_lane_left.sumocfg")
+    right = load_scenario(SCENARIOS / "three_lane_right.sumocfg")
+    assert (left.ego_lane, left.target_lane, left.road.side) == (1, 2, 1)
+    assert (right.ego_lane, right.target_lane, right.road.side) == (1, 0, -1)
+    # the lane beyond the ego's far side is in the game as lane -1, not as a target
+    assert right.road.span("road_2").game_lane == -1  # type: ignore[union-attr]
+    assert right.road.lateral(1, 0.2) == pytest.approx(3.5 - 0.2)  # toward the right lane
+
+
+def _netconvert(folder: Path, stem: str, out: Path) -> None:
+    exe = Path(sys.executable).with_name("netconvert")
+    subprocess.run(
+        [
+            str(exe),
+            "--node-files",
+            str(folder / f"{stem}.nod.xml"),
+            "--edge-files",
+            str(folder / f"{stem}.edg.xml"),
+            "-o",
+            str(out),
+            "--no-turnarounds",
+            "--no-warnings",
+        ],
+        check=True,
+        capture_output=True,
+    )
+
+
+@pytest.mark.parametrize(
+    ("route", "lane", "target", "message"),
+    [
+        (("a", "x"), 0, None, "route: edge 'x' is not in junction_route.net.xml"),
+        (("a", "c"), 0, None, "no connection from edge a to c: the ego cannot follow"),
+        (("a",), 2, None, "departLane: 2 is not a lane of edge a (2 lanes"),
+        (("a",), 1, "left", "qlk.targetLane: no lane to the left of lane 1 on edge a"),
+        (("a",), 0, "up", "qlk.targetLane: 'up' not in ('left', 'right')"),
+        (("side", "d"), 0, None, "edge side of junction_route.net.xml has no lane beside"),
+    ],
+)
+def test_a_route_the_ego_cannot_merge_on_is_an_error_naming_the_field(
+    route: tuple[str, ...], lane: int, target: str | None, message: str
+) -> None:
+    with pytest.raises(RoadError, match=re.escape(message)):
+        build_corridor(SCENARIOS / "junction_route.net.xml", route, lane, target, "r.rou.xml")
+
+
+def test_a_target_lane_that_does_not_continue_is_an_error(tmp_path) -> None:
+    # the ego on the lane drop's left lane, told to merge right into the lane that ends
+    with pytest.raises(RoadError, match=r"target lane before_0 .* does not continue"):
+        build_corridor(SCENARIOS / "lane_drop.net.xml", ("before", "after"), 1, "right", "r")
+
+
+def test_a_scenario_without_an_obstacle_on_a_lane_that_runs_on_is_refused(tmp_path) -> None:
+    cfg = copy_scenario(tmp_path, "one_vehicle", drop="stopped|bicycle")
+    with pytest.raises(ScenarioError, match=r"one\.rou\.xml: no reason to merge"):
+        load_scenario(cfg)
+
+
+def test_an_obstacle_outside_the_ego_lane_is_refused(tmp_path) -> None:
+    cfg = copy_scenario(tmp_path, "one_vehicle")
+    rou = tmp_path / "one.rou.xml"
+    text = re.sub(
+        r'(<vehicle id="stopped"[^>]*?)departLane="0"', r'\1departLane="1"', rou.read_text()
+    )
+    rou.write_text(
+        text.replace('<stop lane="road_0" endPos="205.00"', '<stop lane="road_1" endPos="205.00"')
+    )
+    with pytest.raises(ScenarioError, match=r"vehicle stopped departLane: an obstacle must stand"):
+        load_scenario(cfg)
+
+
+def test_a_run_on_a_route_the_ego_cannot_follow_exits_2_naming_the_file(tmp_path, capsys) -> None:
+    from qlk_cosim.cli import main
+
+    for f in ("junction_route.sumocfg", "junction_route.rou.xml", "junction_route.net.xml"):
+        shutil.copy(SCENARIOS / f, tmp_path / f)
+    edit_file(tmp_path / "junction_route.rou.xml", 'edges="a b c d"', 'edges="a c d"')
+    code = main(
+        ["run", "--scenario", str(tmp_path / "junction_route.sumocfg"), "--planner", "sumo-lc"]
+    )
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "junction_route.rou.xml: vehicle ego route" in err and "from edge a to c" in err
+
+
+@pytest.mark.sumo
+@pytest.mark.parametrize("name", NEW_ROADS)
+@pytest.mark.parametrize("planner", ["qlk", "sumo-lc"])
+def test_the_ego_merges_on_each_new_road(name: str, planner: str) -> None:
+    sc = load_scenario(SCENARIOS / f"{name}.sumocfg")
+    r = run(sc, _planner(planner, sc), planner, 0, EpisodeConfig(trace=True)).episode
+    assert (r.outcome, r.collision) == ("merge", False), name
+    assert abs(r.trace[-1]["ego_lat"] - sc.lane_width) <= 0.5
+
+
+@pytest.mark.sumo
+def test_a_right_merge_ends_on_the_lane_to_the_right_in_sumo() -> None:
+    from qlk_cosim.sim.session import open_session
+
+    sc = load_scenario(SCENARIOS / "three_lane_right.sumocfg")
+    with open_session(sc.sumocfg, 0) as s:
+        from qlk_cosim.sim.episode import Episode
+
+        ep = Episode(s.conn, sc, _planner("qlk", sc), 0)
+        ep.run()
+        assert s.conn.vehicle.getLaneID(sc.ego_id) == "road_0"
+
+
+@pytest.mark.sumo
+def test_a_car_that_keeps_its_lane_times_out_ten_metres_before_the_lane_end() -> None:
+    sc = load_scenario(SCENARIOS / "lane_drop.sumocfg")
+    r = run(sc, _planner("keep-lane", sc), "keep-lane", 0, EpisodeConfig(trace=True)).episode
+    assert r.outcome == "timeout"
+    last = r.trace[-1]
+    assert sc.road.lane_end is not None
+    assert sc.road.lane_end - last["ego_x"] == pytest.approx(10.0, abs=1.0)
+    assert last["obstacle_rear_x"] == pytest.approx(sc.road.lane_end)  # the trace's obstacle
+
+
+@pytest.mark.sumo
+def test_the_ego_moves_smoothly_through_the_junctions_of_its_route() -> None:
+    sc = load_scenario(SCENARIOS / "junction_route.sumocfg")
+    planner = _planner("qlk", sc)
+    r = run(sc, planner, "qlk", 0, EpisodeConfig(trace=True, run_on=30.0)).episode
+    assert r.outcome == "merge"
+    xs = [row["ego_x"] for row in r.trace]
+    speeds = [row["ego_speed"] for row in r.trace]
+    assert max(xs) > 349.3  # through the bend (b), junction n2, c and junction j into d
+    for i in range(len(xs) - 1):
+        assert xs[i + 1] - xs[i] == pytest.approx(0.05 * (speeds[i] + speeds[i + 1]), abs=0.05)

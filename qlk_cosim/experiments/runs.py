@@ -146,6 +146,8 @@ RESULT_COLUMNS = (
     "min_gap",
     "interventions",
     "aborts",
+    "merge_speed",
+    "human_brake_max",
     *(f"t_{p}" for p in Phase),
     "decisions",
     "mean_rollouts",

@@ -35,13 +35,14 @@ from qlk_cosim.sim.insertion import (
     not_inserted_message,
     place_humans,
 )
-from qlk_cosim.sim.mapping import observe, obstacle_distance, to_grid
+from qlk_cosim.sim.mapping import Observation, observe, obstacle_distance, to_grid
 from qlk_cosim.sim.metrics import (
     MERGE_TOL,
     Contact,
     MetricsConfig,
     Phase,
     ego_contacts,
+    in_ego_lane,
     merged,
     min_gap,
     phase,
@@ -140,6 +141,13 @@ class EpisodeResult:
     wall_time: float
     interventions: int = 0
     aborts: int = 0
+    #: The ego's speed (m/s) in the step its centre first crossed into the target lane
+    #: (None if it never did), and the hardest braking (m/s^2, >= 0) over the episode of
+    #: the target-lane human that follows the ego while it signals or crosses
+    #: (``_track_merge``): what tells a merge that fits into the stream from one that
+    #: forces it open (issue 33).
+    merge_speed: float | None = None
+    human_brake_max: float = 0.0
     #: Time (s) in each phase until the outcome (``metrics.Phase``), in Phase order.
     phase_times: tuple[tuple[str, float], ...] = ()
     trace: tuple[dict[str, Any], ...] = ()
@@ -192,6 +200,26 @@ def next_targets(
     return control.Targets(speed=speed, lateral=lateral)
 
 
+#: The ego counts as a leader of the target lane's humans from this offset (m) toward it
+#: on: it has begun to nudge or to cross (``metrics.NUDGE_BAND`` below the 0.5 m nudge).
+SIGNALLING_LAT = 0.25
+
+
+def _track_merge(tally: _Tally, obs: Observation, lane_width: float, step: float) -> None:
+    """The ego's speed as its centre first crosses into the target lane, and the hardest
+    braking (m/s^2) in this step (``step`` s) of the target-lane human that follows the
+    ego: behind it with no other human between, while the ego signals or crosses."""
+    ego = obs.ego
+    if tally.merge_speed is None and not in_ego_lane(obs, lane_width):
+        tally.merge_speed = ego.speed
+    behind = [h for h in obs.humans if h.lane == 1 and h.s < ego.s]
+    follower = max(behind, key=lambda h: h.s, default=None)
+    before = None if follower is None else tally.speeds.get(follower.vid)
+    if follower is not None and before is not None and ego.lat >= SIGNALLING_LAT:
+        tally.human_brake = max(tally.human_brake, (before - follower.speed) / step)
+    tally.speeds = {h.vid: h.speed for h in obs.humans}
+
+
 def step_outcome(contact: bool, is_merged: bool, timed_out: bool) -> Outcome | None:
     """The episode's outcome after a step (None = go on): a contact of the ego is a
     collision even if it merged in the same step (the merge is still recorded as
@@ -219,6 +247,9 @@ class _Tally:
     end_at: float = 0.0  # episode time (s) at which a run-on after the merge ends
     interventions: int = 0
     aborts: int = 0  # lane changes the safety layer aborted
+    merge_speed: float | None = None  # m/s when the ego's centre first crossed the boundary
+    human_brake: float = 0.0  # m/s^2, hardest braking of the human following the ego
+    speeds: dict[str, float] = field(default_factory=dict)  # humans' speeds, last step
     #: s spent in each phase until the outcome (metrics.Phase; issue 25's split).
     phase_time: dict[Phase, float] = field(default_factory=lambda: dict.fromkeys(Phase, 0.0))
     trace: list[TraceRow] = field(default_factory=list)
@@ -307,6 +338,10 @@ class Episode:
             drv.setup(conn)
         self.planner.reset()
         self.obs = observe(conn, sc)
+        # An ego that departs moving (on an acceleration lane, say) keeps its speed until
+        # the planner changes it: the first speed target is its own speed on the grid.
+        v0 = min(max(round(self.obs.ego.speed), 0), self.grid.v_max)
+        self.targets = replace(self.targets, speed=float(v0))
         self.tally.min_gap = min_gap(self.obs)
         # The placement step (the ego held) is on the episode clock: in the first phase.
         first = phase(self.obs, self.grid.nudge, False, self.cfg.metrics)
@@ -392,6 +427,7 @@ class Episode:
             obs.time, self.conn.simulation.getCollisions(), self.scenario.ego_id
         )
         elapsed = obs.time - self.t0
+        _track_merge(tally, obs, width, self.step)
         if tally.outcome:  # running on after the merge (cfg.run_on)
             return bool(
                 contacts or elapsed >= tally.end_at - 1e-9 or elapsed >= cfg.max_time - 1e-9
@@ -455,6 +491,8 @@ class Episode:
             wall_time=time.perf_counter() - self.wall0,
             interventions=t.interventions,
             aborts=t.aborts,
+            merge_speed=t.merge_speed,
+            human_brake_max=t.human_brake,
             phase_times=tuple((str(p), round(s, 3)) for p, s in t.phase_time.items()),
             trace=tuple(r.as_dict() for r in t.trace),
             context=trace_context(self.scenario, self.cfg.metrics, t0),
@@ -516,6 +554,8 @@ class RunResult:
             "min_gap": round(e.min_gap, 3),
             "interventions": e.interventions,
             "aborts": e.aborts,
+            "merge_speed": "" if e.merge_speed is None else round(e.merge_speed, 3),
+            "human_brake_max": round(e.human_brake_max, 3),
             **{f"t_{name}": s for name, s in e.phase_times},
             "decisions": e.decisions,
             "mean_rollouts": round(e.mean_rollouts, 3),

@@ -74,7 +74,8 @@ class Corridor:
     ``side``: +1 when the target lane is left of the ego lane, -1 when right (SUMO's
     lateral positions are positive to the left); ``lane_end``: frame position where the
     ego lane ends, None if it runs to the route's end; ``length``: the frame position of
-    the route's end; ``speed_limit``: the lowest limit on the two chains.
+    the route's end; ``speed_limit``: the lowest limit on the two chains' lanes of the
+    route's edges (a feeder's, such as an on-ramp's, does not count).
     """
 
     route: tuple[str, ...]
@@ -327,6 +328,7 @@ def _build(
     _upstream(b, first_ego, EGO, 0.0)
     _upstream(b, first_tgt, TARGET, 0.0)
     chains = [sp for sp in b.spans.values() if sp.game_lane in (EGO, TARGET)]
+    route_ids = {e.getID() for e in edges}
     return Corridor(
         route=tuple(e.getID() for e in edges),
         side=side,
@@ -335,7 +337,11 @@ def _build(
         length=s,
         lane_width=(first_ego.getWidth() + first_tgt.getWidth()) / 2,
         min_width=min(sp.width for sp in chains),
-        speed_limit=min(sp.speed for sp in chains if not sp.lane_id.startswith(":")),
+        speed_limit=min(
+            sp.speed
+            for sp in chains
+            if not sp.lane_id.startswith(":") and sp.lane_id.rsplit("_", 1)[0] in route_ids
+        ),
         ego_start_lane=first_ego.getID(),
         target_start_lane=first_tgt.getID(),
     )

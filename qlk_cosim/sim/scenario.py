@@ -328,7 +328,7 @@ def _check_depart(path: Path, vid: str, veh: ET.Element, tid: str, max_speed: fl
     if math.isfinite(v) and v > max_speed + 1e-9:
         raise ScenarioError(
             f"{where} departSpeed: {speed} m/s is above {max_speed:g} m/s, the lower of vType "
-            f"{tid}'s maxSpeed and the road's speed limit (SUMO would refuse to insert it)"
+            f"{tid}'s maxSpeed and its lane's speed limit (SUMO would refuse to insert it)"
         )
 
 
@@ -384,8 +384,8 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
                 f"{c.tpath.name}: vType {c.tid}: width {size[1]:g} m does not fit the "
                 f"{road.min_width:g} m lane of {net.name} along the ego's route"
             )
-        _check_depart(c.path, c.vid, c.veh, c.tid, min(size[2], road.speed_limit))
         pv = _placed(c, road, network, routes)
+        _check_depart(c.path, c.vid, c.veh, c.tid, min(size[2], pv.lane_speed))
         placed.append(pv)
         if c.role == "obstacle":
             obstacles.append(ObstacleSpec(c.vid, size[0], size[1]))
@@ -495,8 +495,9 @@ def _placed(c: _Cast, road: Corridor, network: Any, routes: dict[str, tuple[str,
             raise ScenarioError(
                 f"{where} departLane: {index} is not a lane of edge {edges[0]} ({len(lanes)} lanes)"
             )
-        return Placed(c.path.name, c.veh, lane_id, lanes[index].getLength(), _off, None)
-    return Placed(c.path.name, c.veh, lane_id, span.length, span.s, span.game_lane)
+        lane = lanes[index]
+        return Placed(c.path.name, c.veh, lane_id, lane.getLength(), _off, None, lane.getSpeed())
+    return Placed(c.path.name, c.veh, lane_id, span.length, span.s, span.game_lane, span.speed)
 
 
 def check_platoon_fits(scenario: Scenario) -> None:

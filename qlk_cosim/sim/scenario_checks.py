@@ -37,7 +37,8 @@ def _number(fname: str, vid: str, field: str, text: str | None, unit: str = "m")
 class Placed:
     """A role vehicle of a route file and where it departs: its lane's length (m) and the
     corridor's frame position (m) of its departPos, None off the corridor or not a number;
-    ``game_lane`` its lane in the game (None off the corridor)."""
+    ``game_lane`` its lane in the game (None off the corridor); ``lane_speed`` the lane's
+    speed limit (m/s)."""
 
     fname: str
     veh: ET.Element
@@ -45,6 +46,7 @@ class Placed:
     lane_length: float
     s_of: Callable[[float], float | None]
     game_lane: int | None
+    lane_speed: float
 
 
 def check_positions(vehicles: Sequence[Placed], ego: str, obstacles: Sequence[str]) -> None:

@@ -64,7 +64,9 @@ def trace_context(
     ``target_lat`` and ``merge_tol``: the merge test the run used (the ego's offset
     from the ego-lane centre within ``merge_tol`` of ``target_lat``);
     ``timeout_distance``: the timeout line before the obstacle; ``lane_width``: the
-    scenario's lane width.
+    scenario's lane width (the centre distance of its ego and target lane);
+    ``target_side``: ``left`` or ``right``, the side of the target lane (offsets count
+    toward it).
     """
     m = metrics
     return (
@@ -73,4 +75,5 @@ def trace_context(
         ("merge_tol", m.merge_tol),
         ("timeout_distance", m.timeout_distance),
         ("lane_width", scenario.lane_width),
+        ("target_side", "left" if scenario.road.side > 0 else "right"),
     )

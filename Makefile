@@ -14,7 +14,7 @@ ROLLOUTS ?= 8600
 WORKERS ?=
 STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate nnmpc-train clean
+.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate roads nnmpc-train clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -87,6 +87,9 @@ anytime: $(STAMP)
 	$(BIN)/qlk-cosim anytime configs/anytime_compiled.yaml $(STUDY_ARGS)
 	$(BIN)/qlk-cosim anytime configs/anytime_large.yaml $(STUDY_ARGS)
 	$(BIN)/qlk-cosim report results/anytime/runs.csv --kind anytime
+
+roads: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/roads.yaml $(STUDY_ARGS)
 
 rate: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/rate.yaml $(STUDY_ARGS)

@@ -128,6 +128,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--max-time", type=float, default=60.0, help="episode limit (s)")
     r.add_argument(
+        "--run-on",
+        type=float,
+        default=0.0,
+        help="s the episode goes on after the merge (a sweep's run_on; default 0)",
+    )
+    r.add_argument(
         "-v",
         "--verbose",
         action="store_true",
@@ -222,6 +228,7 @@ def _run(args: argparse.Namespace) -> int:
         max_time=args.max_time,
         yielding=None if args.yielding is None else args.yielding == "yes",
         trace=args.trace is not None or args.plot is not None or args.verbose,
+        run_on=args.run_on,
     )
     if args.screenshot and not args.gui:
         print("qlk-cosim: error: --screenshot needs --gui", file=sys.stderr)
@@ -368,6 +375,8 @@ def _check_run_args(args: argparse.Namespace) -> None:
     """Raise ValueError on a bad value or an output that cannot be written (before any run)."""
     if not 0 < args.max_time < math.inf:
         raise ValueError(f"--max-time must be a finite number of seconds > 0, got {args.max_time}")
+    if not 0 <= args.run_on < math.inf:
+        raise ValueError(f"--run-on must be a finite number of seconds >= 0, got {args.run_on}")
     if not 0 <= args.gui_delay < math.inf:
         raise ValueError(f"--gui-delay must be a finite number of ms >= 0, got {args.gui_delay}")
     if args.gui and gui_display_error():

@@ -53,6 +53,8 @@ class RunSpec:
     max_time: float
     human_k: tuple[int, ...] = ()
     human_lambda: tuple[float, ...] = ()
+    #: s the episode runs on after the merge (the braking it forces is measured then)
+    run_on: float = 0.0
     #: ``scenario_file`` loaded (a config loads each file once while validating); None:
     #: ``execute`` loads it. Not part of the id, equality or hash, and not pickled.
     scenario: Scenario | None = field(default=None, compare=False, repr=False)
@@ -98,6 +100,8 @@ class RunSpec:
             "max_time": self.max_time,
             "human_k": self.human_k,
             "human_lambda": self.human_lambda,
+            # only when set, so every id made before run_on existed stays what it was
+            **({"run_on": self.run_on} if self.run_on else {}),
         }
 
     @property
@@ -131,6 +135,7 @@ SPEC_COLUMNS = (
     "budget_rollouts",
     "budget_t",
     "max_time",
+    "run_on",
 )
 #: Columns of ``RunResult.row()`` kept in runs.csv; any other key goes into ``extra``.
 RESULT_COLUMNS = (
@@ -192,6 +197,7 @@ def _base_row(spec: RunSpec, inputs: str) -> dict[str, Any]:
         "budget_rollouts": _fmt(spec.budget_rollouts),
         "budget_t": _fmt(spec.budget_t),
         "max_time": spec.max_time,
+        "run_on": spec.run_on,
         "commit": code_commit(),
         "host": platform.node(),
         "inputs": inputs,
@@ -210,7 +216,12 @@ def spec_planner(spec: RunSpec, scenario: Scenario) -> Planner:
 
 def _lane_change(spec: RunSpec, scenario: Scenario, sink: TraceSink | None) -> dict[str, Any]:
     planner = spec_planner(spec, scenario)
-    cfg = EpisodeConfig(max_time=spec.max_time, yielding=spec.yielding, trace=sink is not None)
+    cfg = EpisodeConfig(
+        max_time=spec.max_time,
+        yielding=spec.yielding,
+        trace=sink is not None,
+        run_on=spec.run_on,
+    )
     result = run(scenario, planner, spec.label, spec.seed, cfg)
     if sink is not None:
         sink(spec, result)

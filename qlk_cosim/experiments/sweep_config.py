@@ -91,6 +91,7 @@ class SweepConfig(StudyConfig):
     max_time: float
     workers: int
     plots: int = 0  # pictures of the first N runs per cell and of every failed run
+    run_on: float = 0.0  # s each episode runs on after the merge
 
     def specs(self) -> list[RunSpec]:
         """Every run of the sweep, in a fixed order."""
@@ -110,6 +111,7 @@ class SweepConfig(StudyConfig):
                             y,
                             budget if use_budget else None,
                             self.max_time,
+                            self.run_on,
                         )
                     )
         return _dedupe(out)
@@ -156,6 +158,7 @@ def _spec(
     yielding: bool,
     budget: Budget | None,
     max_time: float,
+    run_on: float = 0.0,
 ) -> RunSpec:
     """One run's spec on ``scenario`` (loaded from ``scenario_file``); ``budget`` None =
     the planner takes no budget."""
@@ -170,6 +173,7 @@ def _spec(
         yielding=yielding,
         budget=budget,
         max_time=max_time,
+        run_on=run_on,
         scenario=scenario,
     )
 
@@ -427,7 +431,9 @@ COMMON_KEYS = (
 def load_sweep(path: str | Path) -> SweepConfig:
     """Read and validate a sweep config (raises ConfigError)."""
     p, r = _load_yaml(path)
-    r.check_keys((*COMMON_KEYS, "budget", "budgeted_planners", "seeds", "yielding", "plots"))
+    r.check_keys(
+        (*COMMON_KEYS, "budget", "budgeted_planners", "seeds", "yielding", "plots", "run_on")
+    )
     planners = _planners(r)
     budgeted = _budgeted(r, planners)
     yielding = _yielding(r)
@@ -450,7 +456,16 @@ def load_sweep(path: str | Path) -> SweepConfig:
         max_time=r.number("max_time", 60.0),
         workers=_workers(r),
         plots=r.integer("plots", 0, minimum=0),
+        run_on=_run_on(r),
     )
+
+
+def _run_on(r: _Reader) -> float:
+    """``run_on``: s (>= 0, below max_time) each episode goes on after the merge."""
+    v = r.number("run_on", 0.0, positive=False)
+    if v < 0:
+        raise r.fail("run_on", f"must be a number of seconds >= 0, got {v!r}")
+    return v
 
 
 def _check_belief_planners(r: _Reader, planners: tuple[PlannerEntry, ...], k_max: int) -> None:

@@ -104,8 +104,10 @@ class EpisodeConfig:
     yielding: bool | None = None
     trace: bool = False
     #: Simulated time (s) the episode goes on after a merge, for data collection
-    #: (``qlk_cosim.nnmpc.data``): the planner keeps acting and the trace keeps growing;
-    #: the result (outcome, times, min_gap) is the merge's. A contact ends it at once.
+    #: (``qlk_cosim.nnmpc.data``) and for what a merge leads to (``make roads``): the
+    #: planner keeps acting and the trace keeps growing; the time to merge is the merge's,
+    #: the gaps and the human's braking are measured on, and a contact ends the episode
+    #: as a collision.
     run_on: float = 0.0
 
 
@@ -429,6 +431,12 @@ class Episode:
         elapsed = obs.time - self.t0
         _track_merge(tally, obs, width, self.step)
         if tally.outcome:  # running on after the merge (cfg.run_on)
+            # what the merge leads to is still measured: the gaps, and a contact, which
+            # makes the run a collision (a cut-in rear-ended a second later is no merge)
+            tally.min_gap = min(tally.min_gap, min_gap(obs))
+            if contacts:
+                tally.contact = contacts[0]
+                tally.outcome, tally.time_to_merge = Outcome.COLLISION, None
             return bool(
                 contacts or elapsed >= tally.end_at - 1e-9 or elapsed >= cfg.max_time - 1e-9
             )

@@ -121,9 +121,10 @@ def test_a_worker_deaf_to_the_time_limit_is_killed_and_its_run_recorded(tmp_path
         runner=hang_deaf_on_seed_one,
         # The hard limit (run_timeout + kill_grace) counts from submission, so a fresh
         # worker's start-up counts too: 1 + 1 s made the quick runs time out on a loaded
-        # machine (3 errors instead of 1 while two sweeps shared its 2 cores).
+        # machine (3 errors instead of 1 while two sweeps shared its 2 cores), and so did
+        # 2 + 4 s at a load average of 10 on the 2 cores (several test suites at once).
         run_timeout=2,
-        kill_grace=4,
+        kill_grace=15,
     )
     rows = _by_seed(runs)
     assert (out.done, out.errors) == (3, 1)

@@ -81,21 +81,21 @@ def test_verbose_lines_show_each_decision_with_beliefs() -> None:
     assert "KEEP" in lines[1] and "h0:0.80" in lines[1]
 
 
-def test_network_of_unequal_lanes_exits_2_naming_the_net_file(tmp_path, capsys) -> None:
+def test_network_of_a_lane_too_narrow_for_the_ego_exits_2_naming_the_net_file(
+    tmp_path, capsys
+) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     net = tmp_path / "road.net.xml"
     edit_file(
         net,
         'index="1" speed="13.89" length="420.00" width="3.50"',
-        'index="1" speed="13.89" length="420.00" width="3.00"',
+        'index="1" speed="13.89" length="420.00" width="1.70"',
     )
     code = main(
         ["run", "--scenario", str(cfg), "--planner", "scripted", "--csv", str(tmp_path / "x.csv")]
     )
     assert code == 2
-    assert (
-        "road.net.xml: edge road: lane width: lanes of different widths" in capsys.readouterr().err
-    )
+    assert "does not fit the 1.7 m lane of road.net.xml" in capsys.readouterr().err
 
 
 def test_set_gives_planner_options_as_yaml_values_and_names_a_bad_key() -> None:

@@ -12,6 +12,7 @@ import argparse
 import math
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -219,18 +220,29 @@ def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
     return EpisodePlots(str(folder), first_per_cell(specs, plots))
 
 
-def check_sweep_outputs(config: Path, runs: Path, out: Path, kind: str, plots: int) -> None:
+def check_sweep_outputs(
+    config: Path, runs: Path, out: Path, kind: str, plots: int, run_ids: Sequence[str] = ()
+) -> None:
     """The runs file is writable and is a runs file (or new), the tables overwrite
     neither it nor a file of another kind, and with ``plots`` > 0 the pictures' folder
-    can be made; OutputError naming the field."""
-    from qlk_cosim.experiments.sweep_pictures import plots_folder
+    can be made and holds no file the pictures of ``run_ids`` would overwrite that this
+    sweep did not write; OutputError naming the field."""
+    from qlk_cosim.experiments.sweep_pictures import foreign_picture, plots_folder
 
     what = f"{config}: runs_file"
     check_file(runs, what)
     check_kind(runs, what, ("runs file",))
     check_report_outputs(out, kind, {what: runs})
     if plots > 0:
-        check_dir(plots_folder(runs), "--plots: the pictures' folder")
+        folder = plots_folder(runs)
+        check_dir(folder, "--plots: the pictures' folder")
+        clash = foreign_picture(folder, run_ids, runs)
+        if clash is not None:
+            raise OutputError(
+                f"--plots: {folder} already holds {clash[0].name}, which this sweep did not "
+                f"write ({runs} has no run {clash[1]}); it would be overwritten: move it "
+                "away or use another --out"
+            )
 
 
 def executor_for(args: argparse.Namespace, workers: int) -> Executor | None:
@@ -278,7 +290,7 @@ def _sweep(args: argparse.Namespace) -> int:
     workers = args.workers or cfg.workers
     try:
         check_dir(out, "--out" if args.out else f"{cfg.path}: out")
-        check_sweep_outputs(cfg.path, runs, out, args.report_kind, plots)
+        check_sweep_outputs(cfg.path, runs, out, args.report_kind, plots, [s.run_id for s in specs])
     except OutputError as exc:
         _err(str(exc))
         return EXIT_USAGE

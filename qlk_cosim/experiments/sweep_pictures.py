@@ -8,13 +8,22 @@ the sweep's order: by seed) or one that collided or timed out, writes
 The runs CSV rows are the same as without plots; a picture that fails to draw is a
 warning on stderr, never an error row. With plots off the sweep uses ``execute`` and
 records no trace.
+
+A sweep never overwrites a file it did not write (:func:`foreign_picture`, checked before
+any run): ``<run_id>.csv`` / ``.png`` in the folder count as this sweep's when its runs
+file has a row of that run (a resume skips it: nothing is redrawn unless the run is done
+again on purpose), or when the CSV
+is a trace of that very run (its ``run_id`` column names it: a run whose row an
+interrupt cut off) and the picture is the one beside it; a symbolic link is not.
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import sys
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -78,3 +87,54 @@ class EpisodePlots:
 def plots_folder(runs_path: str | Path) -> Path:
     """Where a sweep's pictures go: ``plots/`` next to its runs CSV."""
     return Path(runs_path).parent / "plots"
+
+
+def recorded_ids(runs: Path) -> set[str]:
+    """Run ids of the rows of the runs file ``runs`` (none when it is missing or not
+    a runs file; a torn or bad line is skipped: its run is done again)."""
+    try:
+        text = runs.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return set()
+    reader = csv.reader(io.StringIO(text, newline=""))
+    ids: set[str] = set()
+    try:
+        header = next(reader, [])
+        if "run_id" not in header:
+            return ids
+        i = header.index("run_id")
+        ids.update(rec[i] for rec in reader if len(rec) == len(header))
+    except csv.Error:
+        pass
+    return ids
+
+
+def traced_run(path: Path) -> str | None:
+    """The ``run_id`` of the trace CSV at ``path`` (its first row's; None: not a
+    sweep's trace, unreadable, or a symbolic link)."""
+    if path.is_symlink():
+        return None
+    try:
+        with path.open(newline="", encoding="utf-8") as f:
+            row = next(csv.DictReader(f), None)
+    except (OSError, UnicodeDecodeError, csv.Error):
+        return None
+    return None if row is None else row.get("run_id")
+
+
+def foreign_picture(folder: Path, run_ids: Iterable[str], runs: Path) -> tuple[Path, str] | None:
+    """The first file of ``folder`` that a picture of one of ``run_ids`` would
+    overwrite and that this sweep (runs file ``runs``) did not write (see module doc),
+    with its run id; None when there is none."""
+    if not folder.is_dir():
+        return None
+    done = recorded_ids(runs)
+    for rid in run_ids:
+        if rid in done:
+            continue
+        trace, image = folder / f"{rid}.csv", folder / f"{rid}.png"
+        ours = traced_run(trace) == rid
+        for p in (trace, image):
+            if (p.exists() or p.is_symlink()) and (p.is_symlink() or not ours):
+                return p, rid
+    return None

@@ -133,6 +133,62 @@ def test_sweep_plots_folder_that_is_a_file_exits_2_before_any_run(tmp_path, caps
     assert not (tmp_path / "out" / "runs.csv").exists()
 
 
+def _first_run_id(cfg: Path) -> str:
+    from qlk_cosim.experiments.sweep_config import load_sweep
+
+    return load_sweep(cfg).specs()[0].run_id
+
+
+@pytest.mark.parametrize("suffix", [".png", ".csv"])
+def test_sweep_plots_over_a_users_file_exits_2_naming_folder_and_file(
+    tmp_path, capsys, suffix
+) -> None:
+    cfg = _sweep_config(tmp_path)
+    plots = tmp_path / "out" / "plots"
+    plots.mkdir(parents=True)
+    mine = plots / f"{_first_run_id(cfg)}{suffix}"
+    mine.write_bytes(b"my own picture")
+    assert main(["sweep", str(cfg), "--no-progress", "--plots", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0
+    assert f"--plots: {plots} already holds {mine.name}, which this sweep did not write" in err
+    assert mine.read_bytes() == b"my own picture"
+    assert not (tmp_path / "out" / "runs.csv").exists()
+
+
+def test_sweep_plots_over_a_symlink_exits_2_even_to_a_trace_of_that_run(tmp_path, capsys) -> None:
+    cfg = _sweep_config(tmp_path)
+    plots = tmp_path / "out" / "plots"
+    plots.mkdir(parents=True)
+    rid = _first_run_id(cfg)
+    elsewhere = tmp_path / "kept.csv"
+    elsewhere.write_text(f"time,ego_x,ego_lat,run_id\n0,0,0,{rid}\n")
+    (plots / f"{rid}.csv").symlink_to(elsewhere)
+    assert main(["sweep", str(cfg), "--no-progress", "--plots", "1"]) == 2
+    assert f"already holds {rid}.csv, which this sweep did not write" in capsys.readouterr().err
+    assert elsewhere.read_text().endswith(f",{rid}\n")
+
+
+@pytest.mark.sumo
+def test_sweep_plots_resume_keeps_its_own_pictures_and_redraws_a_run_cut_off(tmp_path) -> None:
+    cfg = _sweep_config(tmp_path)
+    runs, plots = tmp_path / "out" / "runs.csv", tmp_path / "out" / "plots"
+    assert main(["sweep", str(cfg), "--no-progress", "--plots", "1"]) == 0
+    rid = _first_run_id(cfg)
+    png = plots / f"{rid}.png"
+    drawn, trace = png.stat().st_mtime_ns, (plots / f"{rid}.csv").read_bytes()
+    (plots / f"{rid}.csv").unlink()  # the picture alone is kept: its run has a row
+    assert main(["sweep", str(cfg), "--no-progress", "--plots", "1"]) == 0  # resume: skipped
+    assert png.stat().st_mtime_ns == drawn
+    (plots / f"{rid}.csv").write_bytes(trace)
+    header = runs.read_text().splitlines()[0]
+    runs.write_text(header + "\n")  # the row lost to an interrupt; its trace names the run
+    png.write_bytes(b"half drawn")
+    assert main(["sweep", str(cfg), "--no-progress", "--plots", "1"]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert rid in runs.read_text()
+
+
 @pytest.mark.parametrize(
     "flag,path",
     [

@@ -306,7 +306,7 @@ def _bad_image_path(path: str, flag: str) -> str:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from qlk_cosim.plots.episode import TraceError, save_episode_plot
+    from qlk_cosim.plots.episode import TraceError, read_trace, save_episode_plot
 
     out = args.out or str(Path(args.trace).with_suffix(".png"))
     if bad := _bad_image_path(out, "-o"):
@@ -320,10 +320,14 @@ def _plot(args: argparse.Namespace) -> int:
         print(f"qlk-cosim: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     try:
-        path = save_episode_plot(args.trace, out)
+        trace = read_trace(args.trace)
+        path = save_episode_plot(trace, out)
     except TraceError as exc:
         print(f"qlk-cosim: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    if trace.cut:
+        note = f"qlk-cosim: warning: {args.trace}: {trace.cut_note()}; drawn as cut"
+        print(note, file=sys.stderr)
     print(f"picture: {path}")
     return 0
 

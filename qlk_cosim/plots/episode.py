@@ -11,6 +11,11 @@ Panels, sharing one time axis (s since the episode start): space-time diagram,
 lateral offset with the merge window, speeds, belief P(k = 1) per human, the ego
 action at each decision. The ego is always red; human ``i`` (in id order) always gets
 the ``i``-th colour of ``HUMAN_COLOURS``.
+
+A trace cut at a line boundary (its rows stop before the episode's end: a merge trace
+whose last row comes before its time to merge) is drawn as far as it goes and titled as
+cut ("trace ends at 2.1 s, cut before the merge at 5.5 s"), with no merge marker. A
+collision or timeout trace carries no time of its end, so a cut there is not seen.
 """
 
 from __future__ import annotations
@@ -47,6 +52,11 @@ HUMAN_COLOURS = (
 OBSTACLE_COLOUR = "black"
 #: gid of the artist that marks the end of the episode, by outcome.
 END_MARKER_GID = {"merge": "merge", "collision": "collision", "timeout": "timeout"}
+#: gid of the marker at the last row of a cut trace.
+CUT_MARKER_GID = "cut"
+#: How far (s) the last row of a whole merge trace may come before its time to merge
+#: (half a SUMO step: the times are rounded).
+CUT_TOLERANCE = 0.05
 
 STEP_COLUMNS = ("time", "ego_x", "ego_speed", "ego_lat", "action", "planner_time")
 CONSTANT_COLUMNS = (
@@ -98,8 +108,27 @@ class EpisodeTrace:
 
     @property
     def end_time(self) -> float:
-        """Time since the start (s) of the last row: the merge, collision or timeout."""
+        """Time since the start (s) of the last row: the merge, collision or timeout
+        (earlier when the trace is :attr:`cut`)."""
         return float(self.t[-1])
+
+    @property
+    def cut(self) -> bool:
+        """The rows stop before the episode's end: the outcome is a merge and the last
+        row comes before the time to merge (see the module doc)."""
+        ttm = self.time_to_merge
+        return (
+            str(self.meta["outcome"]) == "merge"
+            and ttm is not None
+            and self.end_time < ttm - CUT_TOLERANCE
+        )
+
+    def cut_note(self) -> str:
+        """ "trace ends at T s, cut before the merge at M s" ("" when not :attr:`cut`)."""
+        if not self.cut:
+            return ""
+        merge = self.time_to_merge
+        return f"trace ends at {self.end_time:.1f} s, cut before the merge at {merge:.1f} s"
 
     def decisions(self) -> pd.DataFrame:
         """The rows on which the planner decided (planner_time set)."""
@@ -228,6 +257,8 @@ def title(tr: EpisodeTrace) -> str:
         end = f"collision{who}{kind} at {tr.end_time:.1f} s"
     elif outcome == "timeout":
         end = f"timeout at {tr.end_time:.1f} s"
+    elif tr.cut:
+        end = f"{outcome} ({tr.cut_note()})"
     else:
         end = f"{outcome}"
     merge = "-" if ttm is None else f"{ttm:.1f} s"
@@ -261,13 +292,36 @@ def _end_marker(ax: Axes, tr: EpisodeTrace, y: float) -> None:
     )
 
 
+def _end_x(tr: EpisodeTrace) -> float | None:
+    """Where the episode ends on the time axis (s): the merge, else the last row."""
+    if str(tr.meta["outcome"]) == "merge" and not tr.cut:
+        return tr.time_to_merge
+    return tr.end_time
+
+
+def _cut_marker(ax: Axes, tr: EpisodeTrace) -> None:
+    """The last row of a cut trace (not the episode's end) on the ego's line."""
+    ax.plot(
+        [tr.end_time],
+        [_ego_y_at(tr, "ego_x", tr.end_time)],
+        marker="|",
+        markersize=14,
+        markeredgewidth=2,
+        linestyle="none",
+        color="gray",
+        label=tr.cut_note(),
+        gid=CUT_MARKER_GID,
+        zorder=5,
+    )
+
+
 def _end_lines(axes: list[Axes], tr: EpisodeTrace) -> None:
-    outcome = str(tr.meta["outcome"])
-    x = tr.time_to_merge if outcome == "merge" else tr.end_time
+    x = _end_x(tr)
     if x is None:
         return
+    colour = "gray" if tr.cut else EGO_COLOUR
     for ax in axes:
-        ax.axvline(x, color=EGO_COLOUR, linestyle=":", linewidth=1, zorder=0)
+        ax.axvline(x, color=colour, linestyle=":", linewidth=1, zorder=0)
 
 
 def _ego_y_at(tr: EpisodeTrace, column: str, x: float) -> float:
@@ -292,9 +346,10 @@ def _space_time(ax: Axes, tr: EpisodeTrace, colours: dict[str, str]) -> None:
                 linestyle="--",
                 label=f"timeout line ({float(td):g} m before)",
             )
-    outcome = str(tr.meta["outcome"])
-    x = tr.time_to_merge if outcome == "merge" else tr.end_time
-    if x is not None:
+    x = _end_x(tr)
+    if tr.cut:
+        _cut_marker(ax, tr)
+    elif x is not None:
         _end_marker(ax, tr, _ego_y_at(tr, "ego_x", x))
     ax.set_ylabel("position along the road (m)\n(front bumper, ego-lane frame)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)

@@ -341,6 +341,23 @@ def _check_depart(path: Path, vid: str, veh: ET.Element, tid: str, max_speed: fl
         )
 
 
+def _check_target_speed(
+    path: Path, tpath: Path, veh: ET.Element, tid: str, human: HumanSpec, max_speed: float
+) -> None:
+    """The human's ``qlk.targetSpeedMax`` at most its vType's maxSpeed (scenario_checks);
+    the error names the file and the vType (or the vehicle) that set the param."""
+    from qlk_cosim.sim.scenario_checks import TARGET_SPEED_MAX_KEY, target_speed_error
+
+    on_vehicle = TARGET_SPEED_MAX_KEY in _params(veh)
+    where = (
+        f"{path.name}: vehicle {human.vid} (vType {tid})"
+        if on_vehicle
+        else f"{tpath.name}: vType {tid}"
+    )
+    if msg := target_speed_error(where, human.target_speed_max, tid, max_speed):
+        raise ScenarioError(msg)
+
+
 def _depart_at_target(fname: str, vid: str, params: dict[str, str]) -> bool:
     value = params.get(DEPART_SPEED_KEY, "route")
     if value not in DEPART_SPEEDS:
@@ -421,6 +438,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
                 obstacles.append(ObstacleSpec(vid, size[0], size[1]))
             else:
                 humans.append(_human_spec(path.name, vid, veh, params, size[0], size[1]))
+                _check_target_speed(path, tpath, veh, tid, humans[-1], size[2])
     if not egos:
         raise ScenarioError(f"{rou}: no vehicle with vType param {ROLE_KEY}=ego")
     if len(egos) > 1:

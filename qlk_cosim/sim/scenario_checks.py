@@ -3,7 +3,8 @@
 Called by ``load_scenario`` once roles are known. SUMO would accept much of what is
 rejected here (a negative departPos counts from the lane end, ``random`` draws one),
 but the episode needs the ego and the obstacles at fixed places on the road, the
-obstacles ahead of the ego, and every vehicle inside the road.
+obstacles ahead of the ego, and every vehicle inside the road. A human's target speeds
+must stay within its vType's maxSpeed (:func:`target_speed_error`).
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
 
+#: The vType (or vehicle) param of a human's highest target speed (m/s).
+TARGET_SPEED_MAX_KEY = "qlk.targetSpeedMax"
 #: SUMO departSpeed keywords (not numbers) that are fine for any vehicle.
 DEPART_SPEED_WORDS = ("random", "max", "desired", "speedLimit", "last", "avg")
 
@@ -87,3 +90,16 @@ def check_positions(
 
 def fname_of(vehicles: Sequence[tuple[str, ET.Element]], vid: str) -> str:
     return next((f for f, v in vehicles if v.get("id") == vid), "")
+
+
+def target_speed_error(where: str, target_max: float, tid: str, max_speed: float) -> str:
+    """Why a human's ``qlk.targetSpeedMax`` of ``target_max`` m/s, set at ``where`` (file
+    and vType or vehicle), is unusable ("" when it is at most ``max_speed``, vType
+    ``tid``'s maxSpeed): its driver sets the vehicle's maxSpeed to the drawn target
+    speed, so a higher one would lift the cap of its vType (SUMO takes it silently)."""
+    if target_max <= max_speed + 1e-9:
+        return ""
+    return (
+        f"{where} param {TARGET_SPEED_MAX_KEY}: {target_max:g} m/s is above vType {tid}'s "
+        f"maxSpeed {max_speed:g} m/s; lower it (or raise maxSpeed)"
+    )

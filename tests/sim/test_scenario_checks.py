@@ -47,6 +47,19 @@ CASES = [
         (r'departPos="205.00"', 'departPos="50.00"'),
         "vehicle stopped departPos: 50 m is not ahead of the ego (ego at 100 m)",
     ),
+    (
+        (r'key="qlk.targetSpeedMax" value="6.0"', 'key="qlk.targetSpeedMax" value="600"'),
+        "one.rou.xml: vType human_type param qlk.targetSpeedMax: 600 m/s is above vType "
+        "human_type's maxSpeed 13.89 m/s",
+    ),
+    (
+        (
+            r'(<vehicle id="h0"[^>]*?)/>',
+            r'\g<1>><param key="qlk.targetSpeedMax" value="14"/></vehicle>',
+        ),
+        "one.rou.xml: vehicle h0 (vType human_type) param qlk.targetSpeedMax: 14 m/s is above "
+        "vType human_type's maxSpeed 13.89 m/s",
+    ),
 ]
 
 
@@ -62,4 +75,21 @@ def test_run_on_a_scenario_with_the_ego_off_the_road_exits_2(tmp_path, capsys) -
     csv = tmp_path / "runs.csv"
     assert main(["run", "--scenario", str(cfg), "--planner", "scripted", "--csv", str(csv)]) == 2
     assert "vehicle ego departPos: 500 m is outside the road" in capsys.readouterr().err
+    assert not csv.exists()
+
+
+def test_target_speed_max_equal_to_the_vtypes_max_speed_loads(tmp_path) -> None:
+    cfg = _edit(
+        tmp_path, r'key="qlk.targetSpeedMax" value="6.0"', 'key="qlk.targetSpeedMax" value="13.89"'
+    )
+    assert load_scenario(cfg).humans[0].target_speed_max == 13.89
+
+
+def test_run_on_a_scenario_with_a_target_speed_above_max_speed_exits_2(tmp_path, capsys) -> None:
+    cfg = _edit(
+        tmp_path, r'key="qlk.targetSpeedMax" value="6.0"', 'key="qlk.targetSpeedMax" value="600"'
+    )
+    csv = tmp_path / "runs.csv"
+    assert main(["run", "--scenario", str(cfg), "--planner", "scripted", "--csv", str(csv)]) == 2
+    assert "vType human_type param qlk.targetSpeedMax: 600 m/s" in capsys.readouterr().err
     assert not csv.exists()

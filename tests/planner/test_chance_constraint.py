@@ -10,7 +10,7 @@ from planner import belief as bl
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
 from planner.grid import EgoAction, GridState, Human, step_named
-from planner.mcts import MctsConfig
+from planner.mcts import MctsConfig, constrained_choice
 
 #: Ego nudged at 4 m/s, 14 m before the obstacle (at 2 m/s of braking per step it cannot
 #: wait there), a human 8 m behind at 4 m/s and one 7 m ahead at 3 m/s: the lane change is
@@ -136,3 +136,17 @@ def test_risk_pass_takes_the_least_risky_continuation_at_a_node(tables) -> None:
     root.unsampled = []
     tree._action_risk = lambda node, a, depth: fixed.get(a, 1.0)  # type: ignore[method-assign]
     assert tree._node_risk(root, 0) == 0.2
+
+
+def test_with_no_action_within_delta_a_tie_in_risk_goes_to_the_better_valued_action() -> None:
+    # constrained_choice, the rule both engines and the gap filter use: the least risky
+    # action when none meets delta, ties to the better value, whichever is listed first.
+    keep, decel, lc = EgoAction.KEEP, EgoAction.DECEL, EgoAction.LANE_CHANGE
+    q = [0.0] * len(EgoAction)
+    risks = [1.0] * len(EgoAction)
+    q[keep], q[decel], q[lc] = -2.0, 5.0, 9.0
+    risks[keep], risks[decel], risks[lc] = 0.3, 0.3, 0.5
+    for tried in ([keep, decel, lc], [decel, keep, lc], [lc, keep, decel]):
+        assert constrained_choice(tried, q, risks, 0.1) == decel
+    assert constrained_choice([keep, decel, lc], q, risks, 0.4) == decel  # within delta: best q
+    assert constrained_choice([keep, decel, lc], q, risks, None) == lc  # no constraint

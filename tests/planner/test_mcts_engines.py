@@ -169,6 +169,35 @@ def test_compiled_search_stops_when_the_clock_passes_its_time_budget(tables, mon
     assert d.info.planner_time == pytest.approx(0.1, abs=0.0035)
 
 
+def test_compiled_search_whose_pool_fills_goes_on_to_its_time_budget(tables, monkeypatch):
+    # Making room in a full pool (copying its nodes, ~1 ms per 10^3 nodes) is cheap next
+    # to a 0.3 s budget, so a search with a 4,096-node pool must go on after it fills,
+    # as far as one whose pool never fills. A fake clock that advances 10 us per rollout
+    # (and not by itself) makes both searches the same deterministic sequence of batches
+    # on any machine, however loaded.
+    now = [0.0]
+    rollouts = mc.run_rollouts
+
+    def counted(m, t, want):
+        got = rollouts(m, t, want)
+        now[0] += got * 1e-5
+        return got
+
+    monkeypatch.setattr(mc.time, "perf_counter", lambda: now[0])
+    monkeypatch.setattr(mc, "run_rollouts", counted)
+    state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
+    done, pool = {}, {}
+    for capacity in (4096, 1 << 18):
+        monkeypatch.setattr(CompiledMCTS, "initial_capacity", capacity)
+        planner = QlkPlanner(PlannerConfig(budget=Budget(seconds=0.3)), seed=0, tables=tables)
+        now[0] = 0.0
+        done[capacity] = planner.act(state).info.rollouts
+        pool[capacity] = planner.tree.tree.ints.shape[0]
+    assert done[1 << 18] > 20_000  # ~30,000: 0.3 s at 10 us per rollout
+    assert done[4096] >= 0.9 * done[1 << 18], done
+    assert pool == {4096: pool[4096], 1 << 18: 1 << 18} and pool[4096] > 4096  # it filled
+
+
 def test_compiled_engine_refuses_an_offset_outside_its_tables(tables) -> None:
     _, cc = _pair(tables, MctsConfig(), 0, None)
     for lat in (-1, tables.cfg.lat_target_units + 1):

@@ -54,6 +54,25 @@ def test_run_trace_equal_to_a_new_csv_through_a_symlinked_folder_exits_2(tmp_pat
     assert not (tmp_path / "d" / "r.csv").exists()
 
 
+@pytest.mark.parametrize(
+    "rows",
+    ["", "scenario,planner,seed,outcome\none_vehicle,scripted,0,merge\n"],
+    ids=["empty", "with rows"],
+)
+def test_run_trace_that_is_a_symlink_to_its_csv_exits_2_and_keeps_the_rows(
+    tmp_path, capsys, rows
+) -> None:
+    # A file is known by what a path resolves to (stat, following links), not by the
+    # link itself: an empty csv would otherwise pass every other check.
+    csv = tmp_path / "r.csv"
+    csv.write_text(rows)
+    alias = tmp_path / "alias.csv"
+    alias.symlink_to(csv)
+    assert main([*RUN, "--csv", str(csv), "--trace", str(alias)]) == 2
+    assert f"--trace: {alias} is also the --csv of this command" in capsys.readouterr().err
+    assert csv.read_text() == rows and alias.is_symlink()
+
+
 def test_run_trace_over_a_table_exits_2(tmp_path, capsys) -> None:
     table = tmp_path / "table2.csv"
     table.write_text("scenario,metric,qlk\ntwo,merge,1\n")

@@ -144,13 +144,25 @@ def test_the_planner_is_told_when_the_layer_would_abort_a_lane_change(tmp_path) 
 def test_with_the_gap_filter_the_layer_has_no_lane_change_to_abort() -> None:
     # narrow_bend, its lead beside the ego at the start: without the filter the planner
     # asks for lane changes into gaps the layer's check refuses (aborts); with it it signals.
+    # Without it, exactly two of its decisions (the ego standing, the lead 4-13 m ahead in
+    # the target lane: trace rows at 2.3-3.2 s and 4.3-5.2 s) are lane changes the layer
+    # aborts; each abort holds for the decision's 10 steps and counts once (20 steps carry
+    # "abort").
     sc = load_scenario(SCENARIOS / "narrow_bend.sumocfg")
-    rows = {}
+    rows, traces = {}, {}
     for mode in ("off", "signal"):
         grid = grid_config_for(sc)
         budget = Budget(rollouts=2000)
         planner = make_planner("qlk", 1001, grid=grid, budget=budget, gap_filter=mode)
-        rows[mode] = run(sc, planner, "qlk", 1001, EpisodeConfig(yielding=True)).episode
-    assert rows["off"].aborts >= 2
+        r = run(sc, planner, "qlk", 1001, EpisodeConfig(yielding=True, trace=True))
+        rows[mode], traces[mode] = r.episode, r.trace_rows()
+    aborted: list[int] = []  # per trace row carrying "abort": the decision it belongs to
+    decision = 0
+    for row in traces["off"]:
+        decision += row["planner_time"] not in (None, "")
+        if "abort" in str(row["intervention"]).split("+"):
+            aborted.append(decision)
+    assert len(aborted) == 20 and len(set(aborted)) == 2
+    assert rows["off"].aborts == 2  # once per abort, not once per step of one
     assert rows["signal"].aborts == 0
     assert rows["signal"].outcome == "merge" and not rows["signal"].collision

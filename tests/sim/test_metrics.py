@@ -90,6 +90,10 @@ def test_stopped_time_accumulates_only_while_standing_in_the_ego_lane() -> None:
         (0.5, 0.0, False, Phase.STANDING),  # standing at the nudge still counts as standing
         (0.5, 2.0, False, Phase.AT_NUDGE),
         (0.3, 2.0, False, Phase.AT_NUDGE),
+        (0.7, 2.0, False, Phase.AT_NUDGE),  # just past the nudge, within its 0.25 m band
+        (0.7, 0.0, False, Phase.STANDING),  # standing there: not crossing
+        (0.8, 2.0, False, Phase.CROSSING),  # past the band
+        (0.2, 2.0, False, Phase.IN_LANE),  # short of the band
         (1.2, 0.0, False, Phase.CROSSING),  # part-way over, whatever its speed
         (2.5, 3.0, False, Phase.CROSSING),
         (1.2, 3.0, True, Phase.AFTER_ABORT),  # an aborted lane change, not yet back

@@ -157,6 +157,14 @@ def lane_change_conflict(
     return None
 
 
+def gap_unsafe(obs: Observation, lane_width: float, cfg: SafetyConfig) -> bool:
+    """The planner's unsafe-gap flag at a decision: a lane change asked for now would be
+    aborted at once. The plain RSS margin, as the first abort of a decision period uses:
+    the hysteresis holds only after an abort within a period, and each decision starts
+    one afresh (:func:`filter_step`'s ``aborted``)."""
+    return lane_change_conflict(obs, lane_width, cfg) is not None
+
+
 def crossing(obs: Observation, target_lat: float, grid: GridConfig) -> bool:
     """The ego is asked to change lane (a lateral target beyond the nudge, to its left)
     and its body has not yet left its own lane."""

@@ -20,6 +20,7 @@ from qlk_cosim.sim.safety import (
     clamp_state,
     filter_step,
     following_accel,
+    gap_unsafe,
     lane_change_conflict,
     rss_gap,
 )
@@ -93,6 +94,18 @@ def test_an_aborted_lane_change_resumes_only_with_the_hysteresis() -> None:
     h = _veh("h", 90.8, 5.0, 1)
     assert not filter_step(_obs(100.0, 3.0, 0.5, h), 0, 3.5, 0.1, GRID, CFG, False).events
     assert "abort" in filter_step(_obs(100.0, 3.0, 0.5, h), 0, 3.5, 0.1, GRID, CFG, True).events
+
+
+def test_the_unsafe_gap_flag_uses_the_plain_margin_not_the_hysteresis() -> None:
+    # At a decision the layer starts a new period: a lane change asked for now is aborted
+    # only within the plain RSS gap (4.025 m behind), so 4.2 m is not flagged, though an
+    # abort earlier in a period would need 4.525 m to resume.
+    clear = _obs(100.0, 3.0, 0.5, _veh("h", 90.8, 5.0, 1))
+    assert not gap_unsafe(clear, 3.5, CFG)
+    assert not filter_step(clear, 0, 3.5, 0.1, GRID, CFG, False).events  # not aborted
+    close = _obs(100.0, 3.0, 0.5, _veh("h", 92.0, 5.0, 1))  # 3 m behind
+    assert gap_unsafe(close, 3.5, CFG)
+    assert "abort" in filter_step(close, 0, 3.5, 0.1, GRID, CFG, False).events
 
 
 def test_the_planner_sees_an_aborted_lane_change_at_the_nudge() -> None:

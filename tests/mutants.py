@@ -67,6 +67,60 @@ M = [
         "runs.finished_ids(include_errors=not retry_errors)",
         "runs.finished_ids(include_errors=False)",
     ),
+    (
+        "10 risk tie to the worse value",
+        "planner/mcts.py",
+        "return min(tried, key=lambda a: (risks[a], -q[a]))",
+        "return min(tried, key=lambda a: (risks[a], q[a]))",
+    ),
+    (
+        "11 room estimate 1000x too large",
+        "planner/mcts_compiled.py",
+        "return count * per_node / 0.5e9",
+        "return count * per_node / 0.5e6",
+    ),
+    (
+        "12 output identity by lstat",
+        "qlk_cosim/experiments/outputs.py",
+        "st = p.stat()",
+        "st = p.lstat()",
+    ),
+    (
+        "13 aborts counted per step",
+        "qlk_cosim/sim/episode.py",
+        'if "abort" in guard.events and not guard.aborted:',
+        'if "abort" in guard.events:',
+    ),
+    (
+        "14 just past the nudge is crossing",
+        "qlk_cosim/sim/metrics.py",
+        "if lat > nudge + NUDGE_BAND:",
+        "if lat > nudge:",
+    ),
+    (
+        "15 unsafe-gap flag with the hysteresis",
+        "qlk_cosim/sim/safety.py",
+        "return lane_change_conflict(obs, lane_width, cfg) is not None",
+        "return lane_change_conflict(obs, lane_width, cfg, cfg.hysteresis) is not None",
+    ),
+    (
+        "16 sweep pictures over a user's file",
+        "qlk_cosim/experiments/sweep_pictures.py",
+        "            if (p.exists() or p.is_symlink()) and (p.is_symlink() or not ours):",
+        "            if False:",
+    ),
+    (
+        "17 cut trace drawn whole",
+        "qlk_cosim/plots/episode.py",
+        "            and self.end_time < ttm - CUT_TOLERANCE",
+        "            and False",
+    ),
+    (
+        "18 target speed above maxSpeed accepted",
+        "qlk_cosim/sim/scenario_checks.py",
+        "    if target_max <= max_speed + 1e-9:",
+        "    if True:",
+    ),
 ]
 only = sys.argv[1:]
 ok = True

@@ -12,9 +12,9 @@ records no trace.
 A sweep never overwrites a file it did not write (:func:`foreign_picture`, checked before
 any run): ``<run_id>.csv`` / ``.png`` in the folder count as this sweep's when its runs
 file has a row of that run (a resume skips it: nothing is redrawn unless the run is done
-again on purpose), or when the CSV
-is a trace of that very run (its ``run_id`` column names it: a run whose row an
-interrupt cut off) and the picture is the one beside it; a symbolic link is not.
+again on purpose), or when the CSV is a trace of that very run (its ``run_id`` column
+names it: a run whose row an interrupt cut off) and the picture is the one beside it;
+a symbolic link never does.
 """
 
 from __future__ import annotations

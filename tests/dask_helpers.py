@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,3 +33,36 @@ class KillOnce:
                 while True:
                     time.sleep(0.5)
         return execute(spec)
+
+
+@dataclass(frozen=True)
+class DieEveryTime:
+    """Appends a line to ``<folder>/attempts`` for every attempt of a run, then ends its
+    worker process (a run that crashes its worker each time)."""
+
+    folder: str
+
+    def __call__(self, spec: RunSpec) -> dict[str, Any]:
+        with open(Path(self.folder) / "attempts", "a") as f:
+            f.write(f"{spec.run_id}\n")
+        os._exit(3)
+
+
+#: Folder of the start marks of ``dask_setup`` (unset: it does nothing).
+STARTS_ENV = "QLK_TEST_DASK_STARTS"
+#: ``once``: the first worker to start dies; ``always``: every worker dies.
+DIE_ENV = "QLK_TEST_DASK_DIE"
+
+
+def dask_setup(worker: object) -> None:
+    """A worker preload (``distributed.worker.preload: [dask_helpers]``): the worker
+    process kills itself while starting, as $QLK_TEST_DASK_DIE says."""
+    folder, mode = os.environ.get(STARTS_ENV), os.environ.get(DIE_ENV)
+    if not folder or mode not in ("once", "always"):
+        return
+    if mode == "once":
+        try:
+            os.close(os.open(Path(folder) / "died", os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            return
+    os.kill(os.getpid(), signal.SIGKILL)

@@ -3,7 +3,8 @@
 Each protocol command validates its YAML (exit 2 naming file and field on a bad
 value), runs the missing runs in worker processes (appending to the runs CSV at once),
 then writes its tables from the rows of this config. Exit codes: 0 done (even with
-error rows: they are recorded), 1 the worker pool broke, 2 bad input, 130 interrupted.
+error rows: they are recorded), 1 the worker processes cannot start or the Dask cluster
+cannot be reached, 2 bad input, 130 interrupted.
 """
 
 from __future__ import annotations
@@ -15,6 +16,17 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from qlk_cosim.experiments.executors import (
+    FDS_PER_WORKER,
+    NO_TLS_FILES,
+    WORKERS_PER_CORE,
+    ClusterError,
+    DaskExecutor,
+    TlsFiles,
+    WithCache,
+    max_local_workers,
+    parse_scheduler,
+)
 from qlk_cosim.experiments.inputs import stale_inputs
 from qlk_cosim.experiments.outputs import (
     OutputError,
@@ -27,7 +39,14 @@ from qlk_cosim.experiments.report import read_runs, write_report
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.runsfile import read_rows
 from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
-from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Executor, Runner, SweepOutcome, run_specs
+from qlk_cosim.experiments.sweep import (
+    RUN_TIMEOUT,
+    Executor,
+    Runner,
+    SweepOutcome,
+    WorkerStartError,
+    run_specs,
+)
 from qlk_cosim.experiments.sweep_config import ConfigError, load_belief, load_sweep
 
 EXIT_USAGE = 2
@@ -86,15 +105,26 @@ def _common(p: argparse.ArgumentParser) -> None:
         "--scheduler",
         metavar="tcp://HOST:PORT",
         default=None,
-        help="run on the Dask cluster of this scheduler (pip install .[cluster]); this "
-        "process alone writes the runs CSV",
+        help="run on the Dask cluster of this scheduler (pip install .[cluster]; "
+        "tls://HOST:PORT with --tls-ca-file, --tls-cert and --tls-key); this process alone "
+        "writes the runs CSV; not with --workers (the cluster has its own)",
     )
     where.add_argument(
         "--cluster",
         choices=("local",),
         default=None,
-        help="local: run on a Dask LocalCluster of --workers processes, one thread each",
+        help="local: run on a Dask LocalCluster of --workers processes, one thread each, "
+        "on 127.0.0.1 with TLS certificates of its own (no other client can connect); at "
+        f"most {WORKERS_PER_CORE} workers per core and as many as the open-file limit "
+        f"(ulimit -n) allows at {FDS_PER_WORKER} files each",
     )
+    for flag, what in TLS_FLAGS.items():
+        p.add_argument(
+            flag,
+            metavar="PEM",
+            default=None,
+            help=f"with --scheduler tls://...: {what} (as given to dask scheduler/worker)",
+        )
     p.add_argument(
         "--qtable-cache",
         metavar="DIR",
@@ -233,22 +263,69 @@ def check_sweep_outputs(config: Path, runs: Path, out: Path, kind: str, plots: i
         check_dir(plots_folder(runs), "--plots: the pictures' folder")
 
 
+#: The TLS flags of a ``tls://`` scheduler: what each file is.
+TLS_FLAGS = {
+    "--tls-ca-file": "the certificate authority's certificate",
+    "--tls-cert": "this client's certificate",
+    "--tls-key": "this client's private key",
+}
+
+
+def _tls_files(args: argparse.Namespace) -> TlsFiles | None:
+    """The ``--tls-*`` files (None: none given, Dask's config then); ConfigError naming
+    the flag when they do not fit ``--scheduler`` or cannot be read."""
+    given = {f: getattr(args, f[2:].replace("-", "_")) for f in TLS_FLAGS}
+    named = [f for f, v in given.items() if v is not None]
+    if not named:
+        return None
+    if args.scheduler is None or not args.scheduler.startswith("tls://"):
+        raise ConfigError(f"{named[0]}: only with --scheduler tls://HOST:PORT")
+    missing = [f for f, v in given.items() if v is None]
+    if missing:
+        raise ConfigError(f"{', '.join(missing)}: needed with {', '.join(named)}")
+    for flag, path in given.items():
+        if not os.access(path, os.R_OK) or not Path(path).is_file():
+            raise ConfigError(f"{flag}: {path}: not a readable file")
+    return TlsFiles(given["--tls-ca-file"], given["--tls-cert"], given["--tls-key"])
+
+
 def executor_for(args: argparse.Namespace, workers: int) -> Executor | None:
     """The Dask executor of ``--scheduler`` / ``--cluster local`` (None: the process pool).
 
-    Raises ConfigError when Dask is not installed."""
+    Raises ConfigError, naming the flag, when Dask is not installed, the scheduler's
+    address or TLS files are wrong, ``--workers`` is given with ``--scheduler``, or a
+    LocalCluster would have more workers than :func:`max_local_workers`."""
+    tls = _tls_files(args)
     if args.scheduler is None and args.cluster is None:
         return None
+    flag = "--scheduler" if args.scheduler else "--cluster"
     try:
         import distributed  # noqa: F401
     except ImportError:
-        flag = "--scheduler" if args.scheduler else "--cluster"
         raise ConfigError(
             f"{flag}: Dask distributed is not installed (pip install '.[cluster]')"
         ) from None
-    from qlk_cosim.experiments.executors import DaskExecutor
-
-    return DaskExecutor(scheduler=args.scheduler, workers=workers)
+    if args.scheduler is None:
+        most = max_local_workers()
+        if workers > most:
+            raise ConfigError(
+                f"--workers {workers}: at most {most} with --cluster local here "
+                f"({os.cpu_count()} cores x {WORKERS_PER_CORE}, and the open-file limit)"
+            )
+        return DaskExecutor(workers=workers)
+    try:
+        parse_scheduler(args.scheduler)
+    except ValueError as exc:
+        raise ConfigError(f"--scheduler: {exc}") from None
+    if args.workers is not None:
+        raise ConfigError(
+            "--workers: not with --scheduler (the cluster's workers are its own: "
+            "dask worker --nworkers N)"
+        )
+    executor = DaskExecutor(scheduler=args.scheduler, tls=tls)
+    if args.scheduler.startswith("tls://") and tls is None and not executor.has_tls():
+        raise ConfigError(f"--scheduler {args.scheduler}: {NO_TLS_FILES}")
+    return executor
 
 
 def _sweep(args: argparse.Namespace) -> int:
@@ -293,7 +370,6 @@ def _sweep(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     if args.qtable_cache:
         from planner.levelk import CACHE_ENV
-        from qlk_cosim.experiments.executors import WithCache
 
         cache = str(Path(args.qtable_cache).resolve())
         os.environ[CACHE_ENV] = cache  # this process and the workers it starts
@@ -301,6 +377,12 @@ def _sweep(args: argparse.Namespace) -> int:
     where = f"Dask at {args.scheduler}" if args.scheduler else f"{workers} workers"
     where += " (Dask LocalCluster)" if args.cluster else ""
     print(f"{cfg.path}: {len(specs)} runs, {where} -> {runs}", file=sys.stderr)
+    if isinstance(executor, DaskExecutor):
+        try:
+            executor.check()  # a scheduler that is not there or not Dask: before any work
+        except ClusterError as exc:
+            _err(str(exc))
+            return EXIT_CLUSTER
     if args.scheduler is None:  # on a cluster each machine's workers build (one per cache)
         warm_cache(specs)
     try:
@@ -322,9 +404,7 @@ def _sweep(args: argparse.Namespace) -> int:
     except OSError as exc:
         _err(f"cannot write {exc.filename or runs}: {exc.strerror or exc}; {KEPT}")
         return EXIT_USAGE
-    except RuntimeError as exc:  # the Dask cluster (executors.ClusterError)
-        if executor is None:
-            raise
+    except (ClusterError, WorkerStartError) as exc:
         _err(f"{exc}; {KEPT}")
         return EXIT_CLUSTER
     print(_summary(outcome, runs), file=sys.stderr)

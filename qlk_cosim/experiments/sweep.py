@@ -101,7 +101,7 @@ def _raise_interrupt(signum: int, frame: object) -> None:
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
     """Cancel pending runs and end the pool's own worker processes (by their pids)."""
-    procs = list(getattr(pool, "_processes", {}).values())
+    procs = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
@@ -155,15 +155,42 @@ class Executor(Protocol):
 
 #: Error message of a run whose worker process died.
 CRASH_MESSAGE = "worker process died during this run (a crash inside SUMO?)"
+#: Seconds a new worker process may take to start and answer (it imports the package).
+START_TIMEOUT = 120.0
+
+
+class WorkerStartError(RuntimeError):
+    """The worker processes cannot start (the system refused them, or each one exits
+    before its first run); the message says which."""
+
+
+def _cannot_start(cause: str) -> WorkerStartError:
+    return WorkerStartError(f"the sweep's worker processes cannot start: {cause}")
 
 
 def _new_pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(
-        max_workers=workers,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=_init_worker,
-        initargs=(os.getpid(),),
-    )
+    try:
+        return ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_init_worker,
+            initargs=(os.getpid(),),
+        )
+    except OSError as exc:  # no semaphores (/dev/shm), no pipes left
+        raise _cannot_start(f"{exc.strerror or exc}") from None
+
+
+def _submit(pool: ProcessPoolExecutor, fn: Callable[..., Any], *args: Any) -> Future:
+    """``pool.submit``; the pool starts its processes at the first one, so an OSError
+    here (e.g. a broken pipe to a process that exited at once) is theirs, not the runs
+    file's."""
+    try:
+        return pool.submit(fn, *args)
+    except OSError as exc:
+        raise _cannot_start(
+            f"a new worker process exited at once or was refused ({exc.strerror or exc}); "
+            "its own message, if any, is above"
+        ) from None
 
 
 #: Default per-run wall-clock limit (s); a longer run becomes an error row.
@@ -208,7 +235,14 @@ def _run_alone(spec: RunSpec, runner: Runner, hard_limit: float | None) -> dict[
     """Run one spec in a fresh single worker; a dying or hung worker gives an error row."""
     pool = _new_pool(1)
     try:
-        return pool.submit(runner, spec).result(timeout=hard_limit)
+        try:  # a worker that cannot even start breaks every run: not a crash of this one
+            _submit(pool, os.getpid).result(timeout=START_TIMEOUT)
+        except (BrokenProcessPool, FuturesTimeout):
+            raise _cannot_start(
+                "a new worker process exited before its first run (its own message, if "
+                "any, is above)"
+            ) from None
+        return _submit(pool, runner, spec).result(timeout=hard_limit)
     except BrokenProcessPool:
         return error_row(spec, CRASH_MESSAGE)
     except FuturesTimeout:
@@ -348,7 +382,7 @@ def _pool_loop(
             while queue and len(in_flight) < n_workers:
                 spec = queue.popleft()
                 try:
-                    fut = pool.submit(runner, spec)
+                    fut = _submit(pool, runner, spec)
                     in_flight[fut], started[fut] = spec, time.monotonic()
                 except BrokenProcessPool:  # a worker died since the last wait
                     queue.appendleft(spec)

@@ -1,28 +1,38 @@
 """Sweeps on a real Dask LocalCluster (processes, one thread each): the same rows as the
 process pool, and a worker killed mid-run leaves a rerun or an error row, never a lost
-or a duplicated one."""
+or a duplicated one; the LocalCluster lets in only its own client, a TLS scheduler is
+reached with the certificate files given, and a worker that dies while starting leaves
+the others to do the runs."""
 
 from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
 
 import pytest
 from cosim_helpers import SCENARIOS
-from dask_helpers import KillOnce
+from dask_helpers import DIE_ENV, STARTS_ENV, DieEveryTime, KillOnce
 from golden_cases import VOLATILE_COLUMNS
 
 from planner.budget import Budget
-from qlk_cosim.experiments.executors import DaskExecutor, WithCache
+from qlk_cosim.experiments.executors import ClusterError, DaskExecutor, TlsFiles, WithCache
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.runsfile import read_rows
 from qlk_cosim.experiments.sweep import CRASH_MESSAGE, run_specs
 
 pytest.importorskip("distributed")
+pytest.importorskip("cryptography")
 pytestmark = pytest.mark.sumo
+
+import dask  # noqa: E402
+from distributed import LocalCluster  # noqa: E402
+from distributed.security import Security  # noqa: E402
+from sweep_helpers import fake_ok  # noqa: E402
 
 
 def _spec(scenario: str, planner: str, seed: int, rollouts: int | None = None) -> RunSpec:
@@ -42,6 +52,10 @@ def _spec(scenario: str, planner: str, seed: int, rollouts: int | None = None) -
 
 def _stable(rows: list[dict[str, str]]) -> dict[str, dict[str, str]]:
     return {r["run_id"]: {k: v for k, v in r.items() if k not in VOLATILE_COLUMNS} for r in rows}
+
+
+def _sweep(specs: list[RunSpec], runs: Path, runner, executor: DaskExecutor):
+    return run_specs(specs, runs, 1, progress=False, runner=runner, executor=executor)
 
 
 def test_local_pool_and_dask_local_cluster_give_the_same_rows(tmp_path, tables, qtable_cache):
@@ -99,3 +113,118 @@ def test_a_worker_killed_mid_run_gives_a_rerun_or_an_error_row_never_a_lost_one(
     again = run_specs(specs, runs, 2, progress=False, executor=DaskExecutor(workers=2))
     assert (again.skipped, again.done) == (4, 0)  # resume by run id, as with the pool
     assert read_rows(runs) == rows
+
+
+#: Another process tries to run code on the cluster at argv[1] with the certificates of
+#: argv[2] (none, or Dask's temporary ones of another cluster); prints "ran" or "refused".
+INTRUDER = """
+import asyncio, os, sys
+from distributed import Client
+from distributed.security import Security
+
+async def attempt(address, security):
+    try:
+        async with Client(address, security=security, asynchronous=True, timeout=5) as c:
+            await c.run(os.getpid)
+    except Exception:
+        return "refused"
+    return "ran"
+
+security = Security.temporary() if sys.argv[2] == "other" else None
+print(asyncio.run(attempt(sys.argv[1], security)))
+"""
+
+
+def _intrude(address: str, certificates: str) -> str:
+    done = subprocess.run(
+        [sys.executable, "-c", INTRUDER, address, certificates],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    return done.stdout.strip().splitlines()[-1]
+
+
+def test_a_local_cluster_lets_in_only_the_sweeps_own_client():
+    client, cluster = DaskExecutor(workers=1).connect()
+    try:
+        address = cluster.scheduler_address
+        workers = list(client.scheduler_info()["workers"])
+        assert address.startswith("tls://127.0.0.1:")
+        assert list(client.run(os.getpid).values())  # its own client runs code
+        assert _intrude(address, "none") == "refused"  # no certificate
+        assert _intrude(address, "other") == "refused"  # certificates of another cluster
+        assert _intrude(address.replace("tls://", "tcp://"), "none") == "refused"
+        assert _intrude(workers[0], "other") == "refused"  # a worker, directly
+    finally:
+        client.close()
+        cluster.close()
+
+
+def test_a_run_that_kills_its_worker_is_tried_allowed_failures_plus_one_times(tmp_path):
+    specs = [_spec("one_vehicle", "scripted", 0)]
+    out = _sweep(
+        specs,
+        tmp_path / "runs.csv",
+        DieEveryTime(str(tmp_path)),
+        DaskExecutor(workers=1, allowed_failures=1),
+    )
+    attempts = (tmp_path / "attempts").read_text().splitlines()
+    assert attempts == [specs[0].run_id] * 2  # the first try and 1 allowed failure
+    assert (out.done, out.errors, out.crashed) == (1, 1, 1)
+
+
+def _pem_files(folder: Path, security: Security) -> TlsFiles:
+    """The in-memory certificates of ``security`` written as the files a user gives."""
+    files = TlsFiles(str(folder / "ca.pem"), str(folder / "cert.pem"), str(folder / "key.pem"))
+    Path(files.ca_file).write_text(security.tls_ca_file)
+    Path(files.cert).write_text(security.tls_client_cert)
+    Path(files.key).write_text(security.tls_client_key)
+    return files
+
+
+def test_a_tls_scheduler_is_reached_with_the_certificate_files_given(tmp_path):
+    security = Security.temporary()  # the scheduler's and workers' certificates
+    files = _pem_files(tmp_path, security)
+    specs = [_spec("one_vehicle", "scripted", s) for s in (0, 1)]
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        host="127.0.0.1",
+        dashboard_address=None,
+        security=security,
+    ) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tls://127.0.0.1:")
+        with pytest.raises(ClusterError, match=f"--scheduler {address}: "):
+            DaskExecutor(scheduler=address, connect_timeout=5).check()  # no certificates
+        out = _sweep(
+            specs, tmp_path / "runs.csv", fake_ok, DaskExecutor(scheduler=address, tls=files)
+        )
+    assert (out.done, out.errors) == (2, 0)
+    assert {r["status"] for r in read_rows(tmp_path / "runs.csv")} == {"ok"}
+
+
+def test_a_worker_that_dies_while_starting_leaves_the_others_to_run(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv(STARTS_ENV, str(tmp_path))
+    monkeypatch.setenv(DIE_ENV, "once")
+    specs = [_spec("one_vehicle", "scripted", s) for s in (0, 1, 2)]
+    with dask.config.set({"distributed.worker.preload": ["dask_helpers"]}):
+        out = _sweep(specs, tmp_path / "runs.csv", fake_ok, DaskExecutor(workers=2))
+    assert (tmp_path / "died").exists()  # one worker did die
+    assert (out.done, out.errors) == (3, 0)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        "qlk-cosim: warning: 1 of 2 Dask workers died while starting; the sweep goes on with 1"
+    ]
+
+
+def test_no_worker_started_is_a_cluster_error(tmp_path, monkeypatch):
+    monkeypatch.setenv(STARTS_ENV, str(tmp_path))
+    monkeypatch.setenv(DIE_ENV, "always")
+    specs = [_spec("one_vehicle", "scripted", 0)]
+    with (
+        dask.config.set({"distributed.worker.preload": ["dask_helpers"]}),
+        pytest.raises(ClusterError, match="--cluster local: none of the 1 Dask workers started"),
+    ):
+        _sweep(specs, tmp_path / "runs.csv", fake_ok, DaskExecutor(workers=1))

@@ -129,3 +129,29 @@ def test_a_worker_deaf_to_the_time_limit_is_killed_and_its_run_recorded(tmp_path
     assert (out.done, out.errors) == (3, 1)
     assert rows[1]["status"] == "error" and "its worker was killed" in rows[1]["error"]
     assert rows[0]["status"] == rows[2]["status"] == "ok"
+
+
+def test_worker_processes_that_cannot_start_give_one_line_naming_the_cause(tmp_path) -> None:
+    # Every spawned worker interpreter exits as it starts (as one under a too small
+    # `ulimit -v` does): a real pool of real processes that never gets a worker up.
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "sitecustomize.py").write_text(
+        "import os, sys\nif '--multiprocessing-fork' in sys.argv:\n    os._exit(1)\n"
+    )
+    cfg = tmp_path / "cfg.yaml"
+    one = SCENARIOS / "one_vehicle.sumocfg"
+    out = tmp_path / "o2"
+    cfg.write_text(f"out: {out}\nscenarios: [{one}]\nplanners: [scripted]\nseeds: [0, 1]\n")
+    env = dict(os.environ, PYTHONPATH=str(site))
+    cmd = [sys.executable, "-m", "qlk_cosim.cli", "sweep", str(cfg), "--no-progress"]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    errors = [line for line in done.stderr.splitlines() if "error:" in line]
+    assert done.returncode == 1, done.stderr
+    assert len(errors) == 1, done.stderr
+    assert "worker processes cannot start" in errors[0], done.stderr
+    assert "runs.csv" not in errors[0].split(";")[0], done.stderr
+    assert "Traceback" not in done.stderr, done.stderr
+    from qlk_cosim.experiments.runsfile import read_rows
+
+    assert read_rows(out / "runs.csv") == []  # no run recorded as a crash

@@ -14,6 +14,9 @@
   SUMO) breaks the pool: the runs that were in flight are then re-run one by one, each
   in a fresh worker; the one whose worker dies again is recorded as an error row, the
   others keep their real rows, and the sweep goes on with a new pool.
+- Worker processes that cannot start (refused by the system, or each one exiting before
+  its first run, checked with a no-op in a fresh worker) raise ``WorkerStartError``:
+  one message naming that, not a crash row for every run.
 - Workers exit when the parent dies (even by kill -9): a parent-death signal on Linux
   and a thread polling ``os.getppid()``; the resource tracker then exits too.
 - A run longer than ``run_timeout`` (s) is stopped by SIGALRM in its worker and recorded

@@ -205,6 +205,13 @@ def test_a_tls_scheduler_is_reached_with_the_certificate_files_given(tmp_path):
     assert {r["status"] for r in read_rows(tmp_path / "runs.csv")} == {"ok"}
 
 
+def test_a_tcp_dask_scheduler_passes_the_handshake_check():
+    with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        DaskExecutor(scheduler=address).check()  # Dask's handshake: no error
+
+
 def test_a_worker_that_dies_while_starting_leaves_the_others_to_run(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv(STARTS_ENV, str(tmp_path))
     monkeypatch.setenv(DIE_ENV, "once")

@@ -14,6 +14,9 @@
   SUMO) breaks the pool: the runs that were in flight are then re-run one by one, each
   in a fresh worker; the one whose worker dies again is recorded as an error row, the
   others keep their real rows, and the sweep goes on with a new pool.
+- Worker processes that cannot start (refused by the system, or each one exiting before
+  its first run, checked with a no-op in a fresh worker) raise ``WorkerStartError``:
+  one message naming that, not a crash row for every run.
 - Workers exit when the parent dies (even by kill -9): a parent-death signal on Linux
   and a thread polling ``os.getppid()``; the resource tracker then exits too.
 - A run longer than ``run_timeout`` (s) is stopped by SIGALRM in its worker and recorded
@@ -101,7 +104,7 @@ def _raise_interrupt(signum: int, frame: object) -> None:
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
     """Cancel pending runs and end the pool's own worker processes (by their pids)."""
-    procs = list(getattr(pool, "_processes", {}).values())
+    procs = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
@@ -155,15 +158,42 @@ class Executor(Protocol):
 
 #: Error message of a run whose worker process died.
 CRASH_MESSAGE = "worker process died during this run (a crash inside SUMO?)"
+#: Seconds a new worker process may take to start and answer (it imports the package).
+START_TIMEOUT = 120.0
+
+
+class WorkerStartError(RuntimeError):
+    """The worker processes cannot start (the system refused them, or each one exits
+    before its first run); the message says which."""
+
+
+def _cannot_start(cause: str) -> WorkerStartError:
+    return WorkerStartError(f"the sweep's worker processes cannot start: {cause}")
 
 
 def _new_pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(
-        max_workers=workers,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=_init_worker,
-        initargs=(os.getpid(),),
-    )
+    try:
+        return ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_init_worker,
+            initargs=(os.getpid(),),
+        )
+    except OSError as exc:  # no semaphores (/dev/shm), no pipes left
+        raise _cannot_start(f"{exc.strerror or exc}") from None
+
+
+def _submit(pool: ProcessPoolExecutor, fn: Callable[..., Any], *args: Any) -> Future:
+    """``pool.submit``; the pool starts its processes at the first one, so an OSError
+    here (e.g. a broken pipe to a process that exited at once) is theirs, not the runs
+    file's."""
+    try:
+        return pool.submit(fn, *args)
+    except OSError as exc:
+        raise _cannot_start(
+            f"a new worker process exited at once or was refused ({exc.strerror or exc}); "
+            "its own message, if any, is above"
+        ) from None
 
 
 #: Default per-run wall-clock limit (s); a longer run becomes an error row.
@@ -208,7 +238,14 @@ def _run_alone(spec: RunSpec, runner: Runner, hard_limit: float | None) -> dict[
     """Run one spec in a fresh single worker; a dying or hung worker gives an error row."""
     pool = _new_pool(1)
     try:
-        return pool.submit(runner, spec).result(timeout=hard_limit)
+        try:  # a worker that cannot even start breaks every run: not a crash of this one
+            _submit(pool, os.getpid).result(timeout=START_TIMEOUT)
+        except (BrokenProcessPool, FuturesTimeout):
+            raise _cannot_start(
+                "a new worker process exited before its first run (its own message, if "
+                "any, is above)"
+            ) from None
+        return _submit(pool, runner, spec).result(timeout=hard_limit)
     except BrokenProcessPool:
         return error_row(spec, CRASH_MESSAGE)
     except FuturesTimeout:
@@ -348,7 +385,7 @@ def _pool_loop(
             while queue and len(in_flight) < n_workers:
                 spec = queue.popleft()
                 try:
-                    fut = pool.submit(runner, spec)
+                    fut = _submit(pool, runner, spec)
                     in_flight[fut], started[fut] = spec, time.monotonic()
                 except BrokenProcessPool:  # a worker died since the last wait
                     queue.appendleft(spec)

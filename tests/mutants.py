@@ -51,7 +51,7 @@ M = [
     ),
     (
         "7 report collision/timeout swapped",
-        "qlk_cosim/experiments/report.py",
+        "qlk_cosim/experiments/report/lane_change.py",
         '"collision_rate": self.collision,\n            "timeout_rate": self.timeout,',
         '"collision_rate": self.timeout,\n            "timeout_rate": self.collision,',
     ),

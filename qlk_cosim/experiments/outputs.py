@@ -185,35 +185,6 @@ def check_distinct(outputs: Mapping[str, str | Path | None]) -> None:
         seen[key] = what
 
 
-#: The files a report of each kind may write into its folder (report.write_*).
-REPORT_FILES = {
-    "table2": ("table2.csv", "table2.md", "table2.png", "table2_paired.csv"),
-    "anytime": ("anytime.csv", "anytime.md", "anytime.png"),
-    "table1": (
-        "table1.csv",
-        "table1.md",
-        "table1_types.csv",
-        "table1_humans.csv",
-        "table1_calibration.csv",
-    ),
-}
-
-
-def report_outputs(out: str | Path, kind: str) -> dict[str, Path]:
-    """The report's files in ``out`` for ``kind`` ("auto": every kind's), by name."""
-    kinds = list(REPORT_FILES) if kind == "auto" else [kind]
-    return {f"table {name}": Path(out) / name for k in kinds for name in REPORT_FILES[k]}
-
-
-def check_report_outputs(out: str | Path, kind: str, inputs: Mapping[str, Path]) -> None:
-    """The tables a report writes into ``out`` overwrite neither ``inputs`` (what ->
-    path, e.g. the runs file) nor an existing file that is not a table."""
-    tables = report_outputs(out, kind)
-    check_distinct({**inputs, **tables})
-    for what, p in tables.items():
-        check_kind(p, what, ("other", "image"))
-
-
 def check_run_csv(path: str | Path, what: str = "--csv") -> None:
     """A ``run`` CSV: writable, and not a sweep's runs file (those rows need a run id),
     a trace or another file that does not hold run rows."""

@@ -21,9 +21,10 @@ from qlk_cosim.experiments.outputs import (
     check_dir,
     check_file,
     check_kind,
-    check_report_outputs,
 )
 from qlk_cosim.experiments.report import read_runs, write_report
+from qlk_cosim.experiments.report.files import check_not_report_name, check_report_outputs
+from qlk_cosim.experiments.report.rows import check_runs_rows
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.runsfile import read_rows
 from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
@@ -220,15 +221,16 @@ def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
 
 
 def check_sweep_outputs(config: Path, runs: Path, out: Path, kind: str, plots: int) -> None:
-    """The runs file is writable and is a runs file (or new), the tables overwrite
-    neither it nor a file of another kind, and with ``plots`` > 0 the pictures' folder
-    can be made; OutputError naming the field."""
+    """The runs file is writable and is a runs file (or new) not named like a report's
+    file, the tables overwrite neither it nor a file of another kind, and with
+    ``plots`` > 0 the pictures' folder can be made; OutputError naming the field."""
     from qlk_cosim.experiments.sweep_pictures import plots_folder
 
     what = f"{config}: runs_file"
     check_file(runs, what)
     check_kind(runs, what, ("runs file",))
     check_report_outputs(out, kind, {what: runs})
+    check_not_report_name(runs, what)
     if plots > 0:
         check_dir(plots_folder(runs), "--plots: the pictures' folder")
 
@@ -341,54 +343,6 @@ def _sweep(args: argparse.Namespace) -> int:
     for path in paths:
         print(f"wrote {path}", file=sys.stderr)
     return 0
-
-
-#: Columns of a runs CSV that the tables read as numbers (empty cells allowed).
-NUMERIC_COLUMNS = (
-    "seed",
-    "n_humans",
-    "budget_seconds",
-    "budget_rollouts",
-    "budget_t",
-    "max_time",
-    "time_to_merge",
-    "merged_at",
-    "collision_at",
-    "min_gap",
-    "interventions",
-    "decisions",
-    "mean_rollouts",
-    "mean_planner_time",
-    "sim_time",
-)
-
-
-def check_runs_rows(path: Path, rows: list[dict[str, str]]) -> None:
-    """ValueError naming the file (and row, run id and column) unless ``rows`` are a
-    runs CSV's: the spec columns present, the numeric columns numbers."""
-    from qlk_cosim.experiments.runs import SPEC_COLUMNS
-
-    if not rows:
-        return
-    missing = [c for c in SPEC_COLUMNS if c not in rows[0]]
-    if missing:
-        raise ValueError(
-            f"{path}: not a runs CSV of sweep, anytime or belief (no column "
-            f"{', '.join(missing[:3])}{'...' if len(missing) > 3 else ''}); rows of "
-            "`run --csv` and traces cannot be reported"
-        )
-    for i, r in enumerate(rows, start=1):
-        for c in NUMERIC_COLUMNS:
-            cell = r.get(c, "")
-            if cell in ("", None):
-                continue
-            try:
-                float(cell)
-            except ValueError:
-                raise ValueError(
-                    f"{path}: row {i} (run_id {r['run_id']}), column {c!r}: {cell!r} is not "
-                    "a number"
-                ) from None
 
 
 def _report(args: argparse.Namespace) -> int:

@@ -1,0 +1,155 @@
+"""Reading a runs CSV for the reports: rows by run id, their scenario, planner column
+and budget labels, and the check that refuses a file the tables cannot be built from."""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+from qlk_cosim.experiments.runsfile import read_rows
+
+Row = dict[str, str]
+PLANNER_ORDER = (
+    "qlk",
+    "qlk-noig",
+    "qlk-nosafety",
+    "qlk-noig-nosafety",
+    "nnmpc",
+    "cv-mpc",
+    "sumo-lc",
+)
+PLANNER_TITLES = {
+    "qlk": "ours, info gain (qlk)",
+    "qlk-noig": "ours, no info gain (qlk-noig)",
+    "qlk-nosafety": "ours, safety off (qlk-nosafety)",
+    "qlk-noig-nosafety": "ours, no info gain, safety off (qlk-noig-nosafety)",
+    "nnmpc": "NNMPC, RNN-guided MPC (nnmpc)",
+    "cv-mpc": "MPC, constant-velocity prediction (cv-mpc)",
+    "sumo-lc": "SUMO lane-change model (sumo-lc)",
+}
+
+
+def read_runs(path: str | Path) -> list[Row]:
+    """Rows of a runs CSV, one per run_id (the last one wins), in file order.
+
+    A row with the wrong number of fields raises ValueError naming its line.
+    """
+    rows = read_rows(path)
+    last = {r["run_id"]: r for r in rows}
+    return list(last.values())
+
+
+def is_true(x: str) -> bool:
+    return x.strip().lower() in ("true", "1", "yes")
+
+
+def budget_label(r: Row) -> str:
+    """'200000 rollouts (≈1 s)', '1 s' or '' for a planner without a budget."""
+    t = f"{float(r['budget_t']):g} s" if r.get("budget_t") else ""
+    if r.get("budget_rollouts"):
+        return f"{r['budget_rollouts']} rollouts" + (f" (≈{t})" if t else "")
+    if r.get("budget_seconds"):
+        return f"{float(r['budget_seconds']):g} s"
+    return ""
+
+
+def budget_key(r: Row) -> tuple[float, float]:
+    t = float(r["budget_t"]) if r.get("budget_t") else math.inf
+    n = float(r["budget_rollouts"]) if r.get("budget_rollouts") else math.inf
+    return (t, n)
+
+
+def scenario_title(n_humans: int) -> str:
+    return f"{n_humans} other vehicle" + ("" if n_humans == 1 else "s")
+
+
+def scenario_key(r: Row) -> str:
+    """What identifies a row's scenario: its file, else its name, else its number of humans."""
+    return r.get("scenario_file") or r.get("scenario") or f"{r['n_humans']} humans"
+
+
+def scenario_labels(rows: Iterable[Row]) -> dict[str, tuple[int, str]]:
+    """Scenario key -> (number of humans, name to show with the count).
+
+    The name is '' for every scenario when no two share a number of humans (the paper's
+    Table II: 1, 2, 6 vehicles), else every scenario's name (its file if two files share
+    a name), so that different scenarios with the same count get different cells and no
+    cell of a mixed table goes by its count alone.
+    """
+    names: dict[str, tuple[int, str]] = {}
+    for r in rows:
+        names.setdefault(scenario_key(r), (int(r["n_humans"]), r.get("scenario") or ""))
+    if len({n for n, _ in names.values()}) == len(names):
+        return {k: (n, "") for k, (n, _) in names.items()}
+    stems = [stem for _, stem in names.values()]
+    return {k: (n, stem if stems.count(stem) == 1 else k) for k, (n, stem) in names.items()}
+
+
+def planner_rank(label: str) -> tuple[int, str]:
+    return (PLANNER_ORDER.index(label) if label in PLANNER_ORDER else len(PLANNER_ORDER), label)
+
+
+def planner_columns(rows: Sequence[Row]) -> dict[str, list[Row]]:
+    """Rows by table column: the planner label, plus the budget if a planner has several."""
+    budgets: dict[str, set[str]] = defaultdict(set)
+    for r in rows:
+        budgets[r["planner"]].add(budget_label(r))
+    cols: dict[str, list[Row]] = defaultdict(list)
+    for r in rows:
+        p = r["planner"]
+        cols[p if len(budgets[p]) == 1 else f"{p} @ {budget_label(r)}"].append(r)
+    return cols
+
+
+def distinct(rows: Iterable[Row], key: str) -> tuple[str, ...]:
+    return tuple(sorted({r.get(key, "") for r in rows} - {""}))
+
+
+#: Columns of a runs CSV that the tables read as numbers (empty cells allowed).
+NUMERIC_COLUMNS = (
+    "seed",
+    "n_humans",
+    "budget_seconds",
+    "budget_rollouts",
+    "budget_t",
+    "max_time",
+    "time_to_merge",
+    "merged_at",
+    "collision_at",
+    "min_gap",
+    "interventions",
+    "decisions",
+    "mean_rollouts",
+    "mean_planner_time",
+    "sim_time",
+)
+
+
+def check_runs_rows(path: Path, rows: list[Row]) -> None:
+    """ValueError naming the file (and row, run id and column) unless ``rows`` are a
+    runs CSV's: the spec columns present, the numeric columns numbers."""
+    from qlk_cosim.experiments.runs import SPEC_COLUMNS
+
+    if not rows:
+        return
+    missing = [c for c in SPEC_COLUMNS if c not in rows[0]]
+    if missing:
+        raise ValueError(
+            f"{path}: not a runs CSV of sweep, anytime or belief (no column "
+            f"{', '.join(missing[:3])}{'...' if len(missing) > 3 else ''}); rows of "
+            "`run --csv` and traces cannot be reported"
+        )
+    for i, r in enumerate(rows, start=1):
+        for c in NUMERIC_COLUMNS:
+            cell = r.get(c, "")
+            if cell in ("", None):
+                continue
+            try:
+                float(cell)
+            except ValueError:
+                raise ValueError(
+                    f"{path}: row {i} (run_id {r['run_id']}), column {c!r}: {cell!r} is not "
+                    "a number"
+                ) from None

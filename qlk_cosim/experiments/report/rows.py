@@ -8,6 +8,7 @@ from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
+from planner.outcome import Outcome
 from qlk_cosim.experiments.runsfile import read_rows
 
 Row = dict[str, str]
@@ -125,11 +126,35 @@ NUMERIC_COLUMNS = (
     "mean_planner_time",
     "sim_time",
 )
+#: The outcomes a row may have (a row of a failed run, status error, has none).
+OUTCOMES = tuple(o.value for o in Outcome)
+
+
+def _check_row(r: Row) -> tuple[str, str, str] | None:
+    """(column, cell, what it should be) of the first cell of ``r`` the tables cannot
+    read, else None: a numeric column that is not a number, an outcome other than
+    ``OUTCOMES`` ('' only with status error), a merged run without a finite time."""
+    for c in NUMERIC_COLUMNS:
+        cell = r.get(c) or ""
+        if cell == "":
+            continue
+        try:
+            float(cell)
+        except ValueError:
+            return c, cell, "a number"
+    outcome = r.get("outcome") or ""
+    if outcome not in OUTCOMES and (outcome or r.get("status") == "ok"):
+        return "outcome", outcome, f"one of {', '.join(OUTCOMES)}"
+    ttm = r.get("time_to_merge") or ""
+    if outcome == Outcome.MERGE and not (ttm and math.isfinite(float(ttm))):
+        return "time_to_merge", ttm, "a finite number of seconds (the run merged)"
+    return None
 
 
 def check_runs_rows(path: Path, rows: list[Row]) -> None:
     """ValueError naming the file (and row, run id and column) unless ``rows`` are a
-    runs CSV's: the spec columns present, the numeric columns numbers."""
+    runs CSV's that the tables can read: the spec columns present, the numeric columns
+    numbers, each outcome known and each merged run's time to merge finite."""
     from qlk_cosim.experiments.runs import SPEC_COLUMNS
 
     if not rows:
@@ -142,14 +167,8 @@ def check_runs_rows(path: Path, rows: list[Row]) -> None:
             "`run --csv` and traces cannot be reported"
         )
     for i, r in enumerate(rows, start=1):
-        for c in NUMERIC_COLUMNS:
-            cell = r.get(c, "")
-            if cell in ("", None):
-                continue
-            try:
-                float(cell)
-            except ValueError:
-                raise ValueError(
-                    f"{path}: row {i} (run_id {r['run_id']}), column {c!r}: {cell!r} is not "
-                    "a number"
-                ) from None
+        if bad := _check_row(r):
+            c, cell, should = bad
+            raise ValueError(
+                f"{path}: row {i} (run_id {r['run_id']}), column {c!r}: {cell!r} is not {should}"
+            )

@@ -3,11 +3,13 @@ cannot tabulate says what is wrong and where (exit 2, one line, nothing written)
 
 from __future__ import annotations
 
+import pytest
 from report_rows import lane_change_row
 
 from qlk_cosim.cli import main
 from qlk_cosim.experiments.records import write_rows
 from qlk_cosim.experiments.report import read_runs
+from qlk_cosim.experiments.report.rows import check_runs_rows
 
 
 def _runs_file(path, **cells: object) -> None:
@@ -47,3 +49,36 @@ def test_report_names_row_run_id_and_column_of_a_non_numeric_cell(tmp_path, caps
     _runs_file(runs, run_id="def", min_gap="abc")
     err = _refused(runs, capsys)
     assert f"{runs}: row 2 (run_id def), column 'min_gap': 'abc' is not a number" in err
+
+
+@pytest.mark.parametrize("time", ["nan", "inf", "-inf", "NaN", ""])
+def test_report_refuses_a_merged_run_without_a_finite_time_to_merge(tmp_path, capsys, time):
+    runs = tmp_path / "runs.csv"
+    _runs_file(runs, run_id="def", time_to_merge=time)
+    err = _refused(runs, capsys)
+    assert f"{runs}: row 2 (run_id def), column 'time_to_merge': {time!r} is not a finite" in err
+
+
+@pytest.mark.parametrize("outcome", ["banana", "Merge", " merge", ""])
+def test_report_refuses_an_outcome_other_than_merge_collision_or_timeout(
+    tmp_path, capsys, outcome
+) -> None:
+    runs = tmp_path / "runs.csv"
+    _runs_file(runs, run_id="def", outcome=outcome, time_to_merge="")
+    err = _refused(runs, capsys)
+    assert (
+        f"{runs}: row 2 (run_id def), column 'outcome': {outcome!r} is not one of merge, "
+        "collision, timeout" in err
+    )
+
+
+def test_failed_runs_without_outcome_and_unmerged_runs_without_time_are_read(tmp_path) -> None:
+    rows = [
+        lane_change_row("qlk", 0, status="error", error="boom", outcome="", time_to_merge=""),
+        lane_change_row("qlk", 1, outcome="collision", time_to_merge="", collision=True),
+        lane_change_row("qlk", 2, outcome="timeout", time_to_merge="", timeout=True),
+        lane_change_row("qlk", 3, min_gap="inf"),  # no vehicle ever beside: an infinite gap
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    check_runs_rows(tmp_path / "runs.csv", read_runs(tmp_path / "runs.csv"))
+    assert main(["report", str(tmp_path / "runs.csv")]) == 0

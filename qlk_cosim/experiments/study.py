@@ -3,7 +3,8 @@
 Each protocol command validates its YAML (exit 2 naming file and field on a bad
 value), runs the missing runs in worker processes (appending to the runs CSV at once),
 then writes its tables from the rows of this config. Exit codes: 0 done (even with
-error rows: they are recorded), 1 the worker pool broke, 2 bad input, 130 interrupted.
+error rows: they are recorded), 1 the worker processes cannot start or the Dask cluster
+cannot be reached, 2 bad input, 130 interrupted.
 """
 
 from __future__ import annotations
@@ -12,22 +13,42 @@ import argparse
 import math
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from qlk_cosim.experiments.executors import (
+    FDS_PER_WORKER,
+    NO_TLS_FILES,
+    WORKERS_PER_CORE,
+    ClusterError,
+    DaskExecutor,
+    TlsFiles,
+    WithCache,
+    max_local_workers,
+    parse_scheduler,
+)
 from qlk_cosim.experiments.inputs import stale_inputs
 from qlk_cosim.experiments.outputs import (
     OutputError,
     check_dir,
     check_file,
     check_kind,
-    check_report_outputs,
 )
 from qlk_cosim.experiments.report import read_runs, write_report
+from qlk_cosim.experiments.report.files import check_not_report_name, check_report_outputs
+from qlk_cosim.experiments.report.rows import check_runs_rows
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.runsfile import read_rows
 from qlk_cosim.experiments.supersede import CommitError, Stale, resolve, stale_since
-from qlk_cosim.experiments.sweep import RUN_TIMEOUT, Executor, Runner, SweepOutcome, run_specs
+from qlk_cosim.experiments.sweep import (
+    RUN_TIMEOUT,
+    Executor,
+    Runner,
+    SweepOutcome,
+    WorkerStartError,
+    run_specs,
+)
 from qlk_cosim.experiments.sweep_config import ConfigError, load_belief, load_sweep
 
 EXIT_USAGE = 2
@@ -86,15 +107,26 @@ def _common(p: argparse.ArgumentParser) -> None:
         "--scheduler",
         metavar="tcp://HOST:PORT",
         default=None,
-        help="run on the Dask cluster of this scheduler (pip install .[cluster]); this "
-        "process alone writes the runs CSV",
+        help="run on the Dask cluster of this scheduler (pip install .[cluster]; "
+        "tls://HOST:PORT with --tls-ca-file, --tls-cert and --tls-key); this process alone "
+        "writes the runs CSV; not with --workers (the cluster has its own)",
     )
     where.add_argument(
         "--cluster",
         choices=("local",),
         default=None,
-        help="local: run on a Dask LocalCluster of --workers processes, one thread each",
+        help="local: run on a Dask LocalCluster of --workers processes, one thread each, "
+        "on 127.0.0.1 with TLS certificates of its own (no other client can connect); at "
+        f"most {WORKERS_PER_CORE} workers per core and as many as the open-file limit "
+        f"(ulimit -n) allows at {FDS_PER_WORKER} files each",
     )
+    for flag, what in TLS_FLAGS.items():
+        p.add_argument(
+            flag,
+            metavar="PEM",
+            default=None,
+            help=f"with --scheduler tls://...: {what} (as given to dask scheduler/worker)",
+        )
     p.add_argument(
         "--qtable-cache",
         metavar="DIR",
@@ -218,36 +250,95 @@ def _runner(specs: list[RunSpec], runs: Path, plots: int) -> Runner:
     return EpisodePlots(str(folder), first_per_cell(specs, plots))
 
 
-def check_sweep_outputs(config: Path, runs: Path, out: Path, kind: str, plots: int) -> None:
-    """The runs file is writable and is a runs file (or new), the tables overwrite
-    neither it nor a file of another kind, and with ``plots`` > 0 the pictures' folder
-    can be made; OutputError naming the field."""
-    from qlk_cosim.experiments.sweep_pictures import plots_folder
+def check_sweep_outputs(
+    config: Path, runs: Path, out: Path, kind: str, plots: int, run_ids: Sequence[str] = ()
+) -> None:
+    """The runs file is writable and is a runs file (or new) not named like a report's
+    file, the tables overwrite neither it nor a file of another kind, and with ``plots``
+    > 0 the pictures' folder can be made and holds no file the pictures of ``run_ids``
+    would overwrite that this sweep did not write; OutputError naming the field."""
+    from qlk_cosim.experiments.sweep_pictures import foreign_picture, plots_folder
 
     what = f"{config}: runs_file"
     check_file(runs, what)
     check_kind(runs, what, ("runs file",))
     check_report_outputs(out, kind, {what: runs})
+    check_not_report_name(runs, what)
     if plots > 0:
-        check_dir(plots_folder(runs), "--plots: the pictures' folder")
+        folder = plots_folder(runs)
+        check_dir(folder, "--plots: the pictures' folder")
+        clash = foreign_picture(folder, run_ids, runs)
+        if clash is not None:
+            raise OutputError(
+                f"--plots: {folder} already holds {clash[0].name}, which this sweep did not "
+                f"write ({runs} has no run {clash[1]}); it would be overwritten: move it "
+                "away or use another --out"
+            )
+
+
+#: The TLS flags of a ``tls://`` scheduler: what each file is.
+TLS_FLAGS = {
+    "--tls-ca-file": "the certificate authority's certificate",
+    "--tls-cert": "this client's certificate",
+    "--tls-key": "this client's private key",
+}
+
+
+def _tls_files(args: argparse.Namespace) -> TlsFiles | None:
+    """The ``--tls-*`` files (None: none given, Dask's config then); ConfigError naming
+    the flag when they do not fit ``--scheduler`` or cannot be read."""
+    given = {f: getattr(args, f[2:].replace("-", "_")) for f in TLS_FLAGS}
+    named = [f for f, v in given.items() if v is not None]
+    if not named:
+        return None
+    if args.scheduler is None or not args.scheduler.startswith("tls://"):
+        raise ConfigError(f"{named[0]}: only with --scheduler tls://HOST:PORT")
+    missing = [f for f, v in given.items() if v is None]
+    if missing:
+        raise ConfigError(f"{', '.join(missing)}: needed with {', '.join(named)}")
+    for flag, path in given.items():
+        if not os.access(path, os.R_OK) or not Path(path).is_file():
+            raise ConfigError(f"{flag}: {path}: not a readable file")
+    return TlsFiles(given["--tls-ca-file"], given["--tls-cert"], given["--tls-key"])
 
 
 def executor_for(args: argparse.Namespace, workers: int) -> Executor | None:
     """The Dask executor of ``--scheduler`` / ``--cluster local`` (None: the process pool).
 
-    Raises ConfigError when Dask is not installed."""
+    Raises ConfigError, naming the flag, when Dask is not installed, the scheduler's
+    address or TLS files are wrong, ``--workers`` is given with ``--scheduler``, or a
+    LocalCluster would have more workers than :func:`max_local_workers`."""
+    tls = _tls_files(args)
     if args.scheduler is None and args.cluster is None:
         return None
+    flag = "--scheduler" if args.scheduler else "--cluster"
     try:
         import distributed  # noqa: F401
     except ImportError:
-        flag = "--scheduler" if args.scheduler else "--cluster"
         raise ConfigError(
             f"{flag}: Dask distributed is not installed (pip install '.[cluster]')"
         ) from None
-    from qlk_cosim.experiments.executors import DaskExecutor
-
-    return DaskExecutor(scheduler=args.scheduler, workers=workers)
+    if args.scheduler is None:
+        most = max_local_workers()
+        if workers > most:
+            raise ConfigError(
+                f"--workers {workers}: at most {most} with --cluster local here "
+                f"({os.cpu_count()} cores x {WORKERS_PER_CORE}, and the open-file limit)"
+            )
+        return DaskExecutor(workers=workers)
+    try:
+        parse_scheduler(args.scheduler)
+    except ValueError as exc:
+        raise ConfigError(f"--scheduler: {exc}") from None
+    if args.workers is not None:
+        raise ConfigError(
+            "--workers: not with --scheduler (the cluster's workers are its own: "
+            "dask worker --nworkers N)"
+        )
+    executor = DaskExecutor(scheduler=args.scheduler, tls=tls)
+    if args.scheduler.startswith("tls://") and tls is None and not executor.has_tls():
+        raise ConfigError(f"--scheduler {args.scheduler}: {NO_TLS_FILES}")
+    return executor
 
 
 def _sweep(args: argparse.Namespace) -> int:
@@ -277,7 +368,7 @@ def _sweep(args: argparse.Namespace) -> int:
     workers = args.workers or cfg.workers
     try:
         check_dir(out, "--out" if args.out else f"{cfg.path}: out")
-        check_sweep_outputs(cfg.path, runs, out, args.report_kind, plots)
+        check_sweep_outputs(cfg.path, runs, out, args.report_kind, plots, [s.run_id for s in specs])
     except OutputError as exc:
         _err(str(exc))
         return EXIT_USAGE
@@ -296,7 +387,6 @@ def _sweep(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     if args.qtable_cache:
         from planner.levelk import CACHE_ENV
-        from qlk_cosim.experiments.executors import WithCache
 
         cache = str(Path(args.qtable_cache).resolve())
         os.environ[CACHE_ENV] = cache  # this process and the workers it starts
@@ -304,6 +394,12 @@ def _sweep(args: argparse.Namespace) -> int:
     where = f"Dask at {args.scheduler}" if args.scheduler else f"{workers} workers"
     where += " (Dask LocalCluster)" if args.cluster else ""
     print(f"{cfg.path}: {len(specs)} runs, {where} -> {runs}", file=sys.stderr)
+    if isinstance(executor, DaskExecutor):
+        try:
+            executor.check()  # a scheduler that is not there or not Dask: before any work
+        except ClusterError as exc:
+            _err(str(exc))
+            return EXIT_CLUSTER
     if args.scheduler is None:  # on a cluster each machine's workers build (one per cache)
         warm_cache(specs)
     try:
@@ -325,9 +421,7 @@ def _sweep(args: argparse.Namespace) -> int:
     except OSError as exc:
         _err(f"cannot write {exc.filename or runs}: {exc.strerror or exc}; {KEPT}")
         return EXIT_USAGE
-    except RuntimeError as exc:  # the Dask cluster (executors.ClusterError)
-        if executor is None:
-            raise
+    except (ClusterError, WorkerStartError) as exc:
         _err(f"{exc}; {KEPT}")
         return EXIT_CLUSTER
     print(_summary(outcome, runs), file=sys.stderr)
@@ -344,57 +438,6 @@ def _sweep(args: argparse.Namespace) -> int:
     for path in paths:
         print(f"wrote {path}", file=sys.stderr)
     return 0
-
-
-#: Columns of a runs CSV that the tables read as numbers (empty cells allowed).
-NUMERIC_COLUMNS = (
-    "seed",
-    "n_humans",
-    "budget_seconds",
-    "budget_rollouts",
-    "budget_t",
-    "max_time",
-    "run_on",
-    "time_to_merge",
-    "merge_speed",
-    "human_brake_max",
-    "merged_at",
-    "collision_at",
-    "min_gap",
-    "interventions",
-    "decisions",
-    "mean_rollouts",
-    "mean_planner_time",
-    "sim_time",
-)
-
-
-def check_runs_rows(path: Path, rows: list[dict[str, str]]) -> None:
-    """ValueError naming the file (and row, run id and column) unless ``rows`` are a
-    runs CSV's: the spec columns present, the numeric columns numbers."""
-    from qlk_cosim.experiments.runs import SPEC_COLUMNS
-
-    if not rows:
-        return
-    missing = [c for c in SPEC_COLUMNS if c not in rows[0]]
-    if missing:
-        raise ValueError(
-            f"{path}: not a runs CSV of sweep, anytime or belief (no column "
-            f"{', '.join(missing[:3])}{'...' if len(missing) > 3 else ''}); rows of "
-            "`run --csv` and traces cannot be reported"
-        )
-    for i, r in enumerate(rows, start=1):
-        for c in NUMERIC_COLUMNS:
-            cell = r.get(c, "")
-            if cell in ("", None):
-                continue
-            try:
-                float(cell)
-            except ValueError:
-                raise ValueError(
-                    f"{path}: row {i} (run_id {r['run_id']}), column {c!r}: {cell!r} is not "
-                    "a number"
-                ) from None
 
 
 def _report(args: argparse.Namespace) -> int:

@@ -182,19 +182,95 @@ def default_cache_dir() -> Path:
     return Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE)
 
 
+#: Environment variable: how long (s) a run waits for another process's lock on a cache
+#: file before it gives up (:class:`CacheLockTimeout`); default LOCK_WAIT_DEFAULT.
+LOCK_WAIT_ENV = "QLK_QTABLE_LOCK_WAIT"
+LOCK_WAIT_DEFAULT = 900.0  # s; building the default grid's tables takes well under a minute
+LOCK_NOTICE = 5.0  # s of waiting before one line names the lock and its holder
+LOCK_POLL = 0.1  # s between tries to take the lock
+
+
+class CacheLockTimeout(RuntimeError):
+    """Another process held a cache file's lock longer than ``$QLK_QTABLE_LOCK_WAIT``."""
+
+
+def lock_wait() -> float:
+    """The longest wait (s) for a cache lock: ``$QLK_QTABLE_LOCK_WAIT`` (a number >= 0),
+    else LOCK_WAIT_DEFAULT; ValueError naming the variable on a bad value."""
+    text = os.environ.get(LOCK_WAIT_ENV, "").strip()
+    if not text:
+        return LOCK_WAIT_DEFAULT
+    try:
+        wait = float(text)
+    except ValueError:
+        wait = math.nan
+    if not 0 <= wait < math.inf:
+        raise ValueError(f"${LOCK_WAIT_ENV}: must be a number of seconds >= 0, got {text!r}")
+    return wait
+
+
+def _holder(fd: int) -> str:
+    """Who holds the lock, as its holder wrote it into the lock file ("pid N on HOST")."""
+    try:
+        pid, _, host = os.pread(fd, 256, 0).decode(errors="replace").strip().partition(" ")
+    except OSError:
+        pid = host = ""
+    if not pid.isdigit():
+        return "another process (pid not known yet)"
+    return f"pid {pid}" + ("" if host in ("", socket.gethostname()) else f" on {host}")
+
+
+def _acquire(fd: int, lock: Path, wait: float) -> bool:
+    """Take the exclusive lock on ``fd``, trying every LOCK_POLL s: one warning naming
+    ``lock`` and its holder after LOCK_NOTICE s, CacheLockTimeout after ``wait`` s.
+    False where the filesystem has no locks."""
+    t0 = time.monotonic()
+    told = False
+    while True:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return True
+        except BlockingIOError:
+            pass
+        except OSError:  # a filesystem without locks: unique temp names
+            return False
+        waited = time.monotonic() - t0
+        if waited >= wait:
+            raise CacheLockTimeout(
+                f"Q-table cache: {lock} is held by {_holder(fd)}, gave up after {wait:g} s "
+                f"(${LOCK_WAIT_ENV}); end that process if it is stuck, or wait longer"
+            )
+        if not told and waited >= LOCK_NOTICE:
+            told = True
+            log.warning(
+                "waiting for the Q-table cache lock %s, held by %s (building the tables?); "
+                "giving up after %g s ($%s)",
+                lock,
+                _holder(fd),
+                wait,
+                LOCK_WAIT_ENV,
+            )
+        time.sleep(LOCK_POLL)
+
+
 @contextlib.contextmanager
 def _build_lock(path: Path) -> Iterator[None]:
     """Hold an exclusive lock on ``<path>.lock``, so one builder per cache file at a time
-    (the others wait, then load its file); no lock where none can be taken."""
+    (the others wait, then load its file; see :func:`_acquire`); the holder writes its
+    pid and host into the file. No lock where none can be taken."""
+    lock = path.with_name(path.name + ".lock")
+    wait = lock_wait()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(path.with_name(path.name + ".lock"), os.O_RDWR | os.O_CREAT, 0o644)
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError:  # the write fails later and is warned about
         yield
         return
     try:
-        with contextlib.suppress(OSError):  # a filesystem without locks: unique temp names
-            fcntl.flock(fd, fcntl.LOCK_EX)
+        if _acquire(fd, lock, wait):
+            with contextlib.suppress(OSError):
+                os.ftruncate(fd, 0)
+                os.pwrite(fd, f"{os.getpid()} {socket.gethostname()}\n".encode(), 0)
         yield
     finally:
         os.close(fd)  # releases the lock
@@ -211,7 +287,8 @@ def load_or_build(
     ``$QLK_QTABLE_CACHE`` when that is set (:func:`default_cache_dir`). The file is
     written to a temp file of a unique name and renamed, and carries the config hash;
     concurrent builders (processes or machines sharing the folder) take a lock file
-    first, so one builds and the others load its result. A file that cannot be read,
+    first, so one builds and the others load its result (a lock held longer than
+    ``$QLK_QTABLE_LOCK_WAIT`` s is a :class:`CacheLockTimeout`). A file that cannot be read,
     has another hash, or arrays of the wrong shape, dtype or non-finite values is
     rebuilt with a one-line warning naming it. A cache that cannot be written is only
     warned about.

@@ -19,6 +19,7 @@ from typing import Any
 import yaml
 
 from planner.budget import Budget, budget_range_error
+from planner.levelk import CacheLockTimeout, lock_wait
 from qlk_cosim.experiments.outputs import (
     check_dir,
     check_distinct,
@@ -42,6 +43,8 @@ from qlk_cosim.sim.planners import (
 from qlk_cosim.sim.scenario import ScenarioError, load_scenario
 
 EXIT_USAGE = 2
+EXIT_LOCKED = 75  # another process held the Q-table cache lock too long (EX_TEMPFAIL)
+EXIT_INTERRUPTED = 130  # Ctrl-C
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -229,7 +232,7 @@ def _run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     view = GuiOptions(delay_ms=args.gui_delay, screenshot=args.screenshot)
     if args.attach:
-        from qlk_cosim.sim.attach import AttachError, run_attached
+        from qlk_cosim.sim.attach import AttachError, AttachInputError, run_attached
 
         try:
             options = attach_options(args, scenario)
@@ -240,7 +243,7 @@ def _run(args: argparse.Namespace) -> int:
             result = run_attached(scenario, planner, args.planner, args.seed, options, cfg)
         except AttachError as exc:
             print(f"qlk-cosim: error: {exc}", file=sys.stderr)
-            return 1
+            return EXIT_USAGE if isinstance(exc, AttachInputError) else 1
     else:
         try:
             result = run(
@@ -482,6 +485,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:
         return int(exc.code or 0)
+    try:
+        lock_wait()
+    except ValueError as exc:
+        print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        return _command(args)
+    except KeyboardInterrupt:
+        print("qlk-cosim: error: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except CacheLockTimeout as exc:
+        print(f"qlk-cosim: error: {exc}", file=sys.stderr)
+        return EXIT_LOCKED
+
+
+def _command(args: argparse.Namespace) -> int:
     if args.command == "run":
         return _run(args)
     if args.command == "precompute":

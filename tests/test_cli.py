@@ -3,11 +3,20 @@
 from __future__ import annotations
 
 import csv
+import os
+import signal
+import subprocess
+import sys
 
 import pytest
 from cosim_helpers import SCENARIOS, copy_scenario, edit_file
+from process_helpers import ROOT, lock_held, read_until
 
-from qlk_cosim.cli import main, planner_sets
+from planner.grid import GridConfig
+from planner.levelk import CACHE_ENV, LOCK_WAIT_ENV, cache_path
+from qlk_cosim.cli import EXIT_INTERRUPTED, EXIT_LOCKED, main, planner_sets
+from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.scenario import load_scenario
 
 
 @pytest.mark.sumo
@@ -128,3 +137,56 @@ def test_run_with_a_bad_set_exits_2_before_starting_sumo(capsys) -> None:
     )
     assert code == 2
     assert "--set collision_margin" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["precompute", "levels"])
+def test_cache_dir_naming_a_file_exits_2_naming_the_flag(tmp_path, capsys, command) -> None:
+    cache = tmp_path / "cache"
+    cache.write_bytes(b"not a folder")
+    out = ["--out", str(tmp_path / "l.png")] if command == "levels" else []
+    assert main([command, "--cache-dir", str(cache), *out]) == 2
+    err = capsys.readouterr().err
+    assert f"--cache-dir: {cache} exists and is not a folder" in err
+    assert len(err.splitlines()) == 1 and cache.read_bytes() == b"not a folder"
+
+
+def test_a_cache_lock_held_too_long_exits_75_with_one_line_naming_it_and_its_holder(
+    tmp_path, monkeypatch, capsys
+) -> None:
+    monkeypatch.setenv(LOCK_WAIT_ENV, "0.5")
+    path = cache_path(GridConfig(), 2, tmp_path)
+    with lock_held(path) as holder:
+        assert main(["precompute", "--cache-dir", str(tmp_path)]) == EXIT_LOCKED
+    err = capsys.readouterr().err
+    assert err.startswith(f"qlk-cosim: error: Q-table cache: {path}.lock is held by pid")
+    assert f"pid {holder.pid}, gave up after 0.5 s" in err and len(err.splitlines()) == 1
+    assert not path.exists()
+
+
+def test_a_bad_lock_wait_exits_2_naming_the_variable(monkeypatch, capsys) -> None:
+    monkeypatch.setenv(LOCK_WAIT_ENV, "forever")
+    assert main(["precompute"]) == 2
+    assert f"${LOCK_WAIT_ENV}: must be a number" in capsys.readouterr().err
+
+
+def test_ctrl_c_while_run_loads_exits_130_with_one_line(tmp_path) -> None:
+    """SIGINT while the run waits for the Q tables (another process holds their lock)."""
+    scenario = SCENARIOS / "one_vehicle.sumocfg"
+    path = cache_path(grid_config_for(load_scenario(scenario)), 2, tmp_path)
+    env = {**os.environ, CACHE_ENV: str(tmp_path), LOCK_WAIT_ENV: "300"}
+    cmd = [sys.executable, "-m", "qlk_cosim.cli", "run", "--scenario", str(scenario)]
+    cmd += ["--planner", "qlk", "--csv", str(tmp_path / "r.csv")]
+    with lock_held(path):
+        run = subprocess.Popen(cmd, env=env, cwd=ROOT, stderr=subprocess.PIPE)
+        try:
+            assert run.stderr is not None
+            said = read_until(run.stderr, "waiting for the Q-table cache lock")
+            assert f"{path}.lock" in said, said  # the run is loading the planner
+            run.send_signal(signal.SIGINT)
+            rest = run.communicate(timeout=120)[1].decode()
+        finally:
+            if run.poll() is None:
+                run.kill()
+    assert run.returncode == EXIT_INTERRUPTED
+    assert rest.strip() == "qlk-cosim: error: interrupted", rest
+    assert not (tmp_path / "r.csv").exists()

@@ -279,6 +279,8 @@ def _sweep(args: argparse.Namespace) -> int:
     try:
         check_dir(out, "--out" if args.out else f"{cfg.path}: out")
         check_sweep_outputs(cfg.path, runs, out, args.report_kind, plots)
+        if args.qtable_cache:
+            check_dir(args.qtable_cache, "--qtable-cache")
     except OutputError as exc:
         _err(str(exc))
         return EXIT_USAGE

@@ -174,3 +174,14 @@ def test_write_checks_leave_nothing_behind(tmp_path) -> None:
     check_dir(tmp_path / "e" / "f", "x")
     check_dir(tmp_path, "x")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_sweep_qtable_cache_naming_a_file_exits_2_before_any_run(tmp_path, capsys) -> None:
+    cfg = _sweep_config(tmp_path)
+    cache = tmp_path / "cache"
+    cache.write_bytes(b"not a folder")
+    assert main(["sweep", str(cfg), "--qtable-cache", str(cache)]) == 2
+    err = capsys.readouterr().err
+    assert f"--qtable-cache: {cache} exists and is not a folder" in err
+    assert len(err.splitlines()) == 1
+    assert not (tmp_path / "out").exists() and cache.read_bytes() == b"not a folder"

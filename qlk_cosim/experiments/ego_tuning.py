@@ -24,8 +24,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from planner.budget import Budget
+from planner.budget import Budget, budget_range_error
 from planner.grid import GridConfig
+from qlk_cosim.experiments.outputs import OutputError, check_dir
 
 SCENARIOS = (
     "one_vehicle",
@@ -143,6 +144,22 @@ def _read(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
+def _bad_flag(args: argparse.Namespace) -> str:
+    """The message of the first bad flag ('' if none); checked before any run."""
+    if args.first_seed < FIRST_TUNING_SEED:
+        return f"--first-seed must be >= {FIRST_TUNING_SEED} (tuning seeds only)"
+    for flag, value in (("--seeds", args.seeds), ("--workers", args.workers)):
+        if value < 1:
+            return f"{flag} must be >= 1, got {value}"
+    if why := budget_range_error(None, args.rollouts):
+        return f"--{why}"
+    try:
+        check_dir(args.out, "--out")
+    except OutputError as exc:
+        return str(exc)
+    return ""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         prog="python -m qlk_cosim.experiments.ego_tuning",
@@ -156,12 +173,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--rollouts", type=int, default=86_000, help="qlk budget per decision")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
-    if args.first_seed < FIRST_TUNING_SEED or args.seeds < 1 or args.workers < 1:
-        print(
-            f"qlk-cosim: error: ego_tuning: --first-seed must be >= {FIRST_TUNING_SEED} "
-            "(tuning seeds only), --seeds and --workers >= 1",
-            file=sys.stderr,
-        )
+    if bad := _bad_flag(args):
+        print(f"qlk-cosim: error: ego_tuning: {bad}", file=sys.stderr)
         return 2
     runs = args.out / "runs.csv"
     done = {(r["variant"], r["scenario"], r["seed"]) for r in _read(runs)}

@@ -10,6 +10,7 @@ import inspect
 import itertools
 import os
 import shutil
+import subprocess
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -18,6 +19,13 @@ from typing import Any
 
 BACKENDS = ("libsumo", "traci")
 STEP_LENGTH = 0.1  # s
+CONNECT_EVERY = 0.05  # s between tries to connect to a SUMO that is starting
+START_WAIT = 60.0  # s a SUMO we started may take to listen (a big network loads slowly)
+START_PORT_TRIES = 3  # SUMO started on a fresh free port when it exits before listening
+
+
+class ConnectError(OSError):
+    """Nothing accepted a TraCI connection at the address within the wait."""
 
 
 def sumo_binary(gui: bool = False) -> str:
@@ -104,11 +112,55 @@ def open_session(
 
         libsumo.start([sumo_binary(False), *args])
         return Session(conn=libsumo, backend="libsumo")
+    label = f"qlk-{os.getpid()}-{time.monotonic_ns()}-{next(itertools.count())}"
+    return Session(conn=_start_traci([sumo_binary(gui), *args], label), backend="traci")
+
+
+def connect(
+    port: int,
+    label: str,
+    host: str = "localhost",
+    wait: float = START_WAIT,
+    proc: subprocess.Popen | None = None,
+) -> Any:
+    """A traci connection to SUMO at ``host:port`` stored under ``label``, tried every
+    CONNECT_EVERY s for up to ``wait`` s without traci's own "Retrying" lines.
+
+    ConnectError when nothing accepted it; traci's TraCIException when ``proc`` (the
+    SUMO we started) exited first.
+    """
     import traci
 
-    label = f"qlk-{os.getpid()}-{time.monotonic_ns()}-{next(itertools.count())}"
-    traci.start([sumo_binary(gui), *args], label=label)
-    return Session(conn=traci.getConnection(label), backend="traci")
+    deadline = time.monotonic() + wait
+    while True:
+        try:  # numRetries=0: one try, traci prints nothing
+            return traci.connect(port, numRetries=0, host=host, proc=proc, label=label)
+        except traci.exceptions.FatalTraCIError:
+            if time.monotonic() >= deadline:
+                raise ConnectError(
+                    f"nothing accepted a connection at {host}:{port} in {wait:g} s"
+                ) from None
+        time.sleep(CONNECT_EVERY)
+
+
+def _start_traci(cmd: list[str], label: str, tries: int = START_PORT_TRIES) -> Any:
+    """Start SUMO (``cmd`` without --remote-port) on a free port and connect to it, as
+    ``traci.start`` does but without its retry lines and 1 s waits."""
+    import traci
+    from sumolib.miscutils import getFreeSocketPort
+
+    port = getFreeSocketPort()
+    proc = subprocess.Popen([*cmd, "--remote-port", str(port)])
+    try:
+        return connect(port, label, proc=proc)
+    except traci.exceptions.TraCIException:  # it exited before listening: the port taken?
+        if tries <= 1:
+            raise
+    except BaseException:  # no connection (ConnectError) or interrupted: stop it
+        proc.kill()
+        proc.wait()
+        raise
+    return _start_traci(cmd, label, tries - 1)
 
 
 class TimedConnection:

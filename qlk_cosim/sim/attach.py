@@ -105,7 +105,7 @@ def attach(options: AttachOptions) -> Session:
         ) from exc
     try:
         conn.setOrder(options.client_order)
-    except traci.exceptions.TraCIException as exc:
+    except traci.TraCIException as exc:
         conn.close()
         raise AttachInputError(
             f"--client-order {options.client_order}: SUMO at {where} refused it ({exc}); "
@@ -161,13 +161,13 @@ def run_attached(
         conn = TimedConnection(subscribed(session.conn, sc))
         try:
             result = run_episode(conn, sc, planner, seed, cfg, _owner_drives, place=False)
-        except traci.exceptions.FatalTraCIError as exc:
+        except traci.FatalTraCIError as exc:
             session._closed = True  # the socket is gone
             where = f"{options.host}:{options.port}"
             raise AttachError(f"--attach {where}: SUMO closed the connection ({exc})") from exc
         except InsertionError as exc:
             raise _missing(session.conn, sc, options) from exc
-        except traci.exceptions.TraCIException as exc:  # e.g. "Vehicle 'ego' is not known"
+        except traci.TraCIException as exc:  # e.g. "Vehicle 'ego' is not known"
             left = _ego_left(session.conn, sc.ego_id)
             if left is None:
                 raise

@@ -135,7 +135,7 @@ def connect(
     while True:
         try:  # numRetries=0: one try, traci prints nothing
             return traci.connect(port, numRetries=0, host=host, proc=proc, label=label)
-        except traci.exceptions.FatalTraCIError:
+        except traci.FatalTraCIError:
             if time.monotonic() >= deadline:
                 raise ConnectError(
                     f"nothing accepted a connection at {host}:{port} in {wait:g} s"
@@ -153,7 +153,7 @@ def _start_traci(cmd: list[str], label: str, tries: int = START_PORT_TRIES) -> A
     proc = subprocess.Popen([*cmd, "--remote-port", str(port)])
     try:
         return connect(port, label, proc=proc)
-    except traci.exceptions.TraCIException:  # it exited before listening: the port taken?
+    except traci.TraCIException:  # it exited before listening: the port taken?
         if tries <= 1:
             raise
     except BaseException:  # no connection (ConnectError) or interrupted: stop it

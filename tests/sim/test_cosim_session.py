@@ -25,7 +25,7 @@ def test_the_traci_backend_starts_sumo_without_retry_lines(capfd) -> None:
 def test_a_sumo_that_exits_before_listening_is_a_traci_error() -> None:
     import traci
 
-    with pytest.raises(traci.exceptions.TraCIException, match="already finished"):
+    with pytest.raises(traci.TraCIException, match="already finished"):
         open_session(ONE, 0, backend="traci", extra_args=["--no-such-option"])
 
 

@@ -14,7 +14,7 @@ ROLLOUTS ?= 8600
 WORKERS ?=
 STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate roads nnmpc-train clean
+.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate roads roads-quick nnmpc-train clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -90,6 +90,9 @@ anytime: $(STAMP)
 
 roads: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/roads.yaml $(STUDY_ARGS)
+
+roads-quick: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/roads_quick.yaml $(STUDY_ARGS)
 
 rate: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/rate.yaml $(STUDY_ARGS)

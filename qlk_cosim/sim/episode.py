@@ -35,14 +35,14 @@ from qlk_cosim.sim.insertion import (
     not_inserted_message,
     place_humans,
 )
-from qlk_cosim.sim.mapping import Observation, observe, obstacle_distance, to_grid
+from qlk_cosim.sim.mapping import observe, obstacle_distance, to_grid
 from qlk_cosim.sim.metrics import (
     MERGE_TOL,
     Contact,
+    MergeWatch,
     MetricsConfig,
     Phase,
     ego_contacts,
-    in_ego_lane,
     merged,
     min_gap,
     phase,
@@ -73,7 +73,6 @@ __all__ = [
     "default_drivers",
     "hold_ego",
     "insert_all",
-    "next_targets",
     "not_inserted_message",
     "place_humans",
     "run",
@@ -182,46 +181,6 @@ def default_drivers(scenario: Scenario, d: Draw) -> list[Driver]:
     return out
 
 
-def next_targets(
-    targets: control.Targets, action: EgoAction, ego_lat: int, cfg: GridConfig
-) -> control.Targets:
-    """Controller targets after an ego action, as the grid moves the ego from its observed
-    offset ``ego_lat`` (grid units): speed up or down by the grid's steps
-    (``cfg.ego_dv``, m/s); a nudge; a lane change, committed once
-    the ego is past the nudge. Otherwise the ego holds the offset the grid sees (a lane
-    change that a standing ego could not start is dropped, as in the grid)."""
-    speed = targets.speed
-    if action in (EgoAction.ACCEL, EgoAction.DECEL):
-        speed = min(max(speed + cfg.ego_dv[action], 0.0), float(cfg.v_max))
-    if action == EgoAction.LANE_CHANGE or ego_lat > cfg.nudge_units:
-        lateral = cfg.lane_width
-    elif action == EgoAction.INDICATE:
-        lateral = cfg.nudge
-    else:
-        lateral = ego_lat * cfg.lat_unit
-    return control.Targets(speed=speed, lateral=lateral)
-
-
-#: The ego counts as a leader of the target lane's humans from this offset (m) toward it
-#: on: it has begun to nudge or to cross (``metrics.NUDGE_BAND`` below the 0.5 m nudge).
-SIGNALLING_LAT = 0.25
-
-
-def _track_merge(tally: _Tally, obs: Observation, lane_width: float, step: float) -> None:
-    """The ego's speed as its centre first crosses into the target lane, and the hardest
-    braking (m/s^2) in this step (``step`` s) of the target-lane human that follows the
-    ego: behind it with no other human between, while the ego signals or crosses."""
-    ego = obs.ego
-    if tally.merge_speed is None and not in_ego_lane(obs, lane_width):
-        tally.merge_speed = ego.speed
-    behind = [h for h in obs.humans if h.lane == 1 and h.s < ego.s]
-    follower = max(behind, key=lambda h: h.s, default=None)
-    before = None if follower is None else tally.speeds.get(follower.vid)
-    if follower is not None and before is not None and ego.lat >= SIGNALLING_LAT:
-        tally.human_brake = max(tally.human_brake, (before - follower.speed) / step)
-    tally.speeds = {h.vid: h.speed for h in obs.humans}
-
-
 def step_outcome(contact: bool, is_merged: bool, timed_out: bool) -> Outcome | None:
     """The episode's outcome after a step (None = go on): a contact of the ego is a
     collision even if it merged in the same step (the merge is still recorded as
@@ -249,9 +208,7 @@ class _Tally:
     end_at: float = 0.0  # episode time (s) at which a run-on after the merge ends
     interventions: int = 0
     aborts: int = 0  # lane changes the safety layer aborted
-    merge_speed: float | None = None  # m/s when the ego's centre first crossed the boundary
-    human_brake: float = 0.0  # m/s^2, hardest braking of the human following the ego
-    speeds: dict[str, float] = field(default_factory=dict)  # humans' speeds, last step
+    watch: MergeWatch = field(default_factory=MergeWatch)  # merge speed, forced braking
     #: s spent in each phase until the outcome (metrics.Phase; issue 25's split).
     phase_time: dict[Phase, float] = field(default_factory=lambda: dict.fromkeys(Phase, 0.0))
     trace: list[TraceRow] = field(default_factory=list)
@@ -372,7 +329,7 @@ class Episode:
         info = replace(decision.info, planner_time=planner_time)
         self.action = EgoAction(decision.action) if self.drives_ego else None
         if self.action is not None:
-            self.targets = next_targets(self.targets, self.action, state.ego_lat, grid)
+            self.targets = control.next_targets(self.targets, self.action, state.ego_lat, grid)
         for drv in self.drivers:
             drv.on_decision(state, self.rng)
         tally.decisions += 1
@@ -429,7 +386,7 @@ class Episode:
             obs.time, self.conn.simulation.getCollisions(), self.scenario.ego_id
         )
         elapsed = obs.time - self.t0
-        _track_merge(tally, obs, width, self.step)
+        tally.watch.update(obs, width, self.step)
         if tally.outcome:  # running on after the merge (cfg.run_on)
             # what the merge leads to is still measured: the gaps, and a contact, which
             # makes the run a collision (a cut-in rear-ended a second later is no merge)
@@ -499,8 +456,8 @@ class Episode:
             wall_time=time.perf_counter() - self.wall0,
             interventions=t.interventions,
             aborts=t.aborts,
-            merge_speed=t.merge_speed,
-            human_brake_max=t.human_brake,
+            merge_speed=t.watch.merge_speed,
+            human_brake_max=t.watch.human_brake,
             phase_times=tuple((str(p), round(s, 3)) for p, s in t.phase_time.items()),
             trace=tuple(r.as_dict() for r in t.trace),
             context=trace_context(self.scenario, self.cfg.metrics, t0),

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Protocol
 
@@ -140,3 +140,33 @@ def stopped_time(
     if obs.ego.speed < cfg.stopped_speed and in_ego_lane(obs, lane_width):
         return prev + step
     return 0.0
+
+
+#: The ego counts as a leader of the target lane's humans from this offset (m) toward it
+#: on: it has begun to nudge or to cross (``NUDGE_BAND`` below the 0.5 m nudge).
+SIGNALLING_LAT = 0.25
+
+
+@dataclass
+class MergeWatch:
+    """What tells a merge that fits into the stream from one that forces it open (issue
+    33), updated every step: the ego's speed (m/s) in the step its centre first crossed
+    into the target lane (None until then), and the hardest braking (m/s^2, >= 0) of the
+    target-lane human that follows the ego (behind it, no other human between) while the
+    ego signals or crosses."""
+
+    merge_speed: float | None = None
+    human_brake: float = 0.0
+    speeds: dict[str, float] = field(default_factory=dict)  # humans' speeds, last step
+
+    def update(self, obs: Observation, lane_width: float, step: float) -> None:
+        """Account for one step of ``step`` s ending in ``obs``."""
+        ego = obs.ego
+        if self.merge_speed is None and not in_ego_lane(obs, lane_width):
+            self.merge_speed = ego.speed
+        behind = [h for h in obs.humans if h.lane == 1 and h.s < ego.s]
+        follower = max(behind, key=lambda h: h.s, default=None)
+        before = None if follower is None else self.speeds.get(follower.vid)
+        if follower is not None and before is not None and ego.lat >= SIGNALLING_LAT:
+            self.human_brake = max(self.human_brake, (before - follower.speed) / step)
+        self.speeds = {h.vid: h.speed for h in obs.humans}

@@ -7,7 +7,8 @@ from cosim_helpers import SCENARIOS, copy_scenario
 
 from planner.grid import EgoAction
 from qlk_cosim.sim import control
-from qlk_cosim.sim.episode import insert_all, next_targets, run, step_outcome
+from qlk_cosim.sim.control import next_targets
+from qlk_cosim.sim.episode import insert_all, run, step_outcome
 from qlk_cosim.sim.geometry import grid_config_for
 from qlk_cosim.sim.planners import make_planner
 from qlk_cosim.sim.scenario import load_scenario

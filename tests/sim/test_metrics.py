@@ -102,3 +102,33 @@ def test_stopped_time_accumulates_only_while_standing_in_the_ego_lane() -> None:
 )
 def test_phase_splits_the_egos_time_by_what_it_is_doing(lat, speed, retreating, want) -> None:
     assert phase(_obs(_v("ego", 100.0, lat=lat, speed=speed)), 0.5, retreating, CFG) is want
+
+
+def _mw_obs(ego_lat: float, ego_speed: float, humans: tuple[tuple[str, float, float], ...]):
+    from qlk_cosim.sim.mapping import Observation, VehicleObs
+
+    def veh(vid: str, s: float, v: float, lane: int, lat: float) -> VehicleObs:
+        return VehicleObs(vid=vid, s=s, speed=v, lane=lane, lat=lat, length=5.0, width=1.8)
+
+    return Observation(
+        time=0.0,
+        ego=veh("ego", 100.0, ego_speed, 0, ego_lat),
+        humans=tuple(veh(v, s, sp, 1, 3.5) for v, s, sp in humans),
+        obstacles=(),
+    )
+
+
+def test_merge_watch_takes_the_speed_at_the_first_crossing_and_the_followers_braking() -> None:
+    from qlk_cosim.sim.metrics import MergeWatch
+
+    w = MergeWatch()
+    # not signalling yet: the follower's braking does not count
+    w.update(_mw_obs(0.0, 4.0, (("h1", 90.0, 6.0), ("h2", 70.0, 6.0))), 3.5, 0.1)
+    w.update(_mw_obs(0.0, 4.0, (("h1", 90.0, 5.5), ("h2", 70.0, 6.0))), 3.5, 0.1)
+    assert w.human_brake == 0.0
+    # signalling: h1 (the ego's follower) brakes 0.3 m/s in 0.1 s; h2 behind it harder
+    w.update(_mw_obs(0.5, 4.0, (("h1", 90.0, 5.2), ("h2", 70.0, 4.0))), 3.5, 0.1)
+    assert w.human_brake == pytest.approx(3.0) and w.merge_speed is None
+    w.update(_mw_obs(1.8, 4.5, (("h1", 90.0, 5.2), ("h2", 70.0, 4.0))), 3.5, 0.1)
+    w.update(_mw_obs(2.5, 5.0, (("h1", 90.0, 5.2), ("h2", 70.0, 4.0))), 3.5, 0.1)
+    assert w.merge_speed == 4.5  # the step its centre passed half the lane width

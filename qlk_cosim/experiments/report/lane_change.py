@@ -51,6 +51,11 @@ class Cell:
     #: None in runs CSVs written before the columns existed (issue 25).
     phases: dict[str, float] | None = None
     aborts_per_decision: float | None = None
+    #: The ego's speed (m/s) as it crossed into the target lane, over the ok runs that
+    #: crossed, and the hardest braking (m/s^2) it forced on the human following it:
+    #: mean and max over the ok runs; None in runs CSVs without the columns (issue 33).
+    merge_speed: Estimate | None = None
+    forced_brake: tuple[float, float] | None = None
 
     def metric(self, key: str) -> Estimate:
         return {
@@ -67,6 +72,8 @@ def cell(rows: Sequence[Row]) -> Cell:
     gaps = sorted(float(r["min_gap"]) for r in ok if not is_true(r["collision"]) and r["min_gap"])
     iv = [float(r["interventions"]) for r in ok if r.get("interventions", "") != ""]
     phases, per_decision = _time_split(ok)
+    speeds = [float(r["merge_speed"]) for r in ok if r.get("merge_speed", "") != ""]
+    brakes = [float(r["human_brake_max"]) for r in ok if r.get("human_brake_max", "") != ""]
     return Cell(
         runs=n,
         errors=len(rows) - n,
@@ -77,6 +84,8 @@ def cell(rows: Sequence[Row]) -> Cell:
         interventions=sum(iv) / len(iv) if iv else None,
         phases=phases,
         aborts_per_decision=per_decision,
+        merge_speed=t_interval(speeds, floor=0.0) if speeds else None,
+        forced_brake=(sum(brakes) / len(brakes), max(brakes)) if brakes else None,
     )
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 from qlk_cosim.experiments.paired import Paired, fmt_paired
 from qlk_cosim.experiments.records import write_rows
 from qlk_cosim.experiments.report.files import TABLE2
-from qlk_cosim.experiments.report.fmt import md_table, num, provenance, section
+from qlk_cosim.experiments.report.fmt import fmt_time, md_table, num, provenance, section
 from qlk_cosim.experiments.report.lane_change import (
     PHASE_COLUMNS,
     PHASE_TITLES,
@@ -86,6 +86,7 @@ def table_markdown(t: Table, title: str) -> str:
         *md_table(header[:1] + header[2:], safety),
         "",
         *paired_markdown(t),
+        *merge_effect_markdown(t),
         *time_split_markdown(t),
     ]
     runs = ", ".join(
@@ -108,6 +109,31 @@ def table_markdown(t: Table, title: str) -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+def merge_effect_markdown(t: Table) -> list[str]:
+    """The ego's speed as it crosses into the target lane and the braking it forces on
+    the human behind, per cell ([] when the runs CSV has neither column)."""
+    if not any(c.merge_speed or c.forced_brake for c in t.cells.values()):
+        return []
+
+    def fmt(s: str, col: str) -> str:
+        c = t.cells[(s, col)]
+        v = "-" if c.merge_speed is None else fmt_time(c.merge_speed)
+        b = "-" if c.forced_brake is None else f"{c.forced_brake[0]:.2f} / {c.forced_brake[1]:.2f}"
+        return f"{v}; {b}"
+
+    header = ["Scenario", *[PLANNER_TITLES.get(c, c) for c in t.columns]]
+    body = [[s] + [fmt(s, c) for c in t.columns] for s in t.scenarios]
+    return [
+        "What a merge does to the stream: the ego's speed (m/s) as its centre crosses into "
+        "the target lane (mean, 95% t-interval, n runs that crossed), and the hardest "
+        "braking (m/s²) of the human following the ego while it signals or crosses (mean / "
+        "max over the runs; the episode's run-on after the merge included):",
+        "",
+        *md_table(header, body),
+        "",
+    ]
 
 
 def time_split_markdown(t: Table) -> list[str]:

@@ -210,3 +210,18 @@ def test_time_split_averages_each_phase_over_merged_runs_and_counts_aborts(tmp_p
     assert tmp_path / "table2_time_split.csv" in paths
     picture = tmp_path / "table2_time_split.png"
     assert picture in paths and picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_table2_shows_the_merge_speed_and_the_forced_braking_only_when_the_runs_have_them(
+    tmp_path,
+) -> None:
+    from qlk_cosim.experiments.report.table2 import table_markdown
+
+    plain = table_markdown(lane_change_table(as_text(_runs())), "T")
+    assert "What a merge does to the stream" not in plain
+    rows = [
+        _row("qlk", s, 1, merge_speed=4.0 + s, human_brake_max=[0.5, 2.5, 0.0][s]) for s in range(3)
+    ]
+    md = table_markdown(lane_change_table(as_text(rows)), "T")
+    assert "What a merge does to the stream" in md
+    assert "| 1 other vehicle | 5.00 [" in md and "(n=3); 1.00 / 2.50 |" in md

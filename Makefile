@@ -14,7 +14,7 @@ ROLLOUTS ?= 8600
 WORKERS ?=
 STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate nnmpc-train clean
+.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate roads roads-quick nnmpc-train clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -58,7 +58,7 @@ clean:
 	rm -rf $(VENV) .cache .pytest_cache
 
 network: $(STAMP)
-	cd sumo_scenarios && ../$(BIN)/netconvert -c road.netccfg && ../$(BIN)/netconvert -c narrow_bend.netccfg
+	cd sumo_scenarios && for c in *.netccfg; do ../$(BIN)/netconvert -c $$c || exit 1; done
 
 # Protocols (configs/*.yaml; each writes into its study folder results/<study>/, whose
 # README.md gives what it shows and its run time). Resumable:
@@ -87,6 +87,12 @@ anytime: $(STAMP)
 	$(BIN)/qlk-cosim anytime configs/anytime_compiled.yaml $(STUDY_ARGS)
 	$(BIN)/qlk-cosim anytime configs/anytime_large.yaml $(STUDY_ARGS)
 	$(BIN)/qlk-cosim report results/anytime/runs.csv --kind anytime
+
+roads: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/roads.yaml $(STUDY_ARGS)
+
+roads-quick: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/roads_quick.yaml $(STUDY_ARGS)
 
 rate: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/rate.yaml $(STUDY_ARGS)

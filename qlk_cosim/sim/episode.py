@@ -35,10 +35,11 @@ from qlk_cosim.sim.insertion import (
     not_inserted_message,
     place_humans,
 )
-from qlk_cosim.sim.mapping import Frame, observe, obstacle_distance, to_grid
+from qlk_cosim.sim.mapping import observe, obstacle_distance, to_grid
 from qlk_cosim.sim.metrics import (
     MERGE_TOL,
     Contact,
+    MergeWatch,
     MetricsConfig,
     Phase,
     ego_contacts,
@@ -72,7 +73,6 @@ __all__ = [
     "default_drivers",
     "hold_ego",
     "insert_all",
-    "next_targets",
     "not_inserted_message",
     "place_humans",
     "run",
@@ -103,8 +103,10 @@ class EpisodeConfig:
     yielding: bool | None = None
     trace: bool = False
     #: Simulated time (s) the episode goes on after a merge, for data collection
-    #: (``qlk_cosim.nnmpc.data``): the planner keeps acting and the trace keeps growing;
-    #: the result (outcome, times, min_gap) is the merge's. A contact ends it at once.
+    #: (``qlk_cosim.nnmpc.data``) and for what a merge leads to (``make roads``): the
+    #: planner keeps acting and the trace keeps growing; the time to merge is the merge's,
+    #: the gaps and the human's braking are measured on, and a contact ends the episode
+    #: as a collision.
     run_on: float = 0.0
 
 
@@ -140,6 +142,13 @@ class EpisodeResult:
     wall_time: float
     interventions: int = 0
     aborts: int = 0
+    #: The ego's speed (m/s) in the step its centre first crossed into the target lane
+    #: (None if it never did), and the hardest braking (m/s^2, >= 0) over the episode of
+    #: the target-lane human that follows the ego while it signals or crosses
+    #: (``_track_merge``): what tells a merge that fits into the stream from one that
+    #: forces it open (issue 33).
+    merge_speed: float | None = None
+    human_brake_max: float = 0.0
     #: Time (s) in each phase until the outcome (``metrics.Phase``), in Phase order.
     phase_times: tuple[tuple[str, float], ...] = ()
     trace: tuple[dict[str, Any], ...] = ()
@@ -172,26 +181,6 @@ def default_drivers(scenario: Scenario, d: Draw) -> list[Driver]:
     return out
 
 
-def next_targets(
-    targets: control.Targets, action: EgoAction, ego_lat: int, cfg: GridConfig
-) -> control.Targets:
-    """Controller targets after an ego action, as the grid moves the ego from its observed
-    offset ``ego_lat`` (grid units): speed up or down by the grid's steps
-    (``cfg.ego_dv``, m/s); a nudge; a lane change, committed once
-    the ego is past the nudge. Otherwise the ego holds the offset the grid sees (a lane
-    change that a standing ego could not start is dropped, as in the grid)."""
-    speed = targets.speed
-    if action in (EgoAction.ACCEL, EgoAction.DECEL):
-        speed = min(max(speed + cfg.ego_dv[action], 0.0), float(cfg.v_max))
-    if action == EgoAction.LANE_CHANGE or ego_lat > cfg.nudge_units:
-        lateral = cfg.lane_width
-    elif action == EgoAction.INDICATE:
-        lateral = cfg.nudge
-    else:
-        lateral = ego_lat * cfg.lat_unit
-    return control.Targets(speed=speed, lateral=lateral)
-
-
 def step_outcome(contact: bool, is_merged: bool, timed_out: bool) -> Outcome | None:
     """The episode's outcome after a step (None = go on): a contact of the ego is a
     collision even if it merged in the same step (the merge is still recorded as
@@ -219,6 +208,7 @@ class _Tally:
     end_at: float = 0.0  # episode time (s) at which a run-on after the merge ends
     interventions: int = 0
     aborts: int = 0  # lane changes the safety layer aborted
+    watch: MergeWatch = field(default_factory=MergeWatch)  # merge speed, forced braking
     #: s spent in each phase until the outcome (metrics.Phase; issue 25's split).
     phase_time: dict[Phase, float] = field(default_factory=lambda: dict.fromkeys(Phase, 0.0))
     trace: list[TraceRow] = field(default_factory=list)
@@ -246,7 +236,7 @@ class Episode:
     ``place=False`` leaves the humans where SUMO put them (attached to a simulation
     whose humans belong to another client, ``qlk_cosim.sim.attach``). A planner with
     ``controls_ego = False`` (SUMO's own models drive the ego) is set up with
-    ``planner.setup(conn, ego)`` instead of the take-over; the loop still calls ``act``
+    ``planner.setup(conn, ego, road)`` instead of the take-over; the loop still calls ``act``
     every decision but sends no controller commands and traces no action; it calls
     ``planner.before_step(conn, ego, speed)`` before every simulation step.
     """
@@ -297,7 +287,7 @@ class Episode:
         if self.handover is None:
             control.take_over(conn, ego)
         else:
-            self.handover.setup(conn, ego)
+            self.handover.setup(conn, ego, sc.road)
         conn.vehicle.setAcceleration(ego, 0.0, self.step)  # hold the ego while humans are placed
         if self.place:
             place_humans(conn, sc, self.draw)
@@ -305,9 +295,12 @@ class Episode:
         self.drivers = list(self.make_drivers(sc, self.draw))
         for drv in self.drivers:
             drv.setup(conn)
-        self.frame = Frame.from_conn(conn, sc)
         self.planner.reset()
-        self.obs = observe(conn, sc, self.frame)
+        self.obs = observe(conn, sc)
+        # An ego that departs moving (on an acceleration lane, say) keeps its speed until
+        # the planner changes it: the first speed target is its own speed on the grid.
+        v0 = min(max(round(self.obs.ego.speed), 0), self.grid.v_max)
+        self.targets = replace(self.targets, speed=float(v0))
         self.tally.min_gap = min_gap(self.obs)
         # The placement step (the ego held) is on the episode clock: in the first phase.
         first = phase(self.obs, self.grid.nudge, False, self.cfg.metrics)
@@ -336,7 +329,7 @@ class Episode:
         info = replace(decision.info, planner_time=planner_time)
         self.action = EgoAction(decision.action) if self.drives_ego else None
         if self.action is not None:
-            self.targets = next_targets(self.targets, self.action, state.ego_lat, grid)
+            self.targets = control.next_targets(self.targets, self.action, state.ego_lat, grid)
         for drv in self.drivers:
             drv.on_decision(state, self.rng)
         tally.decisions += 1
@@ -362,9 +355,9 @@ class Episode:
             self.handover.before_step(conn, ego, self.obs.ego.speed)
         else:
             g = self._filter if self.guard_cfg is not None else None
-            width = self.scenario.lane_width
+            road = self.scenario.road
             self.pid = control.apply(
-                conn, ego, self.targets, self.pid, self.cfg.pid, self.limits, width, self.step, g
+                conn, ego, self.targets, self.pid, self.cfg.pid, self.limits, road, self.step, g
             )
             if "abort" in guard.events and not guard.aborted:
                 guard.aborted = guard.retreat = True
@@ -380,7 +373,7 @@ class Episode:
         """One SUMO step; the new observation (and its trace row)."""
         self.conn.simulationStep()
         self.k += 1
-        self.obs = observe(self.conn, self.scenario, self.frame)
+        self.obs = observe(self.conn, self.scenario)
         if self.cfg.trace:
             row = TraceRow(self.obs, self.action, info, "+".join(self.guard.events))
             self.tally.trace.append(row)
@@ -393,7 +386,14 @@ class Episode:
             obs.time, self.conn.simulation.getCollisions(), self.scenario.ego_id
         )
         elapsed = obs.time - self.t0
+        tally.watch.update(obs, width, self.step)
         if tally.outcome:  # running on after the merge (cfg.run_on)
+            # what the merge leads to is still measured: the gaps, and a contact, which
+            # makes the run a collision (a cut-in rear-ended a second later is no merge)
+            tally.min_gap = min(tally.min_gap, min_gap(obs))
+            if contacts:
+                tally.contact = contacts[0]
+                tally.outcome, tally.time_to_merge = Outcome.COLLISION, None
             return bool(
                 contacts or elapsed >= tally.end_at - 1e-9 or elapsed >= cfg.max_time - 1e-9
             )
@@ -456,6 +456,8 @@ class Episode:
             wall_time=time.perf_counter() - self.wall0,
             interventions=t.interventions,
             aborts=t.aborts,
+            merge_speed=t.watch.merge_speed,
+            human_brake_max=t.watch.human_brake,
             phase_times=tuple((str(p), round(s, 3)) for p, s in t.phase_time.items()),
             trace=tuple(r.as_dict() for r in t.trace),
             context=trace_context(self.scenario, self.cfg.metrics, t0),
@@ -517,6 +519,8 @@ class RunResult:
             "min_gap": round(e.min_gap, 3),
             "interventions": e.interventions,
             "aborts": e.aborts,
+            "merge_speed": "" if e.merge_speed is None else round(e.merge_speed, 3),
+            "human_brake_max": round(e.human_brake_max, 3),
             **{f"t_{name}": s for name, s in e.phase_times},
             "decisions": e.decisions,
             "mean_rollouts": round(e.mean_rollouts, 3),

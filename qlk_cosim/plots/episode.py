@@ -382,7 +382,9 @@ def _lateral(ax: Axes, tr: EpisodeTrace) -> None:
             float(width) / 2, color="gray", linestyle="-", linewidth=0.8, label="lane boundary"
         )
     ax.plot(tr.t, tr.steps["ego_lat"], color=EGO_COLOUR, linewidth=2, label="ego")
-    ax.set_ylabel("ego lateral\noffset (m)")
+    side = m.get("target_side")  # traces of roads with a target lane to the right say so
+    toward = f"\n(toward the {side})" if isinstance(side, str) and side in ("left", "right") else ""
+    ax.set_ylabel(f"ego lateral\noffset (m){toward}")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     ax.grid(alpha=0.3)
 

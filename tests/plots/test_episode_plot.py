@@ -82,6 +82,23 @@ def test_merge_window_drawn_is_the_one_the_run_used(tmp_path) -> None:
 
 
 @pytest.mark.sumo
+@pytest.mark.parametrize(
+    ("name", "side"), [("three_lane_left", "left"), ("three_lane_right", "right")]
+)
+def test_the_offset_axis_says_which_side_the_target_lane_is_on(name: str, side: str) -> None:
+    result = run(
+        SCENARIOS / f"{name}.sumocfg",
+        Scripted(EgoAction.LANE_CHANGE),
+        "lc",
+        0,
+        EpisodeConfig(trace=True),
+    )
+    assert result.episode.outcome == "merge"
+    fig = plot_episode(trace_from_rows(result.trace_rows()))
+    assert fig.axes[1].get_ylabel().endswith(f"(toward the {side})")
+
+
+@pytest.mark.sumo
 def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     ecfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), trace=True, safety=None)

@@ -19,8 +19,10 @@ def copy_scenario(tmp: Path, name: str = "one_vehicle", drop: str = "") -> Path:
     """Copy a scenario (its .sumocfg, net and route file) into ``tmp``; ``drop`` is a
     regex of vehicle ids to remove."""
     cfg = SCENARIOS / f"{name}.sumocfg"
-    rou = re.search(r'route-files value="([^"]+)"', cfg.read_text()).group(1)
-    net = re.search(r'net-file value="([^"]+)"', cfg.read_text()).group(1)
+    rou_m = re.search(r'route-files value="([^"]+)"', cfg.read_text())
+    net_m = re.search(r'net-file value="([^"]+)"', cfg.read_text())
+    assert rou_m is not None and net_m is not None
+    rou, net = rou_m.group(1), net_m.group(1)
     shutil.copy(SCENARIOS / net, tmp / net)
     shutil.copy(cfg, tmp / cfg.name)
     text = (SCENARIOS / rou).read_text()

@@ -16,7 +16,7 @@ from typing import Any
 from cosim_helpers import CONFIGS
 
 from planner.budget import Budget
-from qlk_cosim.experiments.runs import RunSpec
+from qlk_cosim.experiments.runs import RunKind, RunSpec
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 ROWS_FILE = GOLDEN / "rows.csv"
@@ -39,7 +39,7 @@ def _spec(
     planner: str,
     seed: int,
     yielding: bool,
-    kind: str = "lane-change",
+    kind: RunKind = "lane-change",
     n_humans: int = 0,
     human_k: tuple[int, ...] = (),
     human_lambda: tuple[float, ...] = (),

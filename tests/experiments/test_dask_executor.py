@@ -177,9 +177,10 @@ def test_a_run_that_kills_its_worker_is_tried_allowed_failures_plus_one_times(tm
 def _pem_files(folder: Path, security: Security) -> TlsFiles:
     """The in-memory certificates of ``security`` written as the files a user gives."""
     files = TlsFiles(str(folder / "ca.pem"), str(folder / "cert.pem"), str(folder / "key.pem"))
-    Path(files.ca_file).write_text(security.tls_ca_file)
-    Path(files.cert).write_text(security.tls_client_cert)
-    Path(files.key).write_text(security.tls_client_key)
+    # distributed declares Security's fields only as __slots__, without types.
+    Path(files.ca_file).write_text(security.tls_ca_file)  # type: ignore[attr-defined]
+    Path(files.cert).write_text(security.tls_client_cert)  # type: ignore[attr-defined]
+    Path(files.key).write_text(security.tls_client_key)  # type: ignore[attr-defined]
     return files
 
 

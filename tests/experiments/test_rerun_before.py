@@ -74,6 +74,7 @@ def test_superseded_rows_leave_the_runs_file_and_are_kept_beside_it(tmp_path) ->
         assert runs.finished_ids() == {"b"}
         assert runs.supersede({"zz"}) is None
     assert kept == tmp_path / "runs.csv.superseded-1"
+    assert kept is not None
     assert [r["run_id"] for r in _rows(path)] == ["b"]
     assert [r["run_id"] for r in _rows(kept)] == ["a", "c"]
     with RunsFile(path, HEADER) as runs:  # a second one gets the next free name

@@ -59,7 +59,8 @@ def test_interrupted_sweep_keeps_rows_and_resume_adds_no_duplicates(tmp_path, mo
     cfg = _yaml(tmp_path, f"scenarios: [{ONE}]\nplanners: [scripted]\nseeds: [0, 1, 2, 3]\n")
     specs = load_sweep(cfg).specs()
     runs = tmp_path / "out" / "runs.csv"
-    real_wait, calls = sweep_mod.wait, []
+    real_wait = sweep_mod.wait
+    calls: list[int] = []
 
     def wait_then_interrupt(*args, **kw):
         if calls:

@@ -19,7 +19,9 @@ def test_quantal_policy_is_stable_for_huge_values_and_any_lambda() -> None:
         assert np.isfinite(p).all() and p.sum() == pytest.approx(1.0)
     assert quantal(q, 1e4)[0] == pytest.approx(1.0)
     assert np.allclose(quantal(np.array([1.0, 2.0, 3.0]), 1e-9), 1 / 3, atol=1e-6)
-    assert quantal_row([1.0, 2.0, 3.0], 2.0) == pytest.approx(tuple(quantal([1, 2, 3], 2.0)))
+    assert quantal_row([1.0, 2.0, 3.0], 2.0) == pytest.approx(
+        tuple(quantal(np.array([1, 2, 3]), 2.0))
+    )
 
 
 def test_quantal_rejects_non_positive_lambda() -> None:

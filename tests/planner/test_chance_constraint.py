@@ -10,7 +10,7 @@ from planner import belief as bl
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
 from planner.grid import EgoAction, GridState, Human, step_named
-from planner.mcts import MctsConfig, constrained_choice
+from planner.mcts import MCTS, MctsConfig, constrained_choice
 
 #: Ego nudged at 4 m/s, 14 m before the obstacle (at 2 m/s of braking per step it cannot
 #: wait there), a human 8 m behind at 4 m/s and one 7 m ahead at 3 m/s: the lane change is
@@ -96,7 +96,9 @@ def test_an_action_is_at_least_as_risky_as_its_next_step(tables) -> None:
         )
         planner = QlkPlanner(cfg, seed=0, tables=tables)
         d = planner.act(state)
+        assert isinstance(planner.tree, MCTS)
         root = planner.tree._root
+        assert root is not None
         rows = planner.policies.rows(planner.tables.space.index(4, ego_v, behind, 3, 60))
         probs = bl.mixture(bl.uniform(len(rows)), rows)
         grid = planner.config.grid
@@ -128,10 +130,12 @@ def test_risk_pass_takes_the_least_risky_continuation_at_a_node(tables) -> None:
     planner = QlkPlanner(cfg, seed=0, tables=tables)
     planner.act(CONTESTED)
     tree = planner.tree
+    assert isinstance(tree, MCTS)
     root = tree._root
+    assert root is not None
     tried = [a for a in EgoAction if root.action_visits[a]]
     assert len(tried) >= 3
-    fixed = dict(zip(tried[:3], (0.9, 0.2, 0.6), strict=True))
+    fixed: dict[int, float] = dict(zip(tried[:3], (0.9, 0.2, 0.6), strict=True))
     root.collided_actions = (1 << len(EgoAction)) - 1  # every action's rollouts collided
     root.unsampled = []
     tree._action_risk = lambda node, a, depth: fixed.get(a, 1.0)  # type: ignore[method-assign]

@@ -56,7 +56,7 @@ def test_closed_loop_against_ql_k_humans_rarely_collides(tables) -> None:
         )
         r = run_closed_loop(_planner(tables, 1000, seed=seed), humans, rng, obstacle_d=50)
         outcomes.append(r.outcome)
-    assert outcomes.count("collision") <= 1
+    assert outcomes.count(Outcome.COLLISION) <= 1
     assert outcomes.count(Outcome.MERGE) >= 10
 
 
@@ -105,6 +105,7 @@ def test_root_reuse_keeps_the_statistics_of_the_matching_child(tables) -> None:
     first = tree.search(state, opp, beliefs, Budget(rollouts=3000))
     # The most visited child under the chosen action is what "really happened".
     root = tree._root
+    assert root is not None
     (key, child) = max(
         ((k, c) for k, c in root.children.items() if k[0] == first.action),
         key=lambda kc: kc[1].node_visits,
@@ -167,6 +168,7 @@ def test_information_gain_reward_is_the_mean_drop_of_the_k_marginal_entropy(tabl
     beliefs = {v: bl.uniform(len(pt.thetas)) for v in opp}
     tree.search(state, opp, beliefs, Budget(rollouts=400))
     root = tree._root
+    assert root is not None
     second_moved = False
     for (a, oa), child in root.children.items():
         *_, reward, collision, merged, failed = step_raw(

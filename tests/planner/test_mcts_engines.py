@@ -186,12 +186,15 @@ def test_compiled_search_whose_pool_fills_goes_on_to_its_time_budget(tables, mon
     monkeypatch.setattr(mc.time, "perf_counter", lambda: now[0])
     monkeypatch.setattr(mc, "run_rollouts", counted)
     state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
-    done, pool = {}, {}
+    done: dict[int, int] = {}
+    pool: dict[int, int] = {}
     for capacity in (4096, 1 << 18):
         monkeypatch.setattr(CompiledMCTS, "initial_capacity", capacity)
         planner = QlkPlanner(PlannerConfig(budget=Budget(seconds=0.3)), seed=0, tables=tables)
         now[0] = 0.0
-        done[capacity] = planner.act(state).info.rollouts
+        n_done = planner.act(state).info.rollouts
+        assert n_done is not None and isinstance(planner.tree, CompiledMCTS)
+        done[capacity] = n_done
         pool[capacity] = planner.tree.tree.ints.shape[0]
     assert done[1 << 18] > 20_000  # ~30,000: 0.3 s at 10 us per rollout
     assert done[4096] >= 0.9 * done[1 << 18], done

@@ -185,6 +185,7 @@ def test_nnmpc_never_chooses_a_lane_change_that_breaks_its_constraints() -> None
         plans, rollouts = probe.score(seq[-1])
         d = planner.act(seq[-1])
         plan = d.info.plan
+        assert plan is not None
         r = rollouts[plans.index(plan)]
         assert d.action == plan.actions[0]
         if plan.lane_change_at is None:

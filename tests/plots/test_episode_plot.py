@@ -8,6 +8,7 @@ from pathlib import Path
 import matplotlib.image as mpimg
 import pytest
 from cosim_helpers import SCENARIOS, Scripted, copy_scenario
+from matplotlib.patches import Rectangle
 
 from planner.budget import Budget
 from planner.grid import EgoAction
@@ -63,7 +64,7 @@ def test_run_plot_writes_a_png_whose_merge_marker_is_the_traces_merge_time(tmp_p
     ego = _marker(fig, "ego")  # the ego's line ends at the merge, on the marker
     assert ego.get_xdata()[-1] == pytest.approx(ttm, abs=1e-6)
     assert _marker(fig, "merge").get_ydata()[0] == pytest.approx(ego.get_ydata()[-1])
-    assert "two_vehicles" in fig._suptitle.get_text() and "scripted" in fig._suptitle.get_text()
+    assert "two_vehicles" in fig.get_suptitle() and "scripted" in fig.get_suptitle()
 
 
 @pytest.mark.sumo
@@ -74,6 +75,7 @@ def test_merge_window_drawn_is_the_one_the_run_used(tmp_path) -> None:
     assert result.episode.outcome == "merge"
     fig = plot_episode(trace_from_rows(result.trace_rows()))
     (band,) = [p for p in fig.axes[1].patches if p.get_gid() == "merge_window"]
+    assert isinstance(band, Rectangle)
     centre = 3.5  # the one_vehicle road's lane width: the target-lane centre
     assert band.get_y() == pytest.approx(centre - 0.3)
     assert band.get_y() + band.get_height() == pytest.approx(centre + 0.3)
@@ -91,7 +93,7 @@ def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path) -
     fig = plot_episode(tr)
     assert _marker(fig, "collision").get_xdata()[0] == pytest.approx(result.episode.sim_time)
     assert not [a for a in fig.axes[0].lines if a.get_gid() == "merge"]
-    assert "collision with stopped (rear-end)" in fig._suptitle.get_text()
+    assert "collision with stopped (rear-end)" in fig.get_suptitle()
 
 
 @pytest.mark.sumo

@@ -40,6 +40,7 @@ def test_gap_merging_script_merges_in_each_scenario_on_seed_0(name: str) -> None
     assert abs(last["ego_lat"] - target) <= MetricsConfig().merge_tol
     assert all(abs(row["ego_lat"] - target) > MetricsConfig().merge_tol for row in r.trace[:-1])
     assert r.time_to_merge == pytest.approx(r.sim_time)
+    assert r.time_to_merge is not None
     assert abs(r.decisions - r.time_to_merge) <= 1.0
     assert r.min_gap > 2.0
 

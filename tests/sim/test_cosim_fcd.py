@@ -46,7 +46,9 @@ def _ego_records(fcd: Path, ego: str, lane_width: float) -> list[tuple[float, fl
         for v in step.iter("vehicle"):
             if v.get("id") == ego:
                 lane = int(v.get("lane", "").rsplit("_", 1)[1])
-                out.append((float(step.get("time")), float(v.get("posLat")) + lane * lane_width))
+                out.append(
+                    (float(step.attrib["time"]), float(v.attrib["posLat"]) + lane * lane_width)
+                )
     return out
 
 
@@ -59,11 +61,12 @@ def _check_against_sumo(sc: Scenario, r: EpisodeResult, fcd: Path, coll: Path) -
     else:
         assert merged and abs(merged[0] - r.merged_at) <= TOL, (merged[:1], r.merged_at)
     hits = [
-        float(c.get("time")) - t_first
+        float(c.attrib["time"]) - t_first
         for c in ET.parse(coll).getroot().iter("collision")
         if sc.ego_id in (c.get("collider"), c.get("victim"))
     ]
     if r.collision:
+        assert r.collision_at is not None
         assert hits and abs(hits[0] - r.collision_at) <= TOL, (hits[:1], r.collision_at)
     else:
         assert not hits

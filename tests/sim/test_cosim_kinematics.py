@@ -30,7 +30,7 @@ def ego_track(fcd: Path, lane_width: float, ego: str = "ego") -> list[tuple[floa
             if v.get("id") == ego:
                 lane = int(v.get("lane", "_0").rsplit("_", 1)[1])
                 lat = float(v.get("posLat", "0")) + lane * lane_width
-                out.append((float(step.get("time")), float(v.get("speed")), lat))
+                out.append((float(step.attrib["time"]), float(v.attrib["speed"]), lat))
     return out
 
 

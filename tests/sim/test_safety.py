@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from planner.agent import QlkPlanner
+from planner.baselines import ConservativeMpcPlanner
 from planner.budget import Budget
 from planner.grid import GridConfig, GridState, Human
 from planner.mcts import MctsConfig
@@ -13,6 +15,7 @@ from qlk_cosim.sim.planners import (
     check_planner_kwargs,
     make_planner,
     planner_options,
+    safety_on,
 )
 from qlk_cosim.sim.qlk_humans import BeliefRecorder
 from qlk_cosim.sim.safety import (
@@ -67,11 +70,13 @@ def test_a_lane_change_conflicts_with_a_close_follower_and_with_a_car_alongside(
     # The human's front 3 m behind the ego's rear at 5 m/s, ego at 3 m/s: RSS needs
     # 5 * 0.3 + 25/8 - 9/10 + 0.3 = 4.025 m.
     close = _obs(100.0, 3.0, 0.5, _veh("h", 92.0, 5.0, 1))
-    assert lane_change_conflict(close, 3.5, CFG).vid == "h"
+    conflict = lane_change_conflict(close, 3.5, CFG)
+    assert conflict is not None and conflict.vid == "h"
     roomy = _obs(100.0, 3.0, 0.5, _veh("h", 90.5, 5.0, 1))  # 4.5 m
     assert lane_change_conflict(roomy, 3.5, CFG) is None
     alongside = _obs(100.0, 3.0, 0.5, _veh("h", 101.0, 3.0, 1))
-    assert lane_change_conflict(alongside, 3.5, CFG).vid == "h"
+    conflict = lane_change_conflict(alongside, 3.5, CFG)
+    assert conflict is not None and conflict.vid == "h"
 
 
 def test_an_aborted_lane_change_goes_to_the_nudge_from_either_side() -> None:
@@ -120,19 +125,24 @@ def test_safety_false_is_an_option_of_the_planners_the_episode_drives() -> None:
         check_planner_kwargs(name, {"safety": False})
     assert "safety" not in planner_options("sumo-lc")
     p = make_planner("qlk", 0, safety=False, budget=Budget(rollouts=10))
-    assert p.safety is False and BeliefRecorder(p).safety is False  # Table I's wrapper too
+    assert isinstance(p, QlkPlanner)
+    assert safety_on(p) is False and BeliefRecorder(p).safety is False  # Table I's wrapper too
     assert p.config.mcts.delta is None and p.config.grid.collision_margin == 0.0
     q = make_planner("cv-mpc", 0, safety=False)
-    assert q.safety is False and q.config.grid.collision_margin == 0.0
+    assert isinstance(q, ConservativeMpcPlanner)
+    assert safety_on(q) is False and q.config.grid.collision_margin == 0.0
     with pytest.raises(ValueError, match="safety"):
         make_planner("sumo-lc", 0, safety=False)
 
 
 def test_collision_margin_alone_changes_the_grid_margin_and_nothing_else_of_safety() -> None:
     p = make_planner("qlk", 0, collision_margin=0.0, budget=Budget(rollouts=10))
+    assert isinstance(p, QlkPlanner)
     assert p.config.grid.collision_margin == 0.0 and p.config.mcts.delta == MctsConfig().delta
     assert getattr(p, "safety", True) is True  # the controller layer stays on
-    assert make_planner("cv-mpc", 0, collision_margin=0.5).config.grid.collision_margin == 0.5
+    q = make_planner("cv-mpc", 0, collision_margin=0.5)
+    assert isinstance(q, ConservativeMpcPlanner)
+    assert q.config.grid.collision_margin == 0.5
     check_planner_kwargs("qlk", {"collision_margin": 0.5})
     for bad, field_ in (
         ({"collision_margin": -1.0}, "collision_margin"),

@@ -12,7 +12,7 @@ from qlk_cosim.experiments.runs import columns
 def lane_change_row(planner: str, seed: int, n_humans: int = 1, **kw: Any) -> dict[str, Any]:
     """A merged ok run of ``planner`` (time to merge 5 + seed s, 5 decisions); ``kw``
     overrides any cell."""
-    row = dict.fromkeys(columns("lane-change"), "")
+    row: dict[str, Any] = dict.fromkeys(columns("lane-change"), "")
     row.update(
         run_id=f"{planner}-{n_humans}-{seed}",
         status="ok",
@@ -35,10 +35,12 @@ def lane_change_row(planner: str, seed: int, n_humans: int = 1, **kw: Any) -> di
     return row
 
 
-def belief_row(n: int, planner: str, ks: str, ps: str, obs: str, seed: int, t: float) -> dict:
+def belief_row(
+    n: int, planner: str, ks: str, ps: str, obs: str, seed: int, t: float
+) -> dict[str, Any]:
     """A belief run: ``n`` humans of levels ``ks`` ('1;2'), P(true k) ``ps``, actions
     observed ``obs``, at budget ``t`` s (t x 1000 rollouts)."""
-    row = dict.fromkeys(columns("belief"), "")
+    row: dict[str, Any] = dict.fromkeys(columns("belief"), "")
     row.update(
         run_id=f"{planner}-{ks}-{seed}-{t}",
         status="ok",

@@ -3,6 +3,8 @@ and read by the output checks, so no runs file is ever written over by a report.
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
 from cosim_helpers import SCENARIOS
 from report_rows import belief_row, lane_change_row
@@ -14,7 +16,9 @@ from qlk_cosim.experiments.report.files import REPORTS
 
 #: (kind, file name) of every file a report may write.
 NAMES = [(kind, name) for kind, files in REPORTS.items() for name in files.names()]
-SPLIT = dict(t_standing=1.0, t_in_lane=2.0, t_at_nudge=0.5, t_crossing=1.5, t_after_abort=0)
+SPLIT: dict[str, Any] = dict(
+    t_standing=1.0, t_in_lane=2.0, t_at_nudge=0.5, t_crossing=1.5, t_after_abort=0
+)
 
 
 def _lane_change_runs() -> list[dict[str, object]]:

@@ -3,6 +3,9 @@ cannot tabulate says what is wrong and where (exit 2, one line, nothing written)
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Any
+
 import pytest
 from report_rows import lane_change_row
 
@@ -12,7 +15,7 @@ from qlk_cosim.experiments.report import read_runs
 from qlk_cosim.experiments.report.rows import check_runs_rows
 
 
-def _runs_file(path, **cells: object) -> None:
+def _runs_file(path: Path, **cells: Any) -> None:
     """A runs CSV of one merged run (run_id abc) and ``cells`` changed in a second run."""
     write_rows(path, [lane_change_row("qlk", 0, run_id="abc"), lane_change_row("qlk", 1, **cells)])
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+from typing import Any
 
 import pytest
 from report_rows import as_text, budget_runs, read_csv
@@ -187,7 +188,9 @@ def test_a_table_without_ablation_columns_has_no_paired_section(tmp_path) -> Non
 
 
 def test_time_split_averages_each_phase_over_merged_runs_and_counts_aborts(tmp_path) -> None:
-    split = dict(t_standing=1.0, t_in_lane=2.0, t_at_nudge=0.5, t_crossing=1.5, t_after_abort=0)
+    split: dict[str, Any] = dict(
+        t_standing=1.0, t_in_lane=2.0, t_at_nudge=0.5, t_crossing=1.5, t_after_abort=0
+    )
     rows = [
         _row("qlk", 0, aborts=1, **split),
         _row("qlk", 1, aborts=0, **{**split, "t_at_nudge": 2.5}),

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import socket
 import time
+from pathlib import Path
 
 import pytest
 from cosim_helpers import SCENARIOS
@@ -30,7 +31,9 @@ def _run(tmp, planner: str, *extra: str) -> list[str]:
         ("--rollouts", "99999999999999999999", "--rollouts must be in 1..1e+08 per decision"),
     ],
 )
-def test_run_budget_beyond_its_bound_exits_2(tmp_path, capsys, flag, value, says) -> None:
+def test_run_budget_beyond_its_bound_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flag, value, says
+) -> None:
     assert main(_run(tmp_path, "qlk", flag, value)) == 2
     assert says in capsys.readouterr().err
     assert not (tmp_path / "r.csv").exists()
@@ -43,7 +46,9 @@ def test_run_budget_beyond_its_bound_exits_2(tmp_path, capsys, flag, value, says
         ("{seconds: 1.0e+300}", "budget.seconds: must be <= 60 s per decision"),
     ],
 )
-def test_sweep_budget_beyond_its_bound_exits_2(tmp_path, capsys, budget, says) -> None:
+def test_sweep_budget_beyond_its_bound_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], budget, says
+) -> None:
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(
         f"out: {tmp_path / 'out'}\nscenarios: [{ONE}]\nplanners: [qlk]\nseeds: [0]\n"
@@ -68,14 +73,18 @@ def test_sweep_budget_beyond_its_bound_exits_2(tmp_path, capsys, budget, says) -
         ),
     ],
 )
-def test_planner_option_beyond_its_range_exits_2(tmp_path, capsys, planner, item, says) -> None:
+def test_planner_option_beyond_its_range_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], planner, item, says
+) -> None:
     t0 = time.monotonic()
     assert main(_run(tmp_path, planner, "--set", item)) == 2
     assert says in capsys.readouterr().err
     assert time.monotonic() - t0 < 10
 
 
-def test_sweep_planner_option_beyond_its_range_exits_2(tmp_path, capsys) -> None:
+def test_sweep_planner_option_beyond_its_range_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(
         f"out: {tmp_path / 'out'}\nscenarios: [{ONE}]\nseeds: [0]\n"
@@ -85,7 +94,9 @@ def test_sweep_planner_option_beyond_its_range_exits_2(tmp_path, capsys) -> None
     assert "kwargs.horizon: must be in 4..12 steps" in capsys.readouterr().err
 
 
-def test_sweep_option_written_as_yaml_text_number_is_explained(tmp_path, capsys) -> None:
+def test_sweep_option_written_as_yaml_text_number_is_explained(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(
         f"out: {tmp_path / 'out'}\nscenarios: [{ONE}]\nseeds: [0]\n"
@@ -95,7 +106,9 @@ def test_sweep_option_written_as_yaml_text_number_is_explained(tmp_path, capsys)
     assert "got the text '1e9' (YAML reads an exponent without a dot" in capsys.readouterr().err
 
 
-def test_sumo_lc_lists_no_private_fields_and_refuses_setting_them(tmp_path, capsys) -> None:
+def test_sumo_lc_lists_no_private_fields_and_refuses_setting_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     assert set(planner_options("sumo-lc")) == {"max_speed", "heading_max"}
     assert main(_run(tmp_path, "sumo-lc", "--set", "_max_speed_lat=1")) == 2
     err = capsys.readouterr().err
@@ -103,7 +116,7 @@ def test_sumo_lc_lists_no_private_fields_and_refuses_setting_them(tmp_path, caps
 
 
 def test_gui_with_an_unreachable_display_fails_once_with_exit_2(
-    tmp_path, capsys, monkeypatch
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch
 ) -> None:
     monkeypatch.setenv("DISPLAY", ":99")
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
@@ -115,7 +128,7 @@ def test_gui_with_an_unreachable_display_fails_once_with_exit_2(
     assert err.count("error") == 1
 
 
-def test_display_with_a_listening_socket_counts_as_reachable(tmp_path) -> None:
+def test_display_with_a_listening_socket_counts_as_reachable(tmp_path: Path) -> None:
     path = str(tmp_path / "X0")
     with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as server:
         server.bind(path)

@@ -35,7 +35,9 @@ def _config(tmp_path: Path) -> Path:
     return path
 
 
-def _sweep(tmp_path: Path, capsys, *flags: str) -> tuple[int, list[str]]:
+def _sweep(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], *flags: str
+) -> tuple[int, list[str]]:
     code = main(["sweep", str(_config(tmp_path)), "--no-progress", *flags])
     err = capsys.readouterr().err
     assert "Traceback" not in err, err
@@ -46,7 +48,7 @@ def _sweep(tmp_path: Path, capsys, *flags: str) -> tuple[int, list[str]]:
     "address", ["garbage", "http://127.0.0.1:8786", "tcp://127.0.0.1", "tcp://h:99999", ""]
 )
 def test_a_scheduler_address_that_is_not_one_exits_2_before_the_runs_file(
-    tmp_path, capsys, address
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], address
 ):
     code, errors = _sweep(tmp_path, capsys, "--scheduler", address)
     assert code == 2
@@ -60,14 +62,18 @@ def test_scheduler_addresses_of_tcp_and_tls_are_taken_apart():
     assert parse_scheduler("tls://sched.example:1") == ("tls", "sched.example", 1)
 
 
-def test_workers_beside_a_scheduler_exits_2_naming_both(tmp_path, capsys):
+def test_workers_beside_a_scheduler_exits_2_naming_both(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+):
     code, errors = _sweep(tmp_path, capsys, "--scheduler", "tcp://127.0.0.1:1", "--workers", "3")
     assert code == 2
     assert len(errors) == 1 and "--workers" in errors[0] and "--scheduler" in errors[0], errors
     assert not (tmp_path / "out" / "runs.csv").exists()
 
 
-def test_more_local_cluster_workers_than_the_bound_exits_2_naming_workers(tmp_path, capsys):
+def test_more_local_cluster_workers_than_the_bound_exits_2_naming_workers(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+):
     most = max_local_workers()
     assert most >= 1
     code, errors = _sweep(tmp_path, capsys, "--cluster", "local", "--workers", "10000")
@@ -77,7 +83,7 @@ def test_more_local_cluster_workers_than_the_bound_exits_2_naming_workers(tmp_pa
     assert not (tmp_path / "out" / "runs.csv").exists()
 
 
-def test_the_help_states_the_local_cluster_bound(capsys):
+def test_the_help_states_the_local_cluster_bound(capsys: pytest.CaptureFixture[str]):
     assert main(["sweep", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
     assert "workers per core" in text and "(ulimit -n)" in text
@@ -103,7 +109,9 @@ def test_the_help_states_the_local_cluster_bound(capsys):
         ),
     ],
 )
-def test_tls_files_that_do_not_fit_exit_2_naming_the_flag(tmp_path, capsys, flags, named):
+def test_tls_files_that_do_not_fit_exit_2_naming_the_flag(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags, named
+):
     code, errors = _sweep(tmp_path, capsys, *flags)
     assert code == 2
     assert len(errors) == 1 and named in errors[0], errors
@@ -177,7 +185,9 @@ def test_a_scheduler_that_is_not_dask_fails_in_bounded_time(kind):
 
 
 @pytest.mark.parametrize("kind", ["silent", "http-at-once"])
-def test_a_sweep_on_a_scheduler_that_is_not_dask_exits_1_in_one_line(tmp_path, capsys, kind):
+def test_a_sweep_on_a_scheduler_that_is_not_dask_exits_1_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], kind
+):
     with SERVERS[kind]() as port:
         address = f"tcp://127.0.0.1:{port}"
         code, errors = _sweep(tmp_path, capsys, "--scheduler", address)
@@ -186,7 +196,9 @@ def test_a_sweep_on_a_scheduler_that_is_not_dask_exits_1_in_one_line(tmp_path, c
     assert not (tmp_path / "out" / "runs.csv").exists()
 
 
-def test_a_scheduler_nobody_listens_on_exits_1_naming_it(tmp_path, capsys):
+def test_a_scheduler_nobody_listens_on_exits_1_naming_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+):
     with socket.create_server(("127.0.0.1", 0)) as s:
         port = s.getsockname()[1]  # closed again below: nothing listens there
     code, errors = _sweep(tmp_path, capsys, "--scheduler", f"tcp://127.0.0.1:{port}")

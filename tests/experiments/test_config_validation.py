@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from cosim_helpers import SCENARIOS
 
@@ -13,7 +15,7 @@ SWEEP = f"scenarios: [{ONE}]\nseeds: [0]\nbudget: {{rollouts: 10}}\n"
 BELIEF = f"scenarios: [{ONE}]\nbudgets: [{{rollouts: 10}}]\nruns_per_combination: 1\n"
 
 
-def _write(tmp_path, body: str | bytes):
+def _write(tmp_path: Path, body: str | bytes):
     path = tmp_path / "cfg.yaml"
     head = f"out: {tmp_path / 'out'}\n".encode()
     path.write_bytes(head + (body if isinstance(body, bytes) else body.encode()))
@@ -58,7 +60,9 @@ SWEEP_CASES = [
 
 
 @pytest.mark.parametrize(("body", "message"), SWEEP_CASES)
-def test_bad_sweep_value_exits_2_naming_file_and_field(tmp_path, capsys, body, message) -> None:
+def test_bad_sweep_value_exits_2_naming_file_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], body, message
+) -> None:
     base = SWEEP.replace("seeds: [0]\n", "") if "seeds" in body else SWEEP
     cfg = _write(tmp_path, base + body)
     assert main(["sweep", str(cfg), "--no-progress"]) == 2
@@ -67,7 +71,9 @@ def test_bad_sweep_value_exits_2_naming_file_and_field(tmp_path, capsys, body, m
     assert not (tmp_path / "out").exists()
 
 
-def test_yaml_alias_is_refused_without_expanding_it(tmp_path, capsys) -> None:
+def test_yaml_alias_is_refused_without_expanding_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     bomb = "".join(f"   l{i}: &l{i} [*l{i - 1}, *l{i - 1}, *l{i - 1}]\n" for i in range(1, 40))
     body = SWEEP + "planners:\n- name: qlk\n  kwargs:\n   l0: &l0 x\n" + bomb
     cfg = _write(tmp_path, body)
@@ -75,21 +81,21 @@ def test_yaml_alias_is_refused_without_expanding_it(tmp_path, capsys) -> None:
     assert "aliases (*l0) are not allowed" in capsys.readouterr().err
 
 
-def test_invalid_utf8_names_the_line(tmp_path, capsys) -> None:
+def test_invalid_utf8_names_the_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     cfg = _write(tmp_path, SWEEP.encode() + b"# caf\xe9\nplanners: [scripted]\n")
     assert main(["sweep", str(cfg)]) == 2
     assert f"{cfg}: line 5: not valid UTF-8" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(("word", "mode"), [("yes", "yes"), ("no", "no"), ("true", "yes")])
-def test_yielding_accepts_yaml_booleans(tmp_path, word, mode) -> None:
+def test_yielding_accepts_yaml_booleans(tmp_path: Path, word, mode) -> None:
     cfg = _write(tmp_path, SWEEP + f"planners: [scripted]\nyielding: {word}\n")
     specs = load_sweep(cfg).specs()
     assert load_sweep(cfg).yielding == mode
     assert {s.yielding for s in specs} == {mode == "yes"}
 
 
-def test_budgeted_planner_given_by_label_gets_the_budget(tmp_path) -> None:
+def test_budgeted_planner_given_by_label_gets_the_budget(tmp_path: Path) -> None:
     body = "planners: [scripted, {name: qlk, label: deep, kwargs: {horizon: 6}}]\n"
     cfg = _write(tmp_path, SWEEP + body + "budgeted_planners: [deep]\n")
     specs = {s.label: s for s in load_sweep(cfg).specs()}
@@ -112,7 +118,9 @@ BELIEF_CASES = [
 
 
 @pytest.mark.parametrize(("body", "message"), BELIEF_CASES)
-def test_bad_belief_value_exits_2_naming_file_and_field(tmp_path, capsys, body, message) -> None:
+def test_bad_belief_value_exits_2_naming_file_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], body, message
+) -> None:
     cfg = _write(tmp_path, BELIEF + body)
     assert main(["belief", str(cfg), "--no-progress"]) == 2
     assert f"{cfg}: {message}" in capsys.readouterr().err
@@ -132,14 +140,16 @@ RUN = ["run", "--scenario", ONE, "--planner", "scripted", "--csv"]
         (["--gui-delay", "nan"], "--gui-delay must be a finite number of ms >= 0, got nan"),
     ],
 )
-def test_bad_run_value_exits_2(tmp_path, capsys, args, message) -> None:
+def test_bad_run_value_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args, message
+) -> None:
     assert main([*RUN, str(tmp_path / "r.csv"), *args]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "r.csv").exists()
 
 
 def test_gui_without_a_display_fails_fast_pointing_to_xvfb_run(
-    monkeypatch, capsys, tmp_path
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path
 ) -> None:
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)

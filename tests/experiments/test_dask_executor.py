@@ -20,6 +20,7 @@ from dask_helpers import DIE_ENV, STARTS_ENV, DieEveryTime, KillOnce
 from golden_cases import VOLATILE_COLUMNS
 
 from planner.budget import Budget
+from planner.levelk import QTables
 from qlk_cosim.experiments.executors import ClusterError, DaskExecutor, TlsFiles, WithCache
 from qlk_cosim.experiments.runs import RunSpec, execute
 from qlk_cosim.experiments.runsfile import read_rows
@@ -58,7 +59,9 @@ def _sweep(specs: list[RunSpec], runs: Path, runner, executor: DaskExecutor):
     return run_specs(specs, runs, 1, progress=False, runner=runner, executor=executor)
 
 
-def test_local_pool_and_dask_local_cluster_give_the_same_rows(tmp_path, tables, qtable_cache):
+def test_local_pool_and_dask_local_cluster_give_the_same_rows(
+    tmp_path: Path, tables: QTables, qtable_cache: Path
+):
     specs = [_spec("one_vehicle", "scripted", s) for s in (0, 1)]
     specs += [_spec("two_vehicles", "qlk", s, rollouts=300) for s in (0, 1)]
     runner = WithCache(execute, str(qtable_cache))  # the session's tables, on every worker
@@ -87,7 +90,7 @@ def _kill_when_started(folder: Path, seconds: float = 120.0) -> None:
     os.kill(int(pid_file.read_text()), signal.SIGKILL)
 
 
-def test_a_worker_killed_mid_run_gives_a_rerun_or_an_error_row_never_a_lost_one(tmp_path):
+def test_a_worker_killed_mid_run_gives_a_rerun_or_an_error_row_never_a_lost_one(tmp_path: Path):
     specs = [_spec("one_vehicle", "scripted", s) for s in (0, 1, 2, 3)]
     marks = tmp_path / "marks"
     marks.mkdir()
@@ -161,7 +164,7 @@ def test_a_local_cluster_lets_in_only_the_sweeps_own_client():
         cluster.close()
 
 
-def test_a_run_that_kills_its_worker_is_tried_allowed_failures_plus_one_times(tmp_path):
+def test_a_run_that_kills_its_worker_is_tried_allowed_failures_plus_one_times(tmp_path: Path):
     specs = [_spec("one_vehicle", "scripted", 0)]
     out = _sweep(
         specs,
@@ -184,7 +187,7 @@ def _pem_files(folder: Path, security: Security) -> TlsFiles:
     return files
 
 
-def test_a_tls_scheduler_is_reached_with_the_certificate_files_given(tmp_path):
+def test_a_tls_scheduler_is_reached_with_the_certificate_files_given(tmp_path: Path):
     security = Security.temporary()  # the scheduler's and workers' certificates
     files = _pem_files(tmp_path, security)
     specs = [_spec("one_vehicle", "scripted", s) for s in (0, 1)]
@@ -213,7 +216,9 @@ def test_a_tcp_dask_scheduler_passes_the_handshake_check():
         DaskExecutor(scheduler=address).check()  # Dask's handshake: no error
 
 
-def test_a_worker_that_dies_while_starting_leaves_the_others_to_run(tmp_path, monkeypatch, capsys):
+def test_a_worker_that_dies_while_starting_leaves_the_others_to_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+):
     monkeypatch.setenv(STARTS_ENV, str(tmp_path))
     monkeypatch.setenv(DIE_ENV, "once")
     specs = [_spec("one_vehicle", "scripted", s) for s in (0, 1, 2)]
@@ -227,7 +232,7 @@ def test_a_worker_that_dies_while_starting_leaves_the_others_to_run(tmp_path, mo
     ]
 
 
-def test_no_worker_started_is_a_cluster_error(tmp_path, monkeypatch):
+def test_no_worker_started_is_a_cluster_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
     monkeypatch.setenv(STARTS_ENV, str(tmp_path))
     monkeypatch.setenv(DIE_ENV, "always")
     specs = [_spec("one_vehicle", "scripted", 0)]

@@ -47,7 +47,7 @@ def test_human_row_counts_informative_actions_and_whether_the_belief_moved():
     assert (row["n_observed"], row["n_informative"], row["moved"], row["accurate"]) == (3, 2, 0, 1)
 
 
-def test_protocol_seeds_are_refused(capsys):
+def test_protocol_seeds_are_refused(capsys: pytest.CaptureFixture[str]):
     with pytest.raises(SystemExit) as e:
         main(["--first-seed", "0"])
     assert e.value.code == 2

@@ -16,21 +16,27 @@ ONE = str(SCENARIOS / "one_vehicle.sumocfg")
 RUN = ["run", "--scenario", ONE, "--planner", "scripted", "--max-time", "3"]
 
 
-def test_run_csv_under_a_file_exits_2_before_running(tmp_path, capsys) -> None:
+def test_run_csv_under_a_file_exits_2_before_running(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     (tmp_path / "f").write_text("x")
     assert main([*RUN, "--csv", str(tmp_path / "f" / "runs.csv")]) == 2
     err = capsys.readouterr().err
     assert f"--csv: {tmp_path / 'f' / 'runs.csv'}: {tmp_path / 'f'} is a file" in err
 
 
-def test_run_trace_that_is_a_directory_exits_2_and_writes_no_row(tmp_path, capsys) -> None:
+def test_run_trace_that_is_a_directory_exits_2_and_writes_no_row(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     csv = tmp_path / "runs.csv"
     assert main([*RUN, "--csv", str(csv), "--trace", str(tmp_path)]) == 2
     assert f"--trace: {tmp_path} is a directory" in capsys.readouterr().err
     assert not csv.exists()
 
 
-def test_run_csv_of_a_sweep_is_refused_before_running(tmp_path, capsys) -> None:
+def test_run_csv_of_a_sweep_is_refused_before_running(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     runs = tmp_path / "runs.csv"
     runs.write_bytes(b"run_id,status,error\r\nabc,ok,\r\n")
     assert main([*RUN, "--csv", str(runs)]) == 2
@@ -39,14 +45,18 @@ def test_run_csv_of_a_sweep_is_refused_before_running(tmp_path, capsys) -> None:
 
 
 @pytest.mark.sumo
-def test_run_on_a_full_disk_prints_its_result_and_exits_2(capsys) -> None:
+def test_run_on_a_full_disk_prints_its_result_and_exits_2(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     assert main([*RUN, "--csv", "/dev/full"]) == 2
     cap = capsys.readouterr()
     assert "one_vehicle planner=scripted seed=0" in cap.out
     assert "cannot write /dev/full: No space left on device; the result is" in cap.err
 
 
-def test_sweep_out_under_a_file_exits_2_before_any_run(tmp_path, capsys) -> None:
+def test_sweep_out_under_a_file_exits_2_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     (tmp_path / "f").write_text("x")
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(f"out: {tmp_path / 'f' / 'out'}\nscenarios: [{ONE}]\nplanners: [scripted]\n")
@@ -58,7 +68,7 @@ def test_sweep_out_under_a_file_exits_2_before_any_run(tmp_path, capsys) -> None
 
 @pytest.mark.sumo
 def test_sweep_that_cannot_append_exits_2_keeping_finished_rows_and_resumes(
-    tmp_path, capsys
+    tmp_path: Path, capsys
 ) -> None:
     cfg = tmp_path / "cfg.yaml"
     body = f"out: {tmp_path / 'out'}\nscenarios: [{ONE}]\nplanners: [scripted]\nmax_time: 5\n"
@@ -84,7 +94,9 @@ def test_sweep_that_cannot_append_exits_2_keeping_finished_rows_and_resumes(
     assert Path(tmp_path / "out" / "table2.md").exists()
 
 
-def test_report_out_under_a_file_exits_2(tmp_path, capsys) -> None:
+def test_report_out_under_a_file_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     runs = tmp_path / "runs.csv"
     runs.write_bytes(b"run_id,status\r\n")
     (tmp_path / "f").write_text("x")
@@ -92,7 +104,9 @@ def test_report_out_under_a_file_exits_2(tmp_path, capsys) -> None:
     assert f"--out: {tmp_path / 'f' / 't'}: {tmp_path / 'f'} is a file" in capsys.readouterr().err
 
 
-def test_precompute_into_a_cache_dir_under_a_file_exits_2(tmp_path, capsys) -> None:
+def test_precompute_into_a_cache_dir_under_a_file_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     (tmp_path / "f").write_text("x")
     assert main(["precompute", "--cache-dir", str(tmp_path / "f" / "q")]) == 2
     assert "precompute: --cache-dir: " in capsys.readouterr().err

@@ -39,7 +39,7 @@ def _commit(root: Path, msg: str) -> str:
     return _git(root, "rev-parse", "--short", "HEAD")
 
 
-def test_only_rows_of_the_base_commit_or_later_count_as_current(tmp_path) -> None:
+def test_only_rows_of_the_base_commit_or_later_count_as_current(tmp_path: Path) -> None:
     _git(tmp_path, "init", "-q")
     old, base = _commit(tmp_path, "old"), _commit(tmp_path, "base")
     new = _commit(tmp_path, "new")
@@ -65,7 +65,7 @@ def test_only_rows_of_the_base_commit_or_later_count_as_current(tmp_path) -> Non
         resolve("nosuch", tmp_path)
 
 
-def test_superseded_rows_leave_the_runs_file_and_are_kept_beside_it(tmp_path) -> None:
+def test_superseded_rows_leave_the_runs_file_and_are_kept_beside_it(tmp_path: Path) -> None:
     path = tmp_path / "runs.csv"
     with RunsFile(path, HEADER) as runs:
         for rid in "abc":
@@ -83,7 +83,7 @@ def test_superseded_rows_leave_the_runs_file_and_are_kept_beside_it(tmp_path) ->
 
 @pytest.mark.sumo
 def test_rerun_before_runs_again_only_the_older_rows_of_the_chosen_columns(
-    tmp_path, capsys
+    tmp_path: Path, capsys
 ) -> None:
     if not (CODE_ROOT / ".git").exists():
         pytest.skip("needs the code's git checkout")

@@ -31,7 +31,7 @@ def _rows(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-def test_each_row_records_the_digest_of_every_scenario_file(tmp_path) -> None:
+def test_each_row_records_the_digest_of_every_scenario_file(tmp_path: Path) -> None:
     cfg, scenario, runs = _setup(tmp_path)
     assert main(["sweep", str(cfg), "--no-progress"]) == 0
     (row,) = _rows(runs)
@@ -41,7 +41,9 @@ def test_each_row_records_the_digest_of_every_scenario_file(tmp_path) -> None:
 
 
 @pytest.mark.parametrize("edited", ["one.rou.xml", "road.net.xml", "one_vehicle.sumocfg"])
-def test_resume_after_a_scenario_file_edit_exits_2_naming_it(tmp_path, capsys, edited) -> None:
+def test_resume_after_a_scenario_file_edit_exits_2_naming_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], edited
+) -> None:
     cfg, scenario, runs = _setup(tmp_path)
     assert main(["sweep", str(cfg), "--no-progress"]) == 0
     before = runs.read_bytes()
@@ -56,7 +58,7 @@ def test_resume_after_a_scenario_file_edit_exits_2_naming_it(tmp_path, capsys, e
 
 
 def test_rerun_changed_runs_the_edited_scenarios_rows_again_and_keeps_the_old(
-    tmp_path, capsys
+    tmp_path: Path, capsys
 ) -> None:
     cfg, scenario, runs = _setup(tmp_path)
     assert main(["sweep", str(cfg), "--no-progress"]) == 0
@@ -71,7 +73,9 @@ def test_rerun_changed_runs_the_edited_scenarios_rows_again_and_keeps_the_old(
     assert _rows(Path(f"{runs}.superseded-1")) == [old]
 
 
-def test_resume_of_unchanged_scenario_skips_its_rows(tmp_path, capsys) -> None:
+def test_resume_of_unchanged_scenario_skips_its_rows(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg, _, runs = _setup(tmp_path)
     assert main(["sweep", str(cfg), "--no-progress"]) == 0
     capsys.readouterr()

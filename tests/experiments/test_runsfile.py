@@ -28,7 +28,7 @@ def _cfg(tmp: Path, seeds: str = "[0, 1, 2, 3]") -> Path:
 
 
 @pytest.mark.parametrize("cut", ["in_run_id", "mid_row", "no_newline"])
-def test_torn_last_row_is_quarantined_and_the_run_redone(tmp_path, caplog, cut) -> None:
+def test_torn_last_row_is_quarantined_and_the_run_redone(tmp_path: Path, caplog, cut) -> None:
     specs = load_sweep(_cfg(tmp_path)).specs()
     runs = tmp_path / "out" / "runs.csv"
     assert run_specs(specs, runs, 1, progress=False, runner=fake_ok).done == 4
@@ -45,7 +45,9 @@ def test_torn_last_row_is_quarantined_and_the_run_redone(tmp_path, caplog, cut) 
     assert sorted(r["run_id"] for r in rows) == sorted(s.run_id for s in specs)
 
 
-def test_report_names_the_line_of_a_glued_row(tmp_path, capsys) -> None:
+def test_report_names_the_line_of_a_glued_row(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     specs = load_sweep(_cfg(tmp_path)).specs()
     runs = tmp_path / "out" / "runs.csv"
     run_specs(specs, runs, 1, progress=False, runner=fake_ok)
@@ -58,7 +60,9 @@ def test_report_names_the_line_of_a_glued_row(tmp_path, capsys) -> None:
     assert f"{runs}: line 3: " in err and "the header has" in err
 
 
-def test_second_sweep_on_a_locked_runs_file_fails_fast(tmp_path, capsys) -> None:
+def test_second_sweep_on_a_locked_runs_file_fails_fast(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = _cfg(tmp_path)
     runs = tmp_path / "out" / "runs.csv"
     with RunsFile(runs, columns("lane-change")):
@@ -69,7 +73,7 @@ def test_second_sweep_on_a_locked_runs_file_fails_fast(tmp_path, capsys) -> None
         pass
 
 
-def test_a_short_write_leaves_no_partial_row(tmp_path) -> None:
+def test_a_short_write_leaves_no_partial_row(tmp_path: Path) -> None:
     specs = load_sweep(_cfg(tmp_path)).specs()
     runs = tmp_path / "runs.csv"
     with RunsFile(runs, columns("lane-change")) as f:
@@ -102,7 +106,7 @@ def _drop_column(path: Path, name: str) -> bytes:
 
 
 def test_runs_file_of_an_older_version_is_widened_and_its_runs_count_as_done(
-    tmp_path, caplog
+    tmp_path: Path, caplog
 ) -> None:
     specs = load_sweep(_cfg(tmp_path)).specs()
     runs = tmp_path / "out" / "runs.csv"
@@ -120,7 +124,9 @@ def test_runs_file_of_an_older_version_is_widened_and_its_runs_count_as_done(
     assert [r["interventions"] for r in rows[:3]] == ["", "", ""]
 
 
-def test_runs_file_with_a_column_this_version_does_not_write_is_refused(tmp_path, capsys) -> None:
+def test_runs_file_with_a_column_this_version_does_not_write_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = _cfg(tmp_path)
     runs = tmp_path / "out" / "runs.csv"
     runs.parent.mkdir(parents=True)
@@ -131,7 +137,7 @@ def test_runs_file_with_a_column_this_version_does_not_write_is_refused(tmp_path
     assert runs.read_text().count("\n") == 1
 
 
-def test_run_csv_of_an_older_version_gets_the_new_columns(tmp_path, caplog) -> None:
+def test_run_csv_of_an_older_version_gets_the_new_columns(tmp_path: Path, caplog) -> None:
     from qlk_cosim.experiments.records import append_row
 
     path = tmp_path / "runs_cli.csv"

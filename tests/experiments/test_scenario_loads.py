@@ -18,7 +18,7 @@ from qlk_cosim.sim import scenario as scenario_module
 
 
 @pytest.fixture
-def loads(monkeypatch) -> Counter[Path]:
+def loads(monkeypatch: pytest.MonkeyPatch) -> Counter[Path]:
     """Counts the calls of the real ``load_scenario`` by resolved path, wherever a module
     bound the name (``from qlk_cosim.sim.scenario import load_scenario``) or looks it up
     at call time."""
@@ -67,7 +67,7 @@ def test_a_run_loads_its_scenario_file_once_and_a_carried_scenario_not_at_all(lo
     assert carried["inputs"] == row["inputs"]
 
 
-def test_a_spec_that_does_not_load_fails_with_one_load(loads, tmp_path) -> None:
+def test_a_spec_that_does_not_load_fails_with_one_load(loads, tmp_path: Path) -> None:
     path = tmp_path / "nothere.sumocfg"
     row = execute(_spec(str(path)))
     assert row["status"] == "error"
@@ -82,7 +82,9 @@ def _config(tmp_path: Path, body: str) -> Path:
     return path
 
 
-def test_validating_a_sweep_loads_each_scenario_file_once(loads, tmp_path, monkeypatch) -> None:
+def test_validating_a_sweep_loads_each_scenario_file_once(
+    loads, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.chdir(SCENARIOS.parent)
     names = ("one_vehicle", "two_vehicles", "six_vehicles")
     listed = [f"sumo_scenarios/{n}.sumocfg" for n in names]
@@ -98,7 +100,7 @@ def test_validating_a_sweep_loads_each_scenario_file_once(loads, tmp_path, monke
     assert {s.n_humans for s in specs} == {1, 2, 6}
 
 
-def test_validating_a_belief_study_loads_each_scenario_file_once(loads, tmp_path) -> None:
+def test_validating_a_belief_study_loads_each_scenario_file_once(loads, tmp_path: Path) -> None:
     files = [SCENARIOS / "one_vehicle.sumocfg", SCENARIOS / "two_vehicles.sumocfg"]
     body = (
         f"scenarios: [{', '.join(map(str, files))}]\nplanners: [qlk]\n"
@@ -110,7 +112,7 @@ def test_validating_a_belief_study_loads_each_scenario_file_once(loads, tmp_path
     assert all(s.scenario is not None for s in specs)
 
 
-def test_a_pickled_spec_leaves_its_scenario_for_the_worker_to_load(loads, tmp_path) -> None:
+def test_a_pickled_spec_leaves_its_scenario_for_the_worker_to_load(loads, tmp_path: Path) -> None:
     # A worker (maybe on another machine) loads the file in its own working directory.
     body = f"scenarios: [{SCENARIOS / 'two_vehicles.sumocfg'}]\nplanners: [scripted]\nseeds: [0]\n"
     (spec,) = load_sweep(_config(tmp_path, body)).specs()

@@ -29,7 +29,7 @@ def _rows(path: Path) -> list[dict[str, str]]:
 
 
 @pytest.mark.sumo
-def test_tiny_sweep_runs_end_to_end_and_report_rebuilds_its_tables(tmp_path) -> None:
+def test_tiny_sweep_runs_end_to_end_and_report_rebuilds_its_tables(tmp_path: Path) -> None:
     cfg = _yaml(
         tmp_path,
         f"scenarios: [{ONE}]\nplanners: [qlk, scripted]\nbudget: {{rollouts: 200}}\n"
@@ -55,7 +55,9 @@ def test_tiny_sweep_runs_end_to_end_and_report_rebuilds_its_tables(tmp_path) -> 
 
 
 @pytest.mark.sumo
-def test_interrupted_sweep_keeps_rows_and_resume_adds_no_duplicates(tmp_path, monkeypatch) -> None:
+def test_interrupted_sweep_keeps_rows_and_resume_adds_no_duplicates(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     cfg = _yaml(tmp_path, f"scenarios: [{ONE}]\nplanners: [scripted]\nseeds: [0, 1, 2, 3]\n")
     specs = load_sweep(cfg).specs()
     runs = tmp_path / "out" / "runs.csv"
@@ -97,7 +99,7 @@ def _never_inserted_scenario(tmp_path: Path) -> Path:
 
 
 @pytest.mark.sumo
-def test_failing_run_is_recorded_and_the_others_complete(tmp_path) -> None:
+def test_failing_run_is_recorded_and_the_others_complete(tmp_path: Path) -> None:
     bad = _never_inserted_scenario(tmp_path)
     cfg = _yaml(tmp_path, f"scenarios: [{bad}, {ONE}]\nplanners: [scripted]\nseeds: [0]\n")
     assert main(["sweep", str(cfg), "--no-progress"]) == 0
@@ -126,7 +128,9 @@ GOOD = f"scenarios: [{ONE}]\nplanners: [scripted]\nseeds: [0]\n"
         ("planners: [scripted]\nseeds: [0]\n", "scenarios: missing"),
     ],
 )
-def test_bad_yaml_value_exits_2_naming_file_and_field(tmp_path, capsys, body, field) -> None:
+def test_bad_yaml_value_exits_2_naming_file_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], body, field
+) -> None:
     cfg = _yaml(tmp_path, body)
     assert main(["sweep", str(cfg)]) == 2
     err = capsys.readouterr().err
@@ -136,7 +140,9 @@ def test_bad_yaml_value_exits_2_naming_file_and_field(tmp_path, capsys, body, fi
     assert not (tmp_path / "out").exists()
 
 
-def test_bad_belief_yaml_names_file_and_field(tmp_path, capsys) -> None:
+def test_bad_belief_yaml_names_file_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = _yaml(
         tmp_path,
         f"scenarios: [{ONE}]\nplanners: [qlk]\nbudgets: [{{rollouts: 10}}]\n"
@@ -146,7 +152,7 @@ def test_bad_belief_yaml_names_file_and_field(tmp_path, capsys) -> None:
     assert f"{cfg}: lambdas: must be a non-empty list of numbers > 0" in capsys.readouterr().err
 
 
-def test_belief_specs_cover_every_k_combination_with_seeded_lambdas(tmp_path) -> None:
+def test_belief_specs_cover_every_k_combination_with_seeded_lambdas(tmp_path: Path) -> None:
     cfg = _yaml(
         tmp_path,
         f"scenarios: [{ONE}, {TWO}]\nplanners: [qlk, qlk-noig]\n"
@@ -162,7 +168,7 @@ def test_belief_specs_cover_every_k_combination_with_seeded_lambdas(tmp_path) ->
 
 
 @pytest.mark.sumo
-def test_belief_run_observes_qlk_humans_and_writes_table1(tmp_path) -> None:
+def test_belief_run_observes_qlk_humans_and_writes_table1(tmp_path: Path) -> None:
     cfg = _yaml(
         tmp_path,
         # The ego waits for the one human to pass and merges behind it, so beliefs move
@@ -182,7 +188,7 @@ def test_belief_run_observes_qlk_humans_and_writes_table1(tmp_path) -> None:
 
 @pytest.mark.sumo
 @pytest.mark.slow
-def test_worker_crash_is_recorded_and_the_sweep_goes_on(tmp_path) -> None:
+def test_worker_crash_is_recorded_and_the_sweep_goes_on(tmp_path: Path) -> None:
     from sweep_helpers import crash_on_seed_one
 
     cfg = load_sweep(
@@ -199,7 +205,9 @@ def test_worker_crash_is_recorded_and_the_sweep_goes_on(tmp_path) -> None:
 
 @pytest.mark.sumo
 @pytest.mark.slow
-def test_resume_skips_error_rows_unless_retry_errors_is_given(tmp_path, capsys) -> None:
+def test_resume_skips_error_rows_unless_retry_errors_is_given(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     bad = _never_inserted_scenario(tmp_path)
     cfg = _yaml(tmp_path, f"scenarios: [{bad}, {ONE}]\nplanners: [scripted]\nseeds: [0]\n")
     runs = tmp_path / "out" / "runs.csv"
@@ -216,7 +224,9 @@ def test_resume_skips_error_rows_unless_retry_errors_is_given(tmp_path, capsys) 
 
 
 @pytest.mark.sumo
-def test_belief_row_reports_the_probability_of_each_humans_true_level(tmp_path, monkeypatch):
+def test_belief_row_reports_the_probability_of_each_humans_true_level(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
     from qlk_cosim.experiments.runs import execute
     from qlk_cosim.sim import qlk_humans
 
@@ -238,7 +248,7 @@ def test_belief_row_reports_the_probability_of_each_humans_true_level(tmp_path, 
 
 
 def test_interaction_config_runs_table2s_planners_and_budgets_on_the_new_scenarios(
-    monkeypatch,
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     root = SCENARIOS.parent
     monkeypatch.chdir(root)  # config paths are relative to the repository root
@@ -259,7 +269,9 @@ def test_interaction_config_runs_table2s_planners_and_budgets_on_the_new_scenari
     assert {s.yielding for s in specs if s.seed % 2 == 0} == {True}
 
 
-def test_fault_config_has_fifty_runs_per_planner_with_the_safety_ablation(monkeypatch) -> None:
+def test_fault_config_has_fifty_runs_per_planner_with_the_safety_ablation(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     root = SCENARIOS.parent
     monkeypatch.chdir(root)
     cfg = load_sweep(root / "configs" / "faults.yaml")
@@ -270,7 +282,7 @@ def test_fault_config_has_fifty_runs_per_planner_with_the_safety_ablation(monkey
     assert dict(off.planner_kwargs) == {"safety": False} and off.budget_rollouts == 86000
 
 
-def _tuning_specs(monkeypatch, name: str, runs: int) -> list:
+def _tuning_specs(monkeypatch: pytest.MonkeyPatch, name: str, runs: int) -> list:
     """The specs of configs/``name``, checked: ``runs`` distinct runs on tuning seeds."""
     root = SCENARIOS.parent
     monkeypatch.chdir(root)
@@ -281,7 +293,7 @@ def _tuning_specs(monkeypatch, name: str, runs: int) -> list:
     return specs
 
 
-def test_phi_tuning_config_sweeps_phi_on_tuning_seeds_only(monkeypatch) -> None:
+def test_phi_tuning_config_sweeps_phi_on_tuning_seeds_only(monkeypatch: pytest.MonkeyPatch) -> None:
     from planner.mcts import PHI_MAX
 
     specs = _tuning_specs(monkeypatch, "phi_tuning.yaml", 4 * 5 * 20)
@@ -290,21 +302,25 @@ def test_phi_tuning_config_sweeps_phi_on_tuning_seeds_only(monkeypatch) -> None:
     assert any(s.label == "qlk-noig" for s in specs)
 
 
-def test_delta_tuning_config_sweeps_delta_on_tuning_seeds_only(monkeypatch) -> None:
+def test_delta_tuning_config_sweeps_delta_on_tuning_seeds_only(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     specs = _tuning_specs(monkeypatch, "delta_tuning.yaml", 4 * 5 * 20)
     kws = {dict(s.planner_kwargs).get("delta", "-") for s in specs if s.label != "qlk-nosafety"}
     assert kws == {None, 0.05, 0.01, 0.002}
     assert {s.budget_rollouts for s in specs} == {86000}
 
 
-def test_gate_phi_tuning_config_sweeps_phi_with_the_gate_on_tuning_seeds_only(monkeypatch) -> None:
+def test_gate_phi_tuning_config_sweeps_phi_with_the_gate_on_tuning_seeds_only(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     specs = _tuning_specs(monkeypatch, "gate_phi_tuning.yaml", 4 * 2 * 20)
     assert {dict(s.planner_kwargs)["phi"] for s in specs} == {5.0, 10.0}
     assert all("gate_in_tree" not in dict(s.planner_kwargs) for s in specs)  # the default: on
 
 
 def test_safety_parts_config_switches_one_part_per_column_on_tuning_seeds_only(
-    monkeypatch,
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     specs = _tuning_specs(monkeypatch, "safety_parts.yaml", 3 * 4 * 20)
     kws = {s.label: dict(s.planner_kwargs) for s in specs}

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from cosim_helpers import SCENARIOS
 
@@ -13,7 +15,7 @@ from qlk_cosim.sim.planners import make_planner
 pytestmark = pytest.mark.sumo
 
 
-def test_data_is_reproducible_from_the_seeds_and_cuts_into_windows(tmp_path) -> None:
+def test_data_is_reproducible_from_the_seeds_and_cuts_into_windows(tmp_path: Path) -> None:
     args = ["--seeds", "1000-1001", "--scenarios", str(SCENARIOS / "two_vehicles.sumocfg")]
     assert main(["nnmpc-data", "--out", str(tmp_path / "a.csv"), *args]) == 0
     assert main(["nnmpc-data", "--out", str(tmp_path / "b.csv"), *args]) == 0
@@ -25,7 +27,9 @@ def test_data_is_reproducible_from_the_seeds_and_cuts_into_windows(tmp_path) -> 
     assert s.mask[:, 0].all()  # every window has at least the next step observed
 
 
-def test_protocol_seeds_are_refused_for_data(tmp_path, capsys) -> None:
+def test_protocol_seeds_are_refused_for_data(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     assert main(["nnmpc-data", "--out", str(tmp_path / "a.csv"), "--seeds", "99-1000"]) == 2
     assert "--seeds: data seeds must be >= 1000 (got 99)" in capsys.readouterr().err
     assert not (tmp_path / "a.csv").exists()

@@ -11,10 +11,11 @@ from planner import belief as bl
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
 from planner.grid import GridState, Human, HumanAction
+from planner.levelk import QTables
 
 
 @pytest.fixture
-def planner(tables) -> QlkPlanner:
+def planner(tables: QTables) -> QlkPlanner:
     cfg = PlannerConfig(budget=Budget(rollouts=50))
     return QlkPlanner(cfg, seed=0, tables=tables)
 
@@ -119,7 +120,7 @@ def test_observe_skips_a_human_slower_than_the_ego_which_pulls_away_from_it(plan
     [(1, "overlap", True), (6, "overlap", False), (6, "merged", True)],
 )
 def test_observe_until_overlap_skips_the_period_in_which_the_ego_enters_the_lane(
-    tables, lat_now, until, read
+    tables: QTables, lat_now, until, read
 ) -> None:
     cfg = PlannerConfig(budget=Budget(rollouts=50), observe_until=until)
     planner = QlkPlanner(cfg, tables=tables)
@@ -129,7 +130,7 @@ def test_observe_until_overlap_skips_the_period_in_which_the_ego_enters_the_lane
     assert ("h" in planner.beliefs) is read
 
 
-def test_observe_alongside_false_reads_only_humans_behind_the_ego(tables) -> None:
+def test_observe_alongside_false_reads_only_humans_behind_the_ego(tables: QTables) -> None:
     cfg = PlannerConfig(budget=Budget(rollouts=50), observe_alongside=False)
     planner = QlkPlanner(cfg, tables=tables)
     prev = GridState(4, 1, 40, (Human("beside", -2, 5), Human("behind", -9, 5)))

@@ -9,6 +9,7 @@ import pytest
 
 from planner import belief as bl
 from planner.grid import HumanAction
+from planner.levelk import QTables
 from planner.policy import PolicyTable, quantal, quantal_row
 
 
@@ -65,7 +66,7 @@ def test_observed_action_from_speed_change() -> None:
     assert bl.observed_action(3.0, 3.3) == HumanAction.KEEP
 
 
-def test_fine_lambda_grid_works(tables) -> None:
+def test_fine_lambda_grid_works(tables: QTables) -> None:
     lambdas = tuple(np.linspace(0.2, 8.0, 40))
     pt = PolicyTable(tables, lambdas)
     assert len(pt.thetas) == 2 * 40
@@ -79,7 +80,7 @@ def test_fine_lambda_grid_works(tables) -> None:
     assert k[1] > 0.9 and sum(k.values()) == pytest.approx(1.0)
 
 
-def test_policy_table_rejects_bad_lambdas(tables) -> None:
+def test_policy_table_rejects_bad_lambdas(tables: QTables) -> None:
     with pytest.raises(ValueError, match="lambdas"):
         PolicyTable(tables, (1.0, -2.0))
 

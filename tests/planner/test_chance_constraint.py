@@ -10,6 +10,7 @@ from planner import belief as bl
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
 from planner.grid import EgoAction, GridState, Human, step_named
+from planner.levelk import QTables
 from planner.mcts import MCTS, MctsConfig, constrained_choice
 
 #: Ego nudged at 4 m/s, 14 m before the obstacle (at 2 m/s of braking per step it cannot
@@ -19,7 +20,9 @@ from planner.mcts import MCTS, MctsConfig, constrained_choice
 CONTESTED = GridState(4, 1, 14, (Human("a", -8, 4), Human("b", 7, 3)))
 
 
-def _act(tables, state: GridState, delta: float | None, rollouts: int = 8600, seed: int = 0):
+def _act(
+    tables: QTables, state: GridState, delta: float | None, rollouts: int = 8600, seed: int = 0
+):
     cfg = PlannerConfig(mcts=MctsConfig(delta=delta), budget=Budget(rollouts=rollouts))
     return QlkPlanner(cfg, seed=seed, tables=tables).act(state)
 
@@ -45,7 +48,7 @@ def _states() -> list[GridState]:
 
 
 def test_an_action_whose_sampled_collision_probability_exceeds_delta_is_never_chosen(
-    tables,
+    tables: QTables,
 ) -> None:
     delta = 0.01
     bit = 0
@@ -63,7 +66,7 @@ def test_an_action_whose_sampled_collision_probability_exceeds_delta_is_never_ch
     assert bit >= 1  # the test bites: some state's best-valued action is too risky
 
 
-def test_the_constraint_turns_a_risky_merge_into_a_wait(tables) -> None:
+def test_the_constraint_turns_a_risky_merge_into_a_wait(tables: QTables) -> None:
     free = _act(tables, CONTESTED, None)
     held = _act(tables, CONTESTED, 0.01)
     assert free.action == EgoAction.LANE_CHANGE
@@ -75,13 +78,13 @@ def test_the_constraint_turns_a_risky_merge_into_a_wait(tables) -> None:
     assert free.info.values == held.info.values
 
 
-def test_a_lane_change_into_a_human_alongside_is_certain_to_collide(tables) -> None:
+def test_a_lane_change_into_a_human_alongside_is_certain_to_collide(tables: QTables) -> None:
     d = _act(tables, GridState(3, 1, 60, (Human("a", 0, 3),)), 0.01, rollouts=3000)
     assert d.info.risks[EgoAction.LANE_CHANGE] == 1.0
     assert d.action != EgoAction.LANE_CHANGE
 
 
-def test_an_action_is_at_least_as_risky_as_its_next_step(tables) -> None:
+def test_an_action_is_at_least_as_risky_as_its_next_step(tables: QTables) -> None:
     # A committed crossing ego (offset 2 m), a human 6-8 m behind at 3 m/s: slowing down
     # lets the human close in within one step in some of its actions (front bumpers closer
     # than the car length plus the 1 m margin). Whatever comes later, an action's risk is
@@ -116,13 +119,13 @@ def test_an_action_is_at_least_as_risky_as_its_next_step(tables) -> None:
     assert bites > 0.0  # some checked action's next step collides with positive probability
 
 
-def test_the_risk_pass_is_deterministic(tables) -> None:
+def test_the_risk_pass_is_deterministic(tables: QTables) -> None:
     a = _act(tables, CONTESTED, 0.01, rollouts=3000, seed=3)
     b = _act(tables, CONTESTED, 0.01, rollouts=3000, seed=3)
     assert a.action == b.action and a.info.risks == b.info.risks
 
 
-def test_risk_pass_takes_the_least_risky_continuation_at_a_node(tables) -> None:
+def test_risk_pass_takes_the_least_risky_continuation_at_a_node(tables: QTables) -> None:
     # The reference engine's risk of a node is that of its least risky tried action (the
     # ego re-plans under the constraint), not the riskiest: with the tried actions' risks
     # fixed at 0.9, 0.2 and 0.6 the node's risk is 0.2.

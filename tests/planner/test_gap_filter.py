@@ -10,6 +10,7 @@ import pytest
 from planner.agent import PlannerConfig, QlkPlanner, gap_filtered
 from planner.budget import Budget
 from planner.grid import EgoAction, GridConfig, GridState, Human
+from planner.levelk import QTables
 from planner.mcts import SearchResult
 
 NAN = math.nan
@@ -67,7 +68,7 @@ def test_with_nothing_else_tried_the_ego_signals() -> None:
     assert out.action == EgoAction.INDICATE
 
 
-def test_the_planner_does_not_start_a_lane_change_into_a_flagged_gap(tables) -> None:
+def test_the_planner_does_not_start_a_lane_change_into_a_flagged_gap(tables: QTables) -> None:
     # An open target lane (a faster human 15 m ahead): the search's choice is the lane change.
     nudge = tables.cfg.nudge_units
     human = Human("a", 15, 5)

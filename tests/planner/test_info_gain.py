@@ -18,24 +18,25 @@ import pytest
 
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
+from planner.levelk import QTables
 from planner.mcts import PHI_MAX, MctsConfig
 from qlk_cosim.experiments.grid_belief_trials import StudyStart, belief_study
 
 START = StudyStart(human_x=(-14, -8), human_v=(3, 5), ego_v=(2, 4), obstacle_d=60)
 
 
-def _study(tables, phi: float, trials: int = 20):
+def _study(tables: QTables, phi: float, trials: int = 20):
     cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget=Budget(rollouts=500), observe_all=True)
     return belief_study(QlkPlanner(cfg, tables=tables), trials, seed=1, start=START)
 
 
 @pytest.fixture(scope="module")
-def with_gain(tables):
+def with_gain(tables: QTables):
     return _study(tables, PHI_MAX)
 
 
 @pytest.fixture(scope="module")
-def without_gain(tables):
+def without_gain(tables: QTables):
     return _study(tables, 0.0)
 
 

@@ -2,18 +2,21 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from planner.grid import HumanAction
 from planner.level_map import merge_band_mask, merge_band_summary, tv_all
+from planner.levelk import QTables
 from planner.policy import quantal
 
 
-def _pi(tables, k, lat, ve, rel, hv, d=30, lam=3.0):
+def _pi(tables: QTables, k, lat, ve, rel, hv, d=30, lam=3.0):
     return quantal(tables.human[k][tables.space.index(lat, ve, rel, hv, d)], lam)
 
 
-def test_levels_disagree_in_the_merge_band(tables) -> None:
+def test_levels_disagree_in_the_merge_band(tables: QTables) -> None:
     # Measured: mean TV 0.110 over the band, 0.292 over its signalling states (MODEL_VERSION
     # 7: issue 8's levels with issue 9's 1 m collision margin; the levels alone 0.124 /
     # 0.330; MODEL_VERSION 5, 2 s headway and a strong pull toward 5 m/s: 0.146 / 0.379;
@@ -24,7 +27,7 @@ def test_levels_disagree_in_the_merge_band(tables) -> None:
     assert s.signal_mean_tv > 0.27
 
 
-def test_level1_makes_room_and_level2_drives_on_behind_a_signalling_ego(tables) -> None:
+def test_level1_makes_room_and_level2_drives_on_behind_a_signalling_ego(tables: QTables) -> None:
     # The ego nudges at 2 m/s; the human 10 m behind at 4 m/s (outside the old 1 s headway).
     # Level 2 drives on: it keeps its speed or speeds up, it does not brake.
     nudge = tables.cfg.nudge_units
@@ -34,7 +37,7 @@ def test_level1_makes_room_and_level2_drives_on_behind_a_signalling_ego(tables) 
     assert p2[HumanAction.DECEL] < 0.1
 
 
-def test_total_variation_is_near_zero_far_ahead_and_bounded_everywhere(tables) -> None:
+def test_total_variation_is_near_zero_far_ahead_and_bounded_everywhere(tables: QTables) -> None:
     tv = tv_all(tables)
     assert tv.min() >= 0.0 and tv.max() <= 1.0 + 1e-9
     c = tables.space.components()
@@ -46,7 +49,7 @@ def test_total_variation_is_near_zero_far_ahead_and_bounded_everywhere(tables) -
 
 
 def test_levels_command_prints_the_summary_and_writes_the_map(
-    qtable_cache, tables, tmp_path, capsys
+    qtable_cache: Path, tables: QTables, tmp_path: Path, capsys
 ) -> None:
     from qlk_cosim.cli import main
 

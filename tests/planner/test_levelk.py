@@ -2,20 +2,22 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import planner.levelk as levelk
 from planner.grid import GridConfig, HumanAction
-from planner.levelk import load_or_build
+from planner.levelk import QTables, load_or_build
 from planner.policy import quantal
 
 
-def _pi(tables, k, lat, ve, rel, hv, d, lam=3.0):
+def _pi(tables: QTables, k, lat, ve, rel, hv, d, lam=3.0):
     return quantal(tables.human[k][tables.space.index(lat, ve, rel, hv, d)], lam)
 
 
-def test_level1_human_yields_to_indicating_ego_more_than_level2(tables) -> None:
+def test_level1_human_yields_to_indicating_ego_more_than_level2(tables: QTables) -> None:
     nudge = tables.cfg.nudge_units
     # The ego nudges toward the target lane at 2 m/s; the human is 7 m behind at 3 m/s
     # (front bumpers; 6 m before the grid's 1 m collision margin). MODEL_VERSION 7:
@@ -27,14 +29,14 @@ def test_level1_human_yields_to_indicating_ego_more_than_level2(tables) -> None:
     assert p1[HumanAction.DECEL] > p2[HumanAction.DECEL]
 
 
-def test_levels_agree_when_the_ego_is_far_ahead(tables) -> None:
+def test_levels_agree_when_the_ego_is_far_ahead(tables: QTables) -> None:
     p1 = _pi(tables, 1, 0, 3, 15, 3, 30)
     p2 = _pi(tables, 2, 0, 3, 15, 3, 30)
     assert np.allclose(p1, p2, atol=1e-6)
 
 
 def test_free_human_below_its_desired_speed_keeps_or_speeds_up_alike_and_never_brakes(
-    tables,
+    tables: QTables,
 ) -> None:
     # 1 m/s more is worth 0.25 / 5 per step, 0.5 discounted: exactly the comfort cost.
     cfg = tables.cfg
@@ -45,7 +47,7 @@ def test_free_human_below_its_desired_speed_keeps_or_speeds_up_alike_and_never_b
     assert p[HumanAction.DECEL] < 0.05
 
 
-def test_level0_human_ahead_of_a_static_ego_keeps_its_desired_speed(tables) -> None:
+def test_level0_human_ahead_of_a_static_ego_keeps_its_desired_speed(tables: QTables) -> None:
     # Hand-worked: at v_des = 5 m/s nothing is ahead of it; KEEP earns 0 forever. ACCEL or
     # DECEL cost 0.25 * |6 - 5| / 5 = 0.05 of speed and 0.5 of comfort, then the best is
     # to change back (0.5 of comfort; staying off by 1 m/s costs 0.05 / (1 - 0.9) = 0.5
@@ -59,7 +61,7 @@ def test_level0_human_ahead_of_a_static_ego_keeps_its_desired_speed(tables) -> N
 
 
 def test_level0_human_that_cannot_stop_before_a_crossing_ego_collides_whatever_it_does(
-    tables,
+    tables: QTables,
 ) -> None:
     # The ego stands across both lanes (offset 2.5 m); the human's front is 2 m behind the
     # ego's rear at 4 m/s. Its slowest next speed, 3 m/s, still reaches the ego: -10 for all.
@@ -67,7 +69,7 @@ def test_level0_human_that_cannot_stop_before_a_crossing_ego_collides_whatever_i
     np.testing.assert_allclose(q, [tables.cfg.human_collision_reward] * 3, atol=1e-5)
 
 
-def test_level1_human_brakes_for_an_ego_cutting_in_ahead_of_it(tables) -> None:
+def test_level1_human_brakes_for_an_ego_cutting_in_ahead_of_it(tables: QTables) -> None:
     # The ego is crossing (committed) at 2 m/s, the human 7 m behind at 4 m/s: a level-1
     # human best-responds to the level-0 ego that will not wait for it, so DECEL is best.
     q = tables.human[1][tables.space.index(5, 2, -7, 4, 30)]
@@ -76,14 +78,16 @@ def test_level1_human_brakes_for_an_ego_cutting_in_ahead_of_it(tables) -> None:
     assert q.max() > tables.cfg.human_collision_reward
 
 
-def test_q_tables_have_one_row_per_pair_state(tables) -> None:
+def test_q_tables_have_one_row_per_pair_state(tables: QTables) -> None:
     n = tables.space.size
     assert [q.shape for q in tables.human] == [(n, 3)] * 3
     assert [q.shape for q in tables.ego] == [(n, 5)] * 2
     assert all(np.isfinite(q).all() for q in tables.human + tables.ego)
 
 
-def test_second_load_reads_the_cache_without_value_iteration(tmp_path, monkeypatch) -> None:
+def test_second_load_reads_the_cache_without_value_iteration(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     cfg = GridConfig(half_window=8.0, v_max=4, d_max=12, d_fail=4.0, v_des=3)
     first = load_or_build(cfg, k_max=2, cache_dir=tmp_path)
     assert len(list(tmp_path.glob("q_*.npz"))) == 1
@@ -144,7 +148,7 @@ CORRUPTIONS += ["wrong_shape", "wrong_dtype", "other_key", "pickled"]
 
 @pytest.mark.parametrize("how", CORRUPTIONS)
 def test_corrupt_q_table_cache_is_rebuilt_with_a_warning_naming_the_file(
-    tmp_path, caplog, how
+    tmp_path: Path, caplog, how
 ) -> None:
     good = load_or_build(SMALL, k_max=2, cache_dir=tmp_path)
     path = levelk.cache_path(SMALL, 2, tmp_path)
@@ -157,7 +161,9 @@ def test_corrupt_q_table_cache_is_rebuilt_with_a_warning_naming_the_file(
     assert not isinstance(levelk.read_cache(path, SMALL, 2, good.space.size), str)
 
 
-def test_precompute_rebuilds_a_corrupt_cache(tmp_path, capsys) -> None:
+def test_precompute_rebuilds_a_corrupt_cache(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     from qlk_cosim.cli import main
 
     path = levelk.cache_path(GridConfig(), 2, tmp_path)

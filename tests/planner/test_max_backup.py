@@ -8,18 +8,19 @@ import pytest
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
 from planner.grid import EgoAction, GridState, Human
+from planner.levelk import QTables
 from planner.mcts import MctsConfig
 
 #: A standing ego, 100 m behind the obstacle, beside a stream at 5 m/s with 10-11 m gaps.
 STREAM = GridState(0, 0, 100, (Human("a", 13, 5), Human("b", 2, 5), Human("c", -9, 5)))
 
 
-def _act(tables, backup: str, state: GridState = STREAM):
+def _act(tables: QTables, backup: str, state: GridState = STREAM):
     cfg = PlannerConfig(mcts=MctsConfig(backup=backup), budget=Budget(rollouts=20_000))
     return QlkPlanner(cfg, seed=1, tables=tables).act(state)
 
 
-def test_with_the_max_backup_a_standing_ego_beside_a_stream_starts(tables) -> None:
+def test_with_the_max_backup_a_standing_ego_beside_a_stream_starts(tables: QTables) -> None:
     best = _act(tables, "max")
     mean = _act(tables, "mean")
     accel = EgoAction.ACCEL
@@ -30,11 +31,11 @@ def test_with_the_max_backup_a_standing_ego_beside_a_stream_starts(tables) -> No
     assert best.info.values[accel] > max(v for a, v in enumerate(mean.info.values) if a != accel)
 
 
-def test_the_max_backup_at_the_roots_children_alone_starts_it_too(tables) -> None:
+def test_the_max_backup_at_the_roots_children_alone_starts_it_too(tables: QTables) -> None:
     assert _act(tables, "max1").action == EgoAction.ACCEL
 
 
-def test_the_max_backup_still_refuses_a_collision(tables) -> None:
+def test_the_max_backup_still_refuses_a_collision(tables: QTables) -> None:
     # Nudged beside a human: the lane change collides whatever follows it.
     beside = GridState(3, 1, 60, (Human("a", 0, 3),))
     d = _act(tables, "max", beside)
@@ -47,7 +48,7 @@ def test_an_unknown_backup_is_refused() -> None:
         MctsConfig(backup="median")
 
 
-def test_from_the_nudge_on_the_search_keeps_the_mean_backup(tables) -> None:
+def test_from_the_nudge_on_the_search_keeps_the_mean_backup(tables: QTables) -> None:
     nudge = tables.cfg.nudge_units
     for phi in (10.0, 0.0):  # with and without the bonus: two trees, by the backup
         cfg = PlannerConfig(mcts=MctsConfig(phi=phi), budget=Budget(rollouts=500))

@@ -13,6 +13,7 @@ from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
 from planner.gates import Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EgoAction, GridConfig, GridState, Human, step_raw
+from planner.levelk import QTables
 from planner.mcts import MCTS, PHI_MAX, MctsConfig
 from planner.opponents import select_opponents
 from planner.outcome import Outcome
@@ -20,13 +21,13 @@ from planner.policy import PolicyTable
 from qlk_cosim.experiments.grid_loop import TrueHuman, run_closed_loop
 
 
-def _planner(tables, rollouts=2000, seconds=None, phi=10.0, seed=0, engine="compiled"):
+def _planner(tables: QTables, rollouts=2000, seconds=None, phi=10.0, seed=0, engine="compiled"):
     mcts = MctsConfig(phi=phi, engine=engine)
     cfg = PlannerConfig(mcts=mcts, budget=Budget(seconds, rollouts))
     return QlkPlanner(cfg, seed=seed, tables=tables)
 
 
-def test_changes_lane_promptly_when_the_target_lane_is_empty(tables) -> None:
+def test_changes_lane_promptly_when_the_target_lane_is_empty(tables: QTables) -> None:
     p = _planner(tables)
     d = p.act(GridState(ego_v=3, ego_lat=0, obstacle_d=60, humans=()))
     assert d.action == EgoAction.LANE_CHANGE
@@ -36,7 +37,7 @@ def test_changes_lane_promptly_when_the_target_lane_is_empty(tables) -> None:
     assert r.records[0].action == EgoAction.ACCEL
 
 
-def test_does_not_change_lane_into_an_occupied_gap(tables) -> None:
+def test_does_not_change_lane_into_an_occupied_gap(tables: QTables) -> None:
     p = _planner(tables)
     # A human right beside the ego: a lane change now would hit it; waiting is safe.
     d = p.act(GridState(ego_v=3, ego_lat=0, obstacle_d=60, humans=(Human("h", -1, 3),)))
@@ -46,7 +47,7 @@ def test_does_not_change_lane_into_an_occupied_gap(tables) -> None:
 
 
 @pytest.mark.slow
-def test_closed_loop_against_ql_k_humans_rarely_collides(tables) -> None:
+def test_closed_loop_against_ql_k_humans_rarely_collides(tables: QTables) -> None:
     outcomes = []
     for seed in range(12):
         rng = np.random.default_rng(seed)
@@ -60,7 +61,9 @@ def test_closed_loop_against_ql_k_humans_rarely_collides(tables) -> None:
     assert outcomes.count(Outcome.MERGE) >= 10
 
 
-def test_search_stops_when_the_clock_passes_its_time_budget(tables, monkeypatch) -> None:
+def test_search_stops_when_the_clock_passes_its_time_budget(
+    tables: QTables, monkeypatch: pytest.MonkeyPatch
+) -> None:
     # A fake clock that advances 1 ms per reading: the budget logic, not the machine's speed.
     now = [0.0]
 
@@ -77,13 +80,13 @@ def test_search_stops_when_the_clock_passes_its_time_budget(tables, monkeypatch)
     assert d.info.planner_time == pytest.approx(0.1, abs=0.0015)
 
 
-def test_rollout_budget_is_exact_and_wins_over_a_long_time_budget(tables) -> None:
+def test_rollout_budget_is_exact_and_wins_over_a_long_time_budget(tables: QTables) -> None:
     p = _planner(tables, rollouts=321, seconds=60.0)
     d = p.act(GridState(2, 0, 40, (Human("a", -6, 3),)))
     assert d.info.rollouts == 321 and sum(d.info.visits) == 321
 
 
-def test_search_is_deterministic_for_a_seed_and_rollout_budget(tables) -> None:
+def test_search_is_deterministic_for_a_seed_and_rollout_budget(tables: QTables) -> None:
     state = GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3)))
     a = _planner(tables, 1500, seed=7).act(state)
     b = _planner(tables, 1500, seed=7).act(state)
@@ -96,7 +99,7 @@ def test_search_is_deterministic_for_a_seed_and_rollout_budget(tables) -> None:
     assert a.info.visits != c.info.visits
 
 
-def test_root_reuse_keeps_the_statistics_of_the_matching_child(tables) -> None:
+def test_root_reuse_keeps_the_statistics_of_the_matching_child(tables: QTables) -> None:
     pt = PolicyTable(tables, (1.0, 3.0, 5.0))
     tree = MCTS(tables.cfg, pt, MctsConfig(), np.random.default_rng(0))
     state = GridState(2, 0, 40, (Human("a", -6, 3),))
@@ -135,7 +138,7 @@ def test_root_reuse_keeps_the_statistics_of_the_matching_child(tables) -> None:
     assert any(values_before[a] != 0.0 for a in kept)
 
 
-def test_root_is_fresh_when_the_observation_differs_from_every_child(tables) -> None:
+def test_root_is_fresh_when_the_observation_differs_from_every_child(tables: QTables) -> None:
     pt = PolicyTable(tables, (1.0, 3.0, 5.0))
     tree = MCTS(tables.cfg, pt, MctsConfig(), np.random.default_rng(0))
     state = GridState(2, 0, 40, (Human("a", -6, 3),))
@@ -159,7 +162,9 @@ def _k_entropy_bits(belief, thetas) -> float:
     return -sum(p * math.log2(p) for p in pk.values() if p > 0)
 
 
-def test_information_gain_reward_is_the_mean_drop_of_the_k_marginal_entropy(tables) -> None:
+def test_information_gain_reward_is_the_mean_drop_of_the_k_marginal_entropy(
+    tables: QTables,
+) -> None:
     pt = PolicyTable(tables, (1.0, 3.0, 5.0))
     phi = 5.0
     tree = MCTS(tables.cfg, pt, MctsConfig(phi=phi), np.random.default_rng(0))
@@ -193,7 +198,7 @@ def test_information_gain_reward_is_the_mean_drop_of_the_k_marginal_entropy(tabl
     assert second_moved  # the second opponent's belief changes the reward too
 
 
-def test_information_gain_ignores_lambda_and_is_bounded_by_phi_per_rollout(tables) -> None:
+def test_information_gain_ignores_lambda_and_is_bounded_by_phi_per_rollout(tables: QTables) -> None:
     groups = bl.k_groups(((1, 1.0), (1, 3.0), (2, 1.0), (2, 3.0)))
     assert groups == ((0, 1), (2, 3))
     # Mass moved between the lambdas of one level: the k-marginal, and so the gain, is 0.
@@ -244,7 +249,9 @@ def test_steps_to_merge_counts_speeding_up_before_moving_sideways() -> None:
 
 
 @pytest.mark.parametrize("leaf_value", [True, False])
-def test_standing_nudged_ego_starts_moving_only_with_the_leaf_value(tables, leaf_value) -> None:
+def test_standing_nudged_ego_starts_moving_only_with_the_leaf_value(
+    tables: QTables, leaf_value
+) -> None:
     # The ego stands nudged; a human waits 12 m behind it. Within H = 4 steps no action
     # merges, so without a leaf value every action scores alike (to sampling noise) and
     # a standing ego may wait forever (a 15 s timeout in SUMO); the leaf value makes
@@ -282,7 +289,9 @@ def _belief_moves(tree: MCTS) -> list[tuple[bool, bool, bool]]:
 
 
 @pytest.mark.parametrize("gated", [True, False])
-def test_in_tree_beliefs_move_only_where_the_real_observer_would_update(tables, gated) -> None:
+def test_in_tree_beliefs_move_only_where_the_real_observer_would_update(
+    tables: QTables, gated
+) -> None:
     pt = PolicyTable(tables, (1.0, 3.0, 5.0))
     gate = Gate("overlap", True, False) if gated else None
     tree = MCTS(tables.cfg, pt, MctsConfig(phi=1.0), np.random.default_rng(0), gate)

@@ -21,6 +21,7 @@ from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
 from planner.gates import Gate
 from planner.grid import GridState, Human, step
+from planner.levelk import QTables
 from planner.mcts import MCTS, MctsConfig
 from planner.mcts_compiled import CompiledMCTS, make_tree
 from planner.opponents import select_opponents
@@ -56,7 +57,7 @@ CONFIGS = {
 GATE = Gate("overlap", True, False)
 
 
-def _pair(tables, config, seed, gate):
+def _pair(tables: QTables, config, seed, gate):
     pt = PolicyTable(tables, (1.0, 3.0, 5.0))
     py = MCTS(tables.cfg, pt, config, np.random.default_rng(seed), gate)
     cc = CompiledMCTS(tables.cfg, pt, config, np.random.default_rng(seed), gate)
@@ -74,7 +75,7 @@ def _same(a, b) -> None:
 
 @pytest.mark.parametrize("config", list(CONFIGS), ids=list(CONFIGS))
 @pytest.mark.parametrize("state", list(STATES), ids=list(STATES))
-def test_engines_build_the_same_tree(tables, state, config) -> None:
+def test_engines_build_the_same_tree(tables: QTables, state, config) -> None:
     s = STATES[state]
     opp = select_opponents(s)
     for i, (belief, gate) in enumerate(
@@ -87,7 +88,7 @@ def test_engines_build_the_same_tree(tables, state, config) -> None:
         _same(a, b)
 
 
-def test_engines_agree_on_the_chance_constraint(tables) -> None:
+def test_engines_agree_on_the_chance_constraint(tables: QTables) -> None:
     # A human right beside a nudged ego: the lane change is risky; the constraint binds
     # when the best-valued action is over delta (a large lagrangian-free search).
     s = GridState(4, 1, 40, (Human("a", -2, 4), Human("b", 9, 3)))
@@ -99,7 +100,7 @@ def test_engines_agree_on_the_chance_constraint(tables) -> None:
     assert any(r > 0 for r in a.risks if not math.isnan(r))
 
 
-def _episode(planner: QlkPlanner, tables, seed: int, steps: int = 12) -> list:
+def _episode(planner: QlkPlanner, tables: QTables, seed: int, steps: int = 12) -> list:
     """Decisions of ``planner`` in a grid episode against two ql-k humans (levels 1, 2)."""
     rng = np.random.default_rng(seed)
     cfg = tables.cfg
@@ -122,7 +123,9 @@ def _episode(planner: QlkPlanner, tables, seed: int, steps: int = 12) -> list:
     return out
 
 
-def test_engines_agree_over_episodes_with_root_reuse(tables, monkeypatch) -> None:
+def test_engines_agree_over_episodes_with_root_reuse(
+    tables: QTables, monkeypatch: pytest.MonkeyPatch
+) -> None:
     # A small pool and few uniform blocks, so growth, compaction after reused roots
     # and block refills all happen within the episodes.
     monkeypatch.setattr(CompiledMCTS, "initial_capacity", 64)
@@ -143,7 +146,7 @@ def test_engines_agree_over_episodes_with_root_reuse(tables, monkeypatch) -> Non
     assert reused >= 3
 
 
-def test_engine_option_selects_the_engine(tables) -> None:
+def test_engine_option_selects_the_engine(tables: QTables) -> None:
     pt = PolicyTable(tables, (1.0,))
     assert isinstance(make_tree(tables.cfg, pt, MctsConfig(engine="python")), MCTS)
     assert isinstance(make_tree(tables.cfg, pt, MctsConfig()), CompiledMCTS)
@@ -151,7 +154,9 @@ def test_engine_option_selects_the_engine(tables) -> None:
         MctsConfig(engine="fast")
 
 
-def test_compiled_search_stops_when_the_clock_passes_its_time_budget(tables, monkeypatch):
+def test_compiled_search_stops_when_the_clock_passes_its_time_budget(
+    tables: QTables, monkeypatch: pytest.MonkeyPatch
+):
     # A fake clock that advances 1 ms per reading: the search checks it between batches
     # of rollouts, so it stops at the first reading past t0 + 0.1 s.
     now = [0.0]
@@ -169,7 +174,9 @@ def test_compiled_search_stops_when_the_clock_passes_its_time_budget(tables, mon
     assert d.info.planner_time == pytest.approx(0.1, abs=0.0035)
 
 
-def test_compiled_search_whose_pool_fills_goes_on_to_its_time_budget(tables, monkeypatch):
+def test_compiled_search_whose_pool_fills_goes_on_to_its_time_budget(
+    tables: QTables, monkeypatch: pytest.MonkeyPatch
+):
     # Making room in a full pool (copying its nodes, ~1 ms per 10^3 nodes) is cheap next
     # to a 0.3 s budget, so a search with a 4,096-node pool must go on after it fills,
     # as far as one whose pool never fills. A fake clock that advances 10 us per rollout
@@ -201,7 +208,7 @@ def test_compiled_search_whose_pool_fills_goes_on_to_its_time_budget(tables, mon
     assert pool == {4096: pool[4096], 1 << 18: 1 << 18} and pool[4096] > 4096  # it filled
 
 
-def test_compiled_engine_refuses_an_offset_outside_its_tables(tables) -> None:
+def test_compiled_engine_refuses_an_offset_outside_its_tables(tables: QTables) -> None:
     _, cc = _pair(tables, MctsConfig(), 0, None)
     for lat in (-1, tables.cfg.lat_target_units + 1):
         with pytest.raises(ValueError, match="ego_lat"):

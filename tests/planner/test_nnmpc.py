@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -86,7 +87,7 @@ def test_batched_plan_prediction_equals_the_pairwise_one() -> None:
     assert np.allclose(got, want)
 
 
-def test_weights_file_without_an_array_is_refused_naming_file_and_array(tmp_path) -> None:
+def test_weights_file_without_an_array_is_refused_naming_file_and_array(tmp_path: Path) -> None:
     path = tmp_path / "w.npz"
     np.savez(path, w_ih=np.zeros((3, N_FEATURES)))
     with pytest.raises(ValueError, match=r"w\.npz: missing array\(s\) w_hh"):
@@ -227,7 +228,9 @@ def test_nnmpc_is_registered_with_its_options_checked() -> None:
         check_planner_kwargs("nnmpc", {"phi": 1.0})
 
 
-def test_nnmpc_commands_refuse_a_missing_data_file_naming_it(tmp_path, capsys) -> None:
+def test_nnmpc_commands_refuse_a_missing_data_file_naming_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     from qlk_cosim.cli import main
 
     missing = tmp_path / "none.csv"

@@ -44,7 +44,7 @@ KINDS = {
 
 @pytest.mark.parametrize("kind", list(KINDS))
 def test_bad_nnmpc_weights_exit_2_naming_the_file_before_the_episode(
-    tmp_path, capsys, kind
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], kind
 ) -> None:
     path = _bad_weights(tmp_path, kind)
     csv = tmp_path / "r.csv"
@@ -56,14 +56,16 @@ def test_bad_nnmpc_weights_exit_2_naming_the_file_before_the_episode(
 
 
 @pytest.mark.parametrize("kind", ["nan", "truncated"])
-def test_make_planner_refuses_bad_weights(tmp_path, kind) -> None:
+def test_make_planner_refuses_bad_weights(tmp_path: Path, kind) -> None:
     from planner.grid import GridConfig
 
     with pytest.raises(ValueError, match=re.escape(KINDS[kind])):
         make_planner("nnmpc", 0, grid=GridConfig(), weights=str(_bad_weights(tmp_path, kind)))
 
 
-def test_sweep_with_bad_nnmpc_weights_exits_2_before_any_run(tmp_path, capsys) -> None:
+def test_sweep_with_bad_nnmpc_weights_exits_2_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     path = _bad_weights(tmp_path, "nan")
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(

@@ -7,13 +7,14 @@ import pytest
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
 from planner.grid import GridState, Human
+from planner.levelk import QTables
 from planner.mcts import MctsConfig
 
 #: A human 7 m behind at the ego's speed (3 m/s): the case in which the ego waited 30 s.
 HUMAN = Human("a", -7, 3)
 
 
-def _planner(tables, patience: int | None, phi: float = 10.0) -> QlkPlanner:
+def _planner(tables: QTables, patience: int | None, phi: float = 10.0) -> QlkPlanner:
     cfg = PlannerConfig(
         mcts=MctsConfig(phi=phi), budget=Budget(rollouts=3000), probe_patience=patience
     )
@@ -25,7 +26,7 @@ def _values(planner: QlkPlanner, lats: list[int]) -> list[tuple[float, ...]]:
 
 
 def test_after_patience_decisions_at_the_nudge_the_search_drops_the_information_bonus(
-    tables,
+    tables: QTables,
 ) -> None:
     nudge = tables.cfg.nudge_units
     lats = [0, nudge, nudge, nudge, nudge]
@@ -42,7 +43,7 @@ def test_after_patience_decisions_at_the_nudge_the_search_drops_the_information_
     assert max(fresh) < max(probing[3])
 
 
-def test_back_in_lane_the_count_starts_again(tables) -> None:
+def test_back_in_lane_the_count_starts_again(tables: QTables) -> None:
     nudge = tables.cfg.nudge_units
     planner = _planner(tables, 1)
     planner.act(GridState(3, nudge, 60, (HUMAN,)))

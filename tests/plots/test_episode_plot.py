@@ -43,7 +43,7 @@ def _assert_png(path: Path) -> None:
 
 
 @pytest.mark.sumo
-def test_run_plot_writes_a_png_whose_merge_marker_is_the_traces_merge_time(tmp_path) -> None:
+def test_run_plot_writes_a_png_whose_merge_marker_is_the_traces_merge_time(tmp_path: Path) -> None:
     trace, png = tmp_path / "t.csv", tmp_path / "t.png"
     args = ["run", "--scenario", TWO, "--planner", "scripted", "--seed", "0"]
     args += ["--csv", str(tmp_path / "runs.csv"), "--trace", str(trace), "--plot", str(png)]
@@ -68,7 +68,7 @@ def test_run_plot_writes_a_png_whose_merge_marker_is_the_traces_merge_time(tmp_p
 
 
 @pytest.mark.sumo
-def test_merge_window_drawn_is_the_one_the_run_used(tmp_path) -> None:
+def test_merge_window_drawn_is_the_one_the_run_used(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     ecfg = EpisodeConfig(metrics=MetricsConfig(merge_tol=0.3), trace=True)
     result = run(cfg, Scripted(EgoAction.LANE_CHANGE), "lc", 0, ecfg)
@@ -84,7 +84,7 @@ def test_merge_window_drawn_is_the_one_the_run_used(tmp_path) -> None:
 
 
 @pytest.mark.sumo
-def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path) -> None:
+def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     ecfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), trace=True, safety=None)
     result = run(cfg, Scripted(EgoAction.KEEP, cruise=8), "crash", 0, ecfg)
@@ -97,7 +97,9 @@ def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path) -
 
 
 @pytest.mark.sumo
-def test_plot_subcommand_draws_a_written_trace_and_rejects_a_bad_one(tmp_path, capsys) -> None:
+def test_plot_subcommand_draws_a_written_trace_and_rejects_a_bad_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     trace = tmp_path / "t.csv"
     args = ["run", "--scenario", ONE, "--planner", "keep-lane", "--seed", "1"]
     assert main([*args, "--csv", str(tmp_path / "r.csv"), "--trace", str(trace)]) == 0
@@ -126,7 +128,7 @@ def test_plot_subcommand_draws_a_written_trace_and_rejects_a_bad_one(tmp_path, c
 
 
 @pytest.mark.sumo
-def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path) -> None:
+def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path: Path) -> None:
     def once(tag: str) -> tuple[dict[str, str], list[dict[str, str]]]:
         trace, runs = tmp_path / f"{tag}.csv", tmp_path / f"runs_{tag}.csv"
         # Six humans: h0 and h1 are behind the signalling ego before it crosses and no
@@ -158,7 +160,9 @@ def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path) -> 
         (["--planner", "scripted", "--plot", "x.bmpx"], "--plot: x.bmpx: unknown image format"),
     ],
 )
-def test_bad_budget_or_plot_path_exits_2_before_any_run(tmp_path, capsys, extra, message) -> None:
+def test_bad_budget_or_plot_path_exits_2_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra, message
+) -> None:
     runs = tmp_path / "runs.csv"
     assert main(["run", "--scenario", ONE, *extra, "--csv", str(runs)]) == 2
     assert message in capsys.readouterr().err
@@ -200,7 +204,7 @@ def test_first_per_cell_takes_the_first_n_seeds_of_each_scenario_planner_budget(
 
 @pytest.mark.sumo
 def test_sweep_plots_first_n_of_each_cell_and_every_failure_with_rows_unchanged(
-    tmp_path,
+    tmp_path: Path,
 ) -> None:
     body = f"scenarios: [{ONE}]\nplanners: [scripted, keep-lane]\nseeds: [0, 2, 3]\nworkers: 2\n"
     cfg = tmp_path / "cfg.yaml"
@@ -234,7 +238,9 @@ def test_sweep_plots_first_n_of_each_cell_and_every_failure_with_rows_unchanged(
     ("value", "message"),
     [("-1", "plots: must be an integer >= 0, got -1"), ("many", "plots: must be an integer")],
 )
-def test_bad_plots_value_exits_2_naming_file_and_field(tmp_path, capsys, value, message) -> None:
+def test_bad_plots_value_exits_2_naming_file_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], value, message
+) -> None:
     good = f"out: {tmp_path / 'out'}\nscenarios: [{ONE}]\nplanners: [scripted]\nseeds: [0]\n"
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(good + f"plots: {value}\n")

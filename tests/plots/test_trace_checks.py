@@ -17,7 +17,7 @@ ONE = str(SCENARIOS / "one_vehicle.sumocfg")
 
 
 @pytest.fixture(scope="module")
-def trace(tmp_path_factory) -> Path:
+def trace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("trace")
     args = ["run", "--scenario", ONE, "--planner", "scripted", "--max-time", "4"]
     assert main([*args, "--csv", str(d / "r.csv"), "--trace", str(d / "t.csv")]) == 0
@@ -25,7 +25,7 @@ def trace(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def merged(tmp_path_factory) -> Path:
+def merged(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A whole trace of a merge at 5.3 s (scripted on one_vehicle; rows 0.3 .. 5.4 s of
     SUMO time, the clock starting at 0.1 s)."""
     d = tmp_path_factory.mktemp("merged")
@@ -51,7 +51,7 @@ def _edited(src: Path, dst: Path, column: str, line: int, value: str) -> Path:
     "column,value", [("ego_lat", "nan"), ("ego_x", "inf"), ("ego_speed", "-inf"), ("h0_x", "inf")]
 )
 def test_plot_of_a_trace_with_a_non_finite_value_exits_2_naming_column_and_line(
-    trace, tmp_path, capsys, column, value
+    trace, tmp_path: Path, capsys: pytest.CaptureFixture[str], column, value
 ) -> None:
     bad = _edited(trace, tmp_path / "bad.csv", column, 4, value)
     assert main(["plot", str(bad), "-o", str(tmp_path / "p.png")]) == 2
@@ -60,7 +60,9 @@ def test_plot_of_a_trace_with_a_non_finite_value_exits_2_naming_column_and_line(
     assert not (tmp_path / "p.png").exists()
 
 
-def test_plot_of_a_trace_cut_mid_line_says_it_is_torn(trace, tmp_path, capsys) -> None:
+def test_plot_of_a_trace_cut_mid_line_says_it_is_torn(
+    trace, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     text = trace.read_text()
     torn = tmp_path / "torn.csv"
     torn.write_text(text[: len(text) - 40])
@@ -69,7 +71,7 @@ def test_plot_of_a_trace_cut_mid_line_says_it_is_torn(trace, tmp_path, capsys) -
     assert "the trace is torn" in err and "must hold one value" not in err
 
 
-def test_plot_of_the_untouched_trace_still_draws(trace, tmp_path) -> None:
+def test_plot_of_the_untouched_trace_still_draws(trace, tmp_path: Path) -> None:
     assert main(["plot", str(trace), "-o", str(tmp_path / "p.png")]) == 0
     assert (tmp_path / "p.png").read_bytes().startswith(b"\x89PNG")
 
@@ -79,7 +81,7 @@ def _gids(fig) -> set[str]:
 
 
 def test_plot_of_a_trace_cut_at_a_line_boundary_is_titled_as_cut_without_a_merge(
-    merged, tmp_path, capsys
+    merged, tmp_path: Path, capsys
 ) -> None:
     lines = merged.read_text().splitlines(keepends=True)
     cut = tmp_path / "cut.csv"
@@ -94,7 +96,9 @@ def test_plot_of_a_trace_cut_at_a_line_boundary_is_titled_as_cut_without_a_merge
     assert _gids(fig) >= {CUT_MARKER_GID} and END_MARKER_GID["merge"] not in _gids(fig)
 
 
-def test_plot_of_the_whole_merged_trace_is_not_called_cut(merged, tmp_path, capsys) -> None:
+def test_plot_of_the_whole_merged_trace_is_not_called_cut(
+    merged, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     assert main(["plot", str(merged), "-o", str(tmp_path / "p.png")]) == 0
     assert "cut" not in capsys.readouterr().err
     fig = plot_episode(read_trace(merged))

@@ -3,6 +3,8 @@ to SUMO."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from cosim_helpers import SCENARIOS, copy_scenario, edit_file
 
@@ -21,7 +23,9 @@ def test_baseline_merges_safely_past_one_human(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", ["cv-mpc", "nnmpc", "sumo-lc"])
-def test_baseline_merges_into_an_empty_target_lane_without_collision(name: str, tmp_path) -> None:
+def test_baseline_merges_into_an_empty_target_lane_without_collision(
+    name: str, tmp_path: Path
+) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     r = run(cfg, make_planner(name, 0), name, 0).episode
     assert r.outcome == "merge"
@@ -29,7 +33,7 @@ def test_baseline_merges_into_an_empty_target_lane_without_collision(name: str, 
     assert r.time_to_merge is not None and r.time_to_merge < 15.0
 
 
-def test_sumo_lc_ego_is_driven_by_sumo_not_by_our_controller(tmp_path) -> None:
+def test_sumo_lc_ego_is_driven_by_sumo_not_by_our_controller(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     ecfg = EpisodeConfig(trace=True)
     r = run(cfg, make_planner("sumo-lc", 0), "sumo-lc", 0, ecfg).episode
@@ -38,7 +42,7 @@ def test_sumo_lc_ego_is_driven_by_sumo_not_by_our_controller(tmp_path) -> None:
     assert r.mean_rollouts == 0.0
 
 
-def test_sumo_lc_does_not_collide_with_a_human_starting_alongside(tmp_path) -> None:
+def test_sumo_lc_does_not_collide_with_a_human_starting_alongside(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
     edit_file(rou, 'departPos="92.00"', 'departPos="100.00"')

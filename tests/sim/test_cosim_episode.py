@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 from cosim_helpers import CONFIGS, SCENARIOS, Scripted, copy_scenario, edit_file
@@ -45,7 +46,7 @@ def test_gap_merging_script_merges_in_each_scenario_on_seed_0(name: str) -> None
     assert r.min_gap > 2.0
 
 
-def test_ego_merges_into_empty_target_lane_without_collision(tmp_path) -> None:
+def test_ego_merges_into_empty_target_lane_without_collision(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     r = run(cfg, Scripted(EgoAction.LANE_CHANGE), "lc", 0).episode
     assert r.outcome == "merge"
@@ -53,7 +54,7 @@ def test_ego_merges_into_empty_target_lane_without_collision(tmp_path) -> None:
     assert r.time_to_merge is not None and 1.0 < r.time_to_merge < 10.0
 
 
-def test_ego_driven_into_stopped_vehicle_is_a_rear_end_collision(tmp_path) -> None:
+def test_ego_driven_into_stopped_vehicle_is_a_rear_end_collision(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     # The safety layer off (issue 9): it would brake for the stopped car.
     ecfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), safety=None)
@@ -64,7 +65,7 @@ def test_ego_driven_into_stopped_vehicle_is_a_rear_end_collision(tmp_path) -> No
     assert r.min_gap == 0.0
 
 
-def test_cutting_in_beside_a_human_is_a_side_collision(tmp_path) -> None:
+def test_cutting_in_beside_a_human_is_a_side_collision(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
     # h0 is alongside when the ego reaches 3 m/s and turns in (aggressive: no yielding).

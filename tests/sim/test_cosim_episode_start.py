@@ -36,7 +36,7 @@ def _run(cfg: Path, tmp: Path, *extra: str) -> list[str]:
 @pytest.mark.sumo
 @pytest.mark.parametrize("planner", ["cv-mpc", "scripted"])
 def test_ego_stays_in_its_lane_and_speed_while_a_delayed_human_is_inserted(
-    tmp_path, planner
+    tmp_path: Path, planner
 ) -> None:
     cfg = copy_scenario(tmp_path)
     edit_file(tmp_path / "one.rou.xml", H0, H0.replace('depart="0"', 'depart="1.5"'))
@@ -50,7 +50,9 @@ def test_ego_stays_in_its_lane_and_speed_while_a_delayed_human_is_inserted(
 
 
 @pytest.mark.sumo
-def test_human_blocking_the_egos_place_exits_2_saying_why(tmp_path, capsys) -> None:
+def test_human_blocking_the_egos_place_exits_2_saying_why(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = copy_scenario(tmp_path)
     edit_file(
         tmp_path / "one.rou.xml",
@@ -65,14 +67,16 @@ def test_human_blocking_the_egos_place_exits_2_saying_why(tmp_path, capsys) -> N
 
 
 @pytest.mark.parametrize("depart", ["50", "inf", "triggered", "-1"])
-def test_ego_departing_after_the_insertion_wait_is_refused_at_load(tmp_path, depart) -> None:
+def test_ego_departing_after_the_insertion_wait_is_refused_at_load(tmp_path: Path, depart) -> None:
     cfg = copy_scenario(tmp_path)
     edit_file(tmp_path / "one.rou.xml", EGO, EGO.replace('depart="0"', f'depart="{depart}"'))
     with pytest.raises(ScenarioError, match=rf"one\.rou\.xml: vehicle ego depart: '{depart}'"):
         load_scenario(cfg)
 
 
-def test_ego_departing_late_exits_2_before_sumo_starts(tmp_path, capsys) -> None:
+def test_ego_departing_late_exits_2_before_sumo_starts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = copy_scenario(tmp_path)
     edit_file(tmp_path / "one.rou.xml", EGO, EGO.replace('depart="0"', 'depart="50"'))
     assert main([*_run(cfg, tmp_path), "--planner", "scripted"]) == 2
@@ -80,7 +84,9 @@ def test_ego_departing_late_exits_2_before_sumo_starts(tmp_path, capsys) -> None
 
 
 @pytest.mark.parametrize("speed", ["1e9", "14"])
-def test_human_depart_speed_above_its_max_speed_exits_2_naming_it(tmp_path, capsys, speed) -> None:
+def test_human_depart_speed_above_its_max_speed_exits_2_naming_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], speed
+) -> None:
     cfg = copy_scenario(tmp_path)
     edit_file(tmp_path / "one.rou.xml", 'departSpeed="3.00"', f'departSpeed="{speed}"')
     assert main([*_run(cfg, tmp_path), "--planner", "scripted"]) == 2
@@ -88,7 +94,7 @@ def test_human_depart_speed_above_its_max_speed_exits_2_naming_it(tmp_path, caps
     assert f"one.rou.xml: vehicle h0 departSpeed: {speed} m/s is above 13.89 m/s" in err
 
 
-def test_depart_speed_that_is_not_a_number_is_reported_in_m_per_s(tmp_path) -> None:
+def test_depart_speed_that_is_not_a_number_is_reported_in_m_per_s(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path)
     edit_file(tmp_path / "one.rou.xml", 'departSpeed="3.00"', 'departSpeed="nan"')
     with pytest.raises(
@@ -97,7 +103,9 @@ def test_depart_speed_that_is_not_a_number_is_reported_in_m_per_s(tmp_path) -> N
         load_scenario(cfg)
 
 
-def test_platoon_that_does_not_fit_exits_2_when_the_scenario_loads(tmp_path, capsys) -> None:
+def test_platoon_that_does_not_fit_exits_2_when_the_scenario_loads(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = copy_scenario(tmp_path, "dense_stream")
     edit_file(
         tmp_path / "dense.rou.xml", 'key="qlk.gapMax" value="7.0"', 'key="qlk.gapMax" value="9.0"'
@@ -110,7 +118,9 @@ def test_platoon_that_does_not_fit_exits_2_when_the_scenario_loads(tmp_path, cap
     assert "Traceback" not in err
 
 
-def test_scenario_that_is_a_symlink_loop_exits_2(tmp_path, capsys) -> None:
+def test_scenario_that_is_a_symlink_loop_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     (tmp_path / "a.sumocfg").symlink_to(tmp_path / "b.sumocfg")
     (tmp_path / "b.sumocfg").symlink_to(tmp_path / "a.sumocfg")
     assert main([*_run(tmp_path / "a.sumocfg", tmp_path), "--planner", "scripted"]) == 2
@@ -120,7 +130,9 @@ def test_scenario_that_is_a_symlink_loop_exits_2(tmp_path, capsys) -> None:
 @pytest.mark.parametrize(
     "path,says", [("DIR", "is a directory, not a file"), ("/dev/null", "not a regular file")]
 )
-def test_scenario_that_is_no_file_says_what_it_is(tmp_path, capsys, path, says) -> None:
+def test_scenario_that_is_no_file_says_what_it_is(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], path, says
+) -> None:
     target = tmp_path if path == "DIR" else Path(path)
     assert main([*_run(target, tmp_path), "--planner", "scripted"]) == 2
     assert says in capsys.readouterr().err

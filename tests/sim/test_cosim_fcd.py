@@ -92,7 +92,7 @@ def test_merge_and_collision_times_agree_with_sumos_fcd_and_collision_output(
     _check_against_sumo(sc, r, fcd, coll)
 
 
-def test_a_rear_end_crash_in_the_bend_is_timed_as_sumo_records_it(tmp_path) -> None:
+def test_a_rear_end_crash_in_the_bend_is_timed_as_sumo_records_it(tmp_path: Path) -> None:
     sc = load_scenario(copy_scenario(tmp_path, "narrow_bend", drop="h[0-9]"))
     # The safety layer off (issue 9): it would brake for the stopped car.
     cfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), safety=None)

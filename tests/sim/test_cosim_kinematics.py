@@ -68,14 +68,14 @@ PLANNERS = {
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list(PLANNERS))
-def test_no_planner_moves_the_ego_sideways_while_it_stands(tmp_path, name) -> None:
+def test_no_planner_moves_the_ego_sideways_while_it_stands(tmp_path: Path, name) -> None:
     for seed, yielding in ((0, True), (1, False)):
         result, track = run_with_fcd(tmp_path, "two_vehicles", PLANNERS[name](), seed, yielding)
         assert len(track) >= 10
         assert slides(track) == [], (name, seed, result.outcome)
 
 
-def test_standing_ego_told_to_change_lanes_stays_in_its_lane(tmp_path) -> None:
+def test_standing_ego_told_to_change_lanes_stays_in_its_lane(tmp_path: Path) -> None:
     result, track = run_with_fcd(
         tmp_path, "one_vehicle", Scripted(EgoAction.LANE_CHANGE, 0), 0, False
     )
@@ -99,7 +99,7 @@ def too_fast_sideways(track: list[tuple[float, float, float]], tan: float) -> li
     [("always-merge", "one_vehicle", 1), ("sumo-lc", "narrow_bend", 0)],
 )
 def test_lateral_speed_in_sumo_never_exceeds_the_heading_limit(
-    tmp_path, name, scenario, seed
+    tmp_path: Path, name, scenario, seed
 ) -> None:
     tan = math.tan(GridConfig().heading_max)
     result, track = run_with_fcd(tmp_path, scenario, PLANNERS[name](), seed, None)

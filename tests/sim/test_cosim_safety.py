@@ -63,7 +63,7 @@ def _episode(cfg_path: Path, safety: bool, tmp: Path, seed: int = 1000):
 
 
 def test_a_human_braking_hard_in_front_of_the_crossing_ego_causes_no_sumo_collision(
-    tmp_path,
+    tmp_path: Path,
 ) -> None:
     cfg = _slow_braking_lead(tmp_path)
     r, faults, hits = _episode(cfg, True, tmp_path)
@@ -80,7 +80,7 @@ def test_a_human_braking_hard_in_front_of_the_crossing_ego_causes_no_sumo_collis
     assert [(h["collider"], h["victim"]) for h in hits_off][:1] == [("ego", "h0")]
 
 
-def test_a_lane_change_beside_a_human_is_aborted_instead_of_colliding(tmp_path) -> None:
+def test_a_lane_change_beside_a_human_is_aborted_instead_of_colliding(tmp_path: Path) -> None:
     # The setup of test_cutting_in_beside_a_human_is_a_side_collision, safety layer on.
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
@@ -108,7 +108,7 @@ def test_interventions_are_a_column_of_the_runs_csv() -> None:
     assert r.row()["interventions"] == 0
 
 
-def test_an_unknown_fault_names_the_file_and_the_param(tmp_path) -> None:
+def test_an_unknown_fault_names_the_file_and_the_param(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "faults_accel")
     rou = tmp_path / "faults_accel.rou.xml"
     edit_file(rou, 'value="accelerate"', 'value="swerve"')
@@ -128,7 +128,7 @@ class _Recording(Scripted):
         return super().act(state)
 
 
-def test_the_planner_is_told_when_the_layer_would_abort_a_lane_change(tmp_path) -> None:
+def test_the_planner_is_told_when_the_layer_would_abort_a_lane_change(tmp_path: Path) -> None:
     # A human beside the ego at the start: inside its RSS gap until the ego leaves it.
     cfg = copy_scenario(tmp_path, "one_vehicle")
     edit_file(tmp_path / "one.rou.xml", 'departPos="92.00"', 'departPos="97.00"')

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import subprocess
+from pathlib import Path
 
 import pytest
 from cosim_helpers import CONFIGS, SCENARIOS, copy_scenario, edit_file
@@ -29,7 +30,7 @@ def test_scenario_identifies_ego_humans_and_obstacles(name: str, n: int) -> None
     )
 
 
-def test_scenario_without_ego_names_file_and_field(tmp_path) -> None:
+def test_scenario_without_ego_names_file_and_field(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "six_vehicles", drop="ego")
     with pytest.raises(
         ScenarioError, match=r"six\.rou\.xml: no vehicle with vType param qlk\.role=ego"
@@ -37,13 +38,13 @@ def test_scenario_without_ego_names_file_and_field(tmp_path) -> None:
         load_scenario(cfg)
 
 
-def test_scenario_without_obstacle_is_rejected(tmp_path) -> None:
+def test_scenario_without_obstacle_is_rejected(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="stopped|bicycle")
     with pytest.raises(ScenarioError, match=r"one\.rou\.xml: .*qlk\.role=obstacle"):
         load_scenario(cfg)
 
 
-def test_missing_and_unparsable_files_are_named(tmp_path) -> None:
+def test_missing_and_unparsable_files_are_named(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError, match="nothere.sumocfg: file not found"):
         load_scenario(tmp_path / "nothere.sumocfg")
     cfg = copy_scenario(tmp_path, "two_vehicles")
@@ -52,7 +53,7 @@ def test_missing_and_unparsable_files_are_named(tmp_path) -> None:
         load_scenario(cfg)
 
 
-def test_bad_human_param_is_named(tmp_path) -> None:
+def test_bad_human_param_is_named(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle")
     rou = tmp_path / "one.rou.xml"
     edit_file(rou, 'key="qlk.gapMax" value="10.0"', 'key="qlk.gapMax" value="x"')
@@ -147,7 +148,7 @@ def test_dense_stream_spans_60_m_behind_to_60_m_ahead_of_the_ego_every_seed() ->
         assert all(5.0 <= v <= 8.0 for v in d.target_speeds.values())
 
 
-def test_platoon_that_may_not_fit_on_the_lane_names_file_and_vehicle(tmp_path) -> None:
+def test_platoon_that_may_not_fit_on_the_lane_names_file_and_vehicle(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "dense_stream")
     rou = tmp_path / "dense.rou.xml"
     edit_file(rou, 'key="qlk.gapMax" value="7.0"', 'key="qlk.gapMax" value="9.0"')
@@ -155,7 +156,7 @@ def test_platoon_that_may_not_fit_on_the_lane_names_file_and_vehicle(tmp_path) -
         draw(load_scenario(cfg), 0)
 
 
-def test_bad_depart_speed_param_is_named(tmp_path) -> None:
+def test_bad_depart_speed_param_is_named(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "platoon_beside")
     rou = tmp_path / "platoon.rou.xml"
     edit_file(rou, 'value="target"', 'value="fast"')

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from report_rows import budget_runs
 
 from qlk_cosim.experiments.records import write_rows
 from qlk_cosim.experiments.report import read_runs, write_anytime
 
 
-def test_anytime_report_lists_budgets_in_order_with_their_cells(tmp_path) -> None:
+def test_anytime_report_lists_budgets_in_order_with_their_cells(tmp_path: Path) -> None:
     write_rows(tmp_path / "runs.csv", budget_runs())
     paths = write_anytime(read_runs(tmp_path / "runs.csv"), tmp_path)
     assert [p.name for p in paths] == ["anytime.csv", "anytime.md", "anytime.png"]

@@ -3,6 +3,7 @@ and read by the output checks, so no runs file is ever written over by a report.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -33,7 +34,7 @@ def _belief_runs() -> list[dict[str, object]]:
     return [belief_row(1, "qlk", k, "0.9", "3", s, 1.0) for s, k in enumerate("12")]
 
 
-def test_every_file_a_report_writes_is_named_in_the_registry(tmp_path) -> None:
+def test_every_file_a_report_writes_is_named_in_the_registry(tmp_path: Path) -> None:
     write_rows(tmp_path / "lc.csv", _lane_change_runs())
     write_rows(tmp_path / "belief.csv", _belief_runs())
     lane_change, belief = read_runs(tmp_path / "lc.csv"), read_runs(tmp_path / "belief.csv")
@@ -48,7 +49,7 @@ def test_every_file_a_report_writes_is_named_in_the_registry(tmp_path) -> None:
         assert sorted(p.name for p in paths[0].parent.iterdir()) == sorted(REPORTS[kind].names())
 
 
-def _sweep_config(tmp_path, runs_file: str):
+def _sweep_config(tmp_path: Path, runs_file: str):
     """A sweep config of one scripted run into tmp_path/out, its runs file ``runs_file``."""
     cfg = tmp_path / "cfg.yaml"
     one = SCENARIOS / "one_vehicle.sumocfg"
@@ -61,7 +62,7 @@ def _sweep_config(tmp_path, runs_file: str):
 
 @pytest.mark.parametrize("runs_file", [name for _, name in NAMES] + ["sub/table2_paired.csv"])
 def test_a_runs_file_named_like_a_report_file_is_refused_before_any_run(
-    tmp_path, capsys, runs_file
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], runs_file
 ) -> None:
     cfg = _sweep_config(tmp_path, runs_file)
     assert main(["sweep", str(cfg), "--no-progress"]) == 2
@@ -71,7 +72,9 @@ def test_a_runs_file_named_like_a_report_file_is_refused_before_any_run(
     assert not out.exists() or not any(out.rglob("*"))
 
 
-def test_a_runs_file_named_like_a_report_file_in_another_case_is_refused(tmp_path, capsys):
+def test_a_runs_file_named_like_a_report_file_in_another_case_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+):
     cfg = _sweep_config(tmp_path, "Table2_Time_Split.CSV")
     assert main(["sweep", str(cfg), "--no-progress"]) == 2
     assert "is named like a file the table2 report writes" in capsys.readouterr().err
@@ -79,7 +82,7 @@ def test_a_runs_file_named_like_a_report_file_in_another_case_is_refused(tmp_pat
 
 @pytest.mark.parametrize("kind,name", NAMES)
 def test_report_of_a_runs_file_named_like_its_own_output_never_writes_over_it(
-    tmp_path, capsys, kind, name
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], kind, name
 ) -> None:
     runs = tmp_path / name
     write_rows(runs, _belief_runs() if kind == "table1" else _lane_change_runs())

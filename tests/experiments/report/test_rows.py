@@ -20,7 +20,7 @@ def _runs_file(path: Path, **cells: Any) -> None:
     write_rows(path, [lane_change_row("qlk", 0, run_id="abc"), lane_change_row("qlk", 1, **cells)])
 
 
-def _refused(runs, capsys) -> str:
+def _refused(runs, capsys: pytest.CaptureFixture[str]) -> str:
     """``report`` of ``runs`` exits 2 with one line and writes nothing; that line."""
     assert main(["report", str(runs)]) == 2
     err = capsys.readouterr().err
@@ -29,7 +29,7 @@ def _refused(runs, capsys) -> str:
     return err
 
 
-def test_a_repeated_run_id_counts_once_and_the_last_row_wins(tmp_path) -> None:
+def test_a_repeated_run_id_counts_once_and_the_last_row_wins(tmp_path: Path) -> None:
     rows = [
         lane_change_row("qlk", 0, status="error", error="x"),
         lane_change_row("qlk", 0),
@@ -40,14 +40,18 @@ def test_a_repeated_run_id_counts_once_and_the_last_row_wins(tmp_path) -> None:
     assert [r["status"] for r in got] == ["ok", "ok"]
 
 
-def test_report_on_another_programs_csv_says_it_is_not_a_runs_file(tmp_path, capsys) -> None:
+def test_report_on_another_programs_csv_says_it_is_not_a_runs_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     other = tmp_path / "other.csv"
     other.write_text("name,value\na,1\n")
     err = _refused(other, capsys)
     assert f"{other}: not a runs CSV of sweep, anytime or belief (no column run_id" in err
 
 
-def test_report_names_row_run_id_and_column_of_a_non_numeric_cell(tmp_path, capsys) -> None:
+def test_report_names_row_run_id_and_column_of_a_non_numeric_cell(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     runs = tmp_path / "runs.csv"
     _runs_file(runs, run_id="def", min_gap="abc")
     err = _refused(runs, capsys)
@@ -55,7 +59,9 @@ def test_report_names_row_run_id_and_column_of_a_non_numeric_cell(tmp_path, caps
 
 
 @pytest.mark.parametrize("time", ["nan", "inf", "-inf", "NaN", ""])
-def test_report_refuses_a_merged_run_without_a_finite_time_to_merge(tmp_path, capsys, time):
+def test_report_refuses_a_merged_run_without_a_finite_time_to_merge(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], time
+):
     runs = tmp_path / "runs.csv"
     _runs_file(runs, run_id="def", time_to_merge=time)
     err = _refused(runs, capsys)
@@ -64,7 +70,7 @@ def test_report_refuses_a_merged_run_without_a_finite_time_to_merge(tmp_path, ca
 
 @pytest.mark.parametrize("outcome", ["banana", "Merge", " merge", ""])
 def test_report_refuses_an_outcome_other_than_merge_collision_or_timeout(
-    tmp_path, capsys, outcome
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], outcome
 ) -> None:
     runs = tmp_path / "runs.csv"
     _runs_file(runs, run_id="def", outcome=outcome, time_to_merge="")
@@ -75,7 +81,9 @@ def test_report_refuses_an_outcome_other_than_merge_collision_or_timeout(
     )
 
 
-def test_failed_runs_without_outcome_and_unmerged_runs_without_time_are_read(tmp_path) -> None:
+def test_failed_runs_without_outcome_and_unmerged_runs_without_time_are_read(
+    tmp_path: Path,
+) -> None:
     rows = [
         lane_change_row("qlk", 0, status="error", error="boom", outcome="", time_to_merge=""),
         lane_change_row("qlk", 1, outcome="collision", time_to_merge="", collision=True),

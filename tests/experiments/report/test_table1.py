@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from report_rows import belief_row, read_csv
 
 from qlk_cosim.experiments.records import write_rows
 from qlk_cosim.experiments.report import read_runs, write_table1
 
 
-def test_table1_counts_each_humans_belief_and_strictly_above_one_half(tmp_path) -> None:
+def test_table1_counts_each_humans_belief_and_strictly_above_one_half(tmp_path: Path) -> None:
     rows = [
         belief_row(1, "qlk", "1", "0.9", "3", 0, 1.0),
         belief_row(1, "qlk", "2", "0.5", "0", 1, 1.0),  # uniform: not accurate
@@ -26,7 +28,7 @@ def test_table1_counts_each_humans_belief_and_strictly_above_one_half(tmp_path) 
     assert "| One | 1 | 50% [" in md and "| Two | 1 | 50% [" in md
 
 
-def test_table1_keeps_two_scenarios_with_the_same_number_of_humans_apart(tmp_path) -> None:
+def test_table1_keeps_two_scenarios_with_the_same_number_of_humans_apart(tmp_path: Path) -> None:
     rows = [
         belief_row(1, "qlk", "1", "0.9", "3", 0, 1.0) | {"scenario": "a", "scenario_file": "a"},
         belief_row(1, "qlk", "2", "0.2", "3", 1, 1.0) | {"scenario": "b", "scenario_file": "b"},
@@ -40,7 +42,7 @@ def test_table1_keeps_two_scenarios_with_the_same_number_of_humans_apart(tmp_pat
 
 
 def test_table1_splits_the_beliefs_that_stayed_at_the_prior_from_those_that_moved(
-    tmp_path,
+    tmp_path: Path,
 ) -> None:
     rows = [
         belief_row(1, "qlk", "1", "0.9", "3", 0, 1.0) | {"human_lambda": "1"},
@@ -61,7 +63,7 @@ def test_table1_splits_the_beliefs_that_stayed_at_the_prior_from_those_that_move
     assert "## Beliefs that stayed put" in md and "< 0.02" in md
 
 
-def test_table1_gives_each_human_of_a_scenario_its_own_accuracy(tmp_path) -> None:
+def test_table1_gives_each_human_of_a_scenario_its_own_accuracy(tmp_path: Path) -> None:
     two = {"scenario": "two", "human_ids": "h0;h1", "human_lambda": "1;1"}
     rows = [
         belief_row(2, "qlk", "1;2", "0.5;0.9", "3;3", 0, 1.0) | two,  # h0 stayed put
@@ -75,7 +77,7 @@ def test_table1_gives_each_human_of_a_scenario_its_own_accuracy(tmp_path) -> Non
     assert "| qlk | two | h1 | 2 | 1 [" in paths[1].read_text()
 
 
-def test_table1_lists_its_budgets_from_smallest_to_largest(tmp_path) -> None:
+def test_table1_lists_its_budgets_from_smallest_to_largest(tmp_path: Path) -> None:
     rows = [
         belief_row(1, "qlk", "1", "0.9", "3", 0, t)  # 2000 rollouts sorts before 500 as text
         for t in (2.0, 0.5, 1.0)
@@ -86,7 +88,7 @@ def test_table1_lists_its_budgets_from_smallest_to_largest(tmp_path) -> None:
 
 
 def test_table1_calibration_sets_each_bins_mean_belief_beside_the_share_of_level1_humans(
-    tmp_path,
+    tmp_path: Path,
 ) -> None:
     rows = [
         belief_row(1, "qlk", "1", "0.95", "3", 0, 1.0),  # P(k=1) 0.95
@@ -109,7 +111,7 @@ def test_table1_calibration_sets_each_bins_mean_belief_beside_the_share_of_level
     assert "| qlk | [0.9, 1] | 2 | 0.975 | 1 [" in md and "| qlk | [0.45, 0.55) | 0 | - | - |" in md
 
 
-def test_table1_has_no_calibration_when_a_human_is_above_level_2(tmp_path) -> None:
+def test_table1_has_no_calibration_when_a_human_is_above_level_2(tmp_path: Path) -> None:
     rows = [belief_row(1, "qlk", "3", "0.6", "3", 0, 1.0)]
     write_rows(tmp_path / "runs.csv", rows)
     paths = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)

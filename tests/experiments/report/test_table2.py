@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -47,7 +48,7 @@ def test_scenarios_with_the_same_number_of_humans_get_their_own_rows() -> None:
     assert t.cells[("4 other vehicles (a_road)", "qlk")].runs == 2
 
 
-def test_report_makes_the_same_table_again_from_the_same_runs_csv(tmp_path) -> None:
+def test_report_makes_the_same_table_again_from_the_same_runs_csv(tmp_path: Path) -> None:
     rows = _runs()
     write_rows(tmp_path / "runs.csv", rows)
     shuffled = rows[:]
@@ -79,7 +80,7 @@ def _counted_runs() -> list[dict[str, object]]:
     return rows
 
 
-def test_table2_cells_count_merges_collisions_and_timeouts_separately(tmp_path) -> None:
+def test_table2_cells_count_merges_collisions_and_timeouts_separately(tmp_path: Path) -> None:
     rows = _counted_runs()
     t = lane_change_table(as_text(rows))
     q = t.cells[("1 other vehicle", "qlk")]
@@ -138,7 +139,7 @@ def _ablation_runs() -> list[dict[str, str]]:
     return as_text(rows)
 
 
-def test_safety_cost_is_paired_on_the_seeds_both_columns_merged(tmp_path) -> None:
+def test_safety_cost_is_paired_on_the_seeds_both_columns_merged(tmp_path: Path) -> None:
     t = lane_change_table(_ablation_runs())
     p = t.paired[("1 other vehicle", "qlk")]
     assert (p.reference, p.seeds) == ("qlk-nosafety", 3)  # seeds 0, 1, 2
@@ -153,7 +154,7 @@ def test_safety_cost_is_paired_on_the_seeds_both_columns_merged(tmp_path) -> Non
     assert row["timeouts"] == "left_out"
 
 
-def test_a_timeout_counts_as_the_episode_limit_in_the_at_limit_pairs(tmp_path) -> None:
+def test_a_timeout_counts_as_the_episode_limit_in_the_at_limit_pairs(tmp_path: Path) -> None:
     t = lane_change_table(_ablation_runs())
     p = t.paired_at_limit[("1 other vehicle", "qlk")]
     # seed 3 now pairs qlk's 9 s with the 60 s limit; seed 4 (qlk collided) stays out
@@ -168,7 +169,7 @@ def test_a_timeout_counts_as_the_episode_limit_in_the_at_limit_pairs(tmp_path) -
 
 
 def test_report_pairs_every_column_with_the_one_named_and_refuses_an_unknown_one(
-    tmp_path, capsys
+    tmp_path: Path, capsys
 ) -> None:
     from qlk_cosim.cli import main
 
@@ -181,13 +182,13 @@ def test_report_pairs_every_column_with_the_one_named_and_refuses_an_unknown_one
     assert "--paired: no column 'nope'" in err and str(tmp_path / "runs.csv") in err
 
 
-def test_a_table_without_ablation_columns_has_no_paired_section(tmp_path) -> None:
+def test_a_table_without_ablation_columns_has_no_paired_section(tmp_path: Path) -> None:
     write_rows(tmp_path / "runs.csv", _counted_runs())
     paths = write_table2(read_runs(tmp_path / "runs.csv"), tmp_path)
     assert len(paths) == 3 and "Paired" not in paths[1].read_text()
 
 
-def test_time_split_averages_each_phase_over_merged_runs_and_counts_aborts(tmp_path) -> None:
+def test_time_split_averages_each_phase_over_merged_runs_and_counts_aborts(tmp_path: Path) -> None:
     split: dict[str, Any] = dict(
         t_standing=1.0, t_in_lane=2.0, t_at_nudge=0.5, t_crossing=1.5, t_after_abort=0
     )

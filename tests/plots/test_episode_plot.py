@@ -8,6 +8,7 @@ from pathlib import Path
 import matplotlib.image as mpimg
 import pytest
 from cosim_helpers import SCENARIOS, Scripted, copy_scenario
+from matplotlib.patches import Rectangle
 
 from planner.budget import Budget
 from planner.grid import EgoAction
@@ -42,7 +43,7 @@ def _assert_png(path: Path) -> None:
 
 
 @pytest.mark.sumo
-def test_run_plot_writes_a_png_whose_merge_marker_is_the_traces_merge_time(tmp_path) -> None:
+def test_run_plot_writes_a_png_whose_merge_marker_is_the_traces_merge_time(tmp_path: Path) -> None:
     trace, png = tmp_path / "t.csv", tmp_path / "t.png"
     args = ["run", "--scenario", TWO, "--planner", "scripted", "--seed", "0"]
     args += ["--csv", str(tmp_path / "runs.csv"), "--trace", str(trace), "--plot", str(png)]
@@ -63,17 +64,18 @@ def test_run_plot_writes_a_png_whose_merge_marker_is_the_traces_merge_time(tmp_p
     ego = _marker(fig, "ego")  # the ego's line ends at the merge, on the marker
     assert ego.get_xdata()[-1] == pytest.approx(ttm, abs=1e-6)
     assert _marker(fig, "merge").get_ydata()[0] == pytest.approx(ego.get_ydata()[-1])
-    assert "two_vehicles" in fig._suptitle.get_text() and "scripted" in fig._suptitle.get_text()
+    assert "two_vehicles" in fig.get_suptitle() and "scripted" in fig.get_suptitle()
 
 
 @pytest.mark.sumo
-def test_merge_window_drawn_is_the_one_the_run_used(tmp_path) -> None:
+def test_merge_window_drawn_is_the_one_the_run_used(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     ecfg = EpisodeConfig(metrics=MetricsConfig(merge_tol=0.3), trace=True)
     result = run(cfg, Scripted(EgoAction.LANE_CHANGE), "lc", 0, ecfg)
     assert result.episode.outcome == "merge"
     fig = plot_episode(trace_from_rows(result.trace_rows()))
     (band,) = [p for p in fig.axes[1].patches if p.get_gid() == "merge_window"]
+    assert isinstance(band, Rectangle)
     centre = 3.5  # the one_vehicle road's lane width: the target-lane centre
     assert band.get_y() == pytest.approx(centre - 0.3)
     assert band.get_y() + band.get_height() == pytest.approx(centre + 0.3)
@@ -99,7 +101,7 @@ def test_the_offset_axis_says_which_side_the_target_lane_is_on(name: str, side: 
 
 
 @pytest.mark.sumo
-def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path) -> None:
+def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path: Path) -> None:
     cfg = copy_scenario(tmp_path, "one_vehicle", drop="h0")
     ecfg = EpisodeConfig(metrics=MetricsConfig(timeout_distance=-1.0), trace=True, safety=None)
     result = run(cfg, Scripted(EgoAction.KEEP, cruise=8), "crash", 0, ecfg)
@@ -108,11 +110,13 @@ def test_collision_is_marked_at_the_last_step_and_named_in_the_title(tmp_path) -
     fig = plot_episode(tr)
     assert _marker(fig, "collision").get_xdata()[0] == pytest.approx(result.episode.sim_time)
     assert not [a for a in fig.axes[0].lines if a.get_gid() == "merge"]
-    assert "collision with stopped (rear-end)" in fig._suptitle.get_text()
+    assert "collision with stopped (rear-end)" in fig.get_suptitle()
 
 
 @pytest.mark.sumo
-def test_plot_subcommand_draws_a_written_trace_and_rejects_a_bad_one(tmp_path, capsys) -> None:
+def test_plot_subcommand_draws_a_written_trace_and_rejects_a_bad_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     trace = tmp_path / "t.csv"
     args = ["run", "--scenario", ONE, "--planner", "keep-lane", "--seed", "1"]
     assert main([*args, "--csv", str(tmp_path / "r.csv"), "--trace", str(trace)]) == 0
@@ -141,7 +145,7 @@ def test_plot_subcommand_draws_a_written_trace_and_rejects_a_bad_one(tmp_path, c
 
 
 @pytest.mark.sumo
-def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path) -> None:
+def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path: Path) -> None:
     def once(tag: str) -> tuple[dict[str, str], list[dict[str, str]]]:
         trace, runs = tmp_path / f"{tag}.csv", tmp_path / f"runs_{tag}.csv"
         # Six humans: h0 and h1 are behind the signalling ego before it crosses and no
@@ -173,7 +177,9 @@ def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path) -> 
         (["--planner", "scripted", "--plot", "x.bmpx"], "--plot: x.bmpx: unknown image format"),
     ],
 )
-def test_bad_budget_or_plot_path_exits_2_before_any_run(tmp_path, capsys, extra, message) -> None:
+def test_bad_budget_or_plot_path_exits_2_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra, message
+) -> None:
     runs = tmp_path / "runs.csv"
     assert main(["run", "--scenario", ONE, *extra, "--csv", str(runs)]) == 2
     assert message in capsys.readouterr().err
@@ -215,7 +221,7 @@ def test_first_per_cell_takes_the_first_n_seeds_of_each_scenario_planner_budget(
 
 @pytest.mark.sumo
 def test_sweep_plots_first_n_of_each_cell_and_every_failure_with_rows_unchanged(
-    tmp_path,
+    tmp_path: Path,
 ) -> None:
     body = f"scenarios: [{ONE}]\nplanners: [scripted, keep-lane]\nseeds: [0, 2, 3]\nworkers: 2\n"
     cfg = tmp_path / "cfg.yaml"
@@ -249,7 +255,9 @@ def test_sweep_plots_first_n_of_each_cell_and_every_failure_with_rows_unchanged(
     ("value", "message"),
     [("-1", "plots: must be an integer >= 0, got -1"), ("many", "plots: must be an integer")],
 )
-def test_bad_plots_value_exits_2_naming_file_and_field(tmp_path, capsys, value, message) -> None:
+def test_bad_plots_value_exits_2_naming_file_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], value, message
+) -> None:
     good = f"out: {tmp_path / 'out'}\nscenarios: [{ONE}]\nplanners: [scripted]\nseeds: [0]\n"
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(good + f"plots: {value}\n")

@@ -50,11 +50,14 @@ class LaneSpan:
     """One SUMO lane in the corridor's frame.
 
     ``start``: frame position (m) of the lane's start; ``scale``: frame metres per metre of
-    lane position; ``game_lane``: its lane in the game (module doc); ``width`` (m),
-    ``speed`` (m/s, its limit), ``length`` (m).
+    lane position; ``game_lane``: its lane in the game (module doc); ``edge_id`` and
+    ``index``: its edge and index in SUMO; ``width`` (m), ``speed`` (m/s, its limit),
+    ``length`` (m).
     """
 
     lane_id: str
+    edge_id: str
+    index: int
     game_lane: int
     start: float
     scale: float
@@ -65,6 +68,11 @@ class LaneSpan:
     def s(self, lane_pos: float) -> float:
         """Frame position (m) of a lane position (m) on this lane."""
         return self.start + lane_pos * self.scale
+
+    @property
+    def internal(self) -> bool:
+        """A junction lane (SUMO's internal lanes have ids starting with ':')."""
+        return self.lane_id.startswith(":")
 
 
 @dataclass(frozen=True)
@@ -106,16 +114,14 @@ class Corridor:
     def target_index(self) -> dict[str, int]:
         """The target lane's index (SUMO) on each route edge where it runs, by edge id."""
         return {
-            sp.lane_id.rsplit("_", 1)[0]: int(sp.lane_id.rsplit("_", 1)[1])
-            for sp in self.spans
-            if sp.game_lane == TARGET and not sp.lane_id.startswith(":")
+            sp.edge_id: sp.index for sp in self.spans if sp.game_lane == TARGET and not sp.internal
         }
 
     @cached_property
     def two_sided(self) -> bool:
         """Whether the ego's lane has lanes on both sides somewhere along the route (so a
         lane-change model choosing by itself may leave for the wrong one)."""
-        return any(sp.game_lane < EGO and not sp.lane_id.startswith(":") for sp in self.spans)
+        return any(sp.game_lane < EGO and not sp.internal for sp in self.spans)
 
     def chain(self, game_lane: int) -> tuple[LaneSpan, ...]:
         """The spans of one game lane in frame order."""
@@ -155,7 +161,6 @@ def _onward(lane: Any, to_edge: Any) -> list[Any]:
 @dataclass
 class _Builder:
     net: Any
-    name: str
     spans: dict[str, LaneSpan]
 
     def add(self, lane: Any, game_lane: int, start: float, scale: float) -> None:
@@ -163,6 +168,8 @@ class _Builder:
             return
         self.spans[lane.getID()] = LaneSpan(
             lane_id=lane.getID(),
+            edge_id=lane.getEdge().getID(),
+            index=lane.getIndex(),
             game_lane=game_lane,
             start=start,
             scale=scale,
@@ -287,7 +294,7 @@ def _target_sides(
 def _build(
     net: Any, nname: str, edges: list[Any], depart_lane: int, side: int, where: str
 ) -> Corridor:
-    b = _Builder(net=net, name=nname, spans={})
+    b = _Builder(net=net, spans={})
     first_ego: Any = edges[0].getLane(depart_lane)
     first_tgt: Any = edges[0].getLane(depart_lane + side)
     ego: Any | None = first_ego
@@ -316,12 +323,12 @@ def _build(
                 e_conn = None  # the lanes flow into one: a lane drop
             if e_conn is None:
                 lane_end = end
-        ref_conn = e_conn if e_conn is not None else t_conn
-        vias_ref = _via_lanes(net, ref_conn)
-        gap = sum(v.getLength() for v in vias_ref)
-        b.add_vias(_via_lanes(net, t_conn), TARGET, end, gap)
+        t_vias = _via_lanes(net, t_conn)
+        e_vias = _via_lanes(net, e_conn) if e_conn is not None else t_vias
+        gap = sum(v.getLength() for v in e_vias)  # the frame runs along the ego chain
+        b.add_vias(t_vias, TARGET, end, gap)
         if e_conn is not None:
-            b.add_vias(vias_ref, EGO, end, gap)
+            b.add_vias(e_vias, EGO, end, gap)
         s = end + gap
         ego = e_conn.getToLane() if e_conn is not None else None
         tgt = t_conn.getToLane()
@@ -337,11 +344,7 @@ def _build(
         length=s,
         lane_width=(first_ego.getWidth() + first_tgt.getWidth()) / 2,
         min_width=min(sp.width for sp in chains),
-        speed_limit=min(
-            sp.speed
-            for sp in chains
-            if not sp.lane_id.startswith(":") and sp.lane_id.rsplit("_", 1)[0] in route_ids
-        ),
+        speed_limit=min(sp.speed for sp in chains if not sp.internal and sp.edge_id in route_ids),
         ego_start_lane=first_ego.getID(),
         target_start_lane=first_tgt.getID(),
     )

@@ -441,8 +441,8 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
         obstacles=tuple(obstacles),
         lane_width=road.lane_width,
         speed_limit=road.speed_limit,
-        ego_lane=_index(road.ego_start_lane),
-        target_lane=_index(road.target_start_lane),
+        ego_lane=road.by_id[road.ego_start_lane].index,
+        target_lane=road.by_id[road.target_start_lane].index,
         corridor=road,
     )
     check_platoon_fits(scenario)  # at load, not when an episode draws its positions
@@ -451,10 +451,6 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
 
 def _off(pos: float) -> float | None:
     return None  # a lane off the corridor has no frame position
-
-
-def _index(lane_id: str) -> int:
-    return int(lane_id.rsplit("_", 1)[1])
 
 
 @dataclass(frozen=True)

@@ -85,7 +85,7 @@ def check_positions(vehicles: Sequence[Placed], ego: str, obstacles: Sequence[st
                 f"{fname}: vehicle {vid} departLane: an obstacle must stand in the ego's lane "
                 f"(or a lane it continues into along its route)"
             )
-        if ego_s is None or at <= ego_s:
+        if ego_s is not None and at <= ego_s:  # the ego departs on the corridor
             raise PositionError(
                 f"{fname}: vehicle {vid} departPos: {at:g} m is not "
                 f"ahead of the ego ({ego} at {ego_s:g} m along its route); obstacles must be ahead"

@@ -28,7 +28,7 @@ def _obs(ego: VehicleObs, humans: tuple[VehicleObs, ...]) -> Observation:
 
 def test_a_lane_of_another_length_is_scaled_to_the_ego_lanes_frame() -> None:
     target = LaneSpan(
-        "e_1", 1, start=50.0, scale=400.0 / 380.0, length=380.0, width=3.5, speed=13.89
+        "e_1", "e", 1, 1, start=50.0, scale=400.0 / 380.0, length=380.0, width=3.5, speed=13.89
     )
     assert target.s(95.0) == pytest.approx(150.0)
 

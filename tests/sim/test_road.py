@@ -30,13 +30,13 @@ def _planner(name: str, sc: Scenario) -> Planner:
 def test_a_route_over_four_edges_has_one_frame_that_runs_on_through_the_junctions() -> None:
     road = load_scenario(SCENARIOS / "junction_route.sumocfg").road
     ego = road.chain(EGO)
-    normal = [sp for sp in ego if not sp.lane_id.startswith(":")]
+    normal = [sp for sp in ego if not sp.internal]
     assert [sp.lane_id for sp in normal] == ["a_0", "b_0", "c_0", "d_0"]
     for a, b in zip(ego, ego[1:], strict=False):  # each lane starts where the one before ends
         assert b.start == pytest.approx(a.start + a.length * a.scale)
     assert road.length == pytest.approx(ego[-1].start + ego[-1].length * ego[-1].scale)
     assert road.lane_end is None
-    assert [sp.lane_id for sp in road.chain(TARGET) if not sp.lane_id.startswith(":")][:4] == [
+    assert [sp.lane_id for sp in road.chain(TARGET) if not sp.internal][:4] == [
         "a_1",
         "b_1",
         "c_1",

@@ -5,6 +5,8 @@ Frame: longitudinal positions are the *front bumper* in metres (integer cells of
 Lane 0 is the ego lane, lane 1 the target lane. The ego's lateral offset from the
 ego-lane centre is counted in units of ``lat_unit`` (0.5 m): 0 = centred, 1 = nudged,
 ``merge_units`` (6) and more = merged (within ``merge_tol`` of the target-lane centre).
+Between the nudge and merged the ego crosses; it can abort back to the nudge while its
+body is still in its own lane (:func:`lateral_target`).
 
 Dynamics per decision period ``dt`` (semi-implicit Euler, so positions stay integer):
 ``v' = clip(v + a, 0, v_max)``, ``x' = x + v' dt``. A car moves sideways only while it
@@ -316,20 +318,34 @@ class StepOutcome:
     failed: bool
 
 
+def abortable(cfg: GridConfig, lat: int) -> bool:
+    """Whether a lane change at offset ``lat`` (units) past the nudge can still be
+    aborted: the ego's body has not yet left its own lane (offset below
+    ``y_leave_ego``), the co-simulation safety layer's rule (``qlk_cosim.sim.safety``)."""
+    return cfg.nudge_units < lat and lat * cfg.lat_unit < cfg.y_leave_ego
+
+
 def lateral_target(cfg: GridConfig, lat: int, action: int, v: int) -> int:
     """Lateral offset (units) after one step from offset ``lat`` under ego ``action``, at
     forward speed ``v`` (m/s, the speed during the step).
 
-    A lane change is committed once the ego has left the nudge position: it keeps moving
-    toward the target-lane centre whatever the action, as fast as its speed allows.
+    LANE_CHANGE moves toward the target-lane centre, INDICATE toward the nudge (from
+    below: the signal; from past it: the abort of a lane change under way), both as fast
+    as the speed allows. Past the nudge the speed actions go on with the lane change. A
+    lane change can be aborted (INDICATE) while the ego's body is still in its own lane
+    (:func:`abortable`, as the safety layer aborts one in SUMO); once the body has left
+    it, it is committed and every action goes on toward the target lane.
     """
     target = cfg.lat_target_units
     step = cfg.lat_steps[v]
     nudge = cfg.nudge_units
+    if action == EgoAction.INDICATE:
+        if lat <= nudge:
+            return min(lat + step, nudge)
+        if abortable(cfg, lat):
+            return max(lat - step, nudge)
     if lat > nudge or action == EgoAction.LANE_CHANGE:
         return min(lat + step, target)
-    if action == EgoAction.INDICATE and lat < nudge:
-        return min(lat + step, nudge)
     return lat
 
 
@@ -345,6 +361,9 @@ def lane_intervals(cfg: GridConfig, lat0: int, lat1: int, rate: float) -> tuple[
     Returns (tau_in, tau_out): the ego overlaps the target lane for tau > tau_in and
     its own lane for tau < tau_out; 2.0 means "not within this step", -1.0 "from the start".
     The lateral offset is monotone and moves ``rate`` m per step (:func:`lateral_rate`).
+    An abort (the offset falling) never leaves the ego lane (tau_out = 2.0) and counts in
+    the target lane for the whole step if it starts there (tau_in = -1.0): on the safe
+    side, as if it left the target lane only at the step's end.
     """
     y0 = lat0 * cfg.lat_unit
     y1 = lat1 * cfg.lat_unit

@@ -31,7 +31,8 @@ from planner.grid import EgoAction, GridConfig
 from planner.pairspace import PairSpace, Transitions, build_transitions
 
 #: Bump when the dynamics or the solver change, so old caches are not reused.
-MODEL_VERSION = 7  # 6: issue 8 level model / issue 9 collision margin; 7: both
+MODEL_VERSION = 8  # 6: issue 8 level model / issue 9 collision margin; 7: both;
+# 8: a lane change can be aborted while the body is in its own lane (issue 34)
 DEFAULT_CACHE = Path(".cache") / "qtables"
 #: Environment variable naming the cache folder (e.g. one on a filesystem all workers share).
 CACHE_ENV = "QLK_QTABLE_CACHE"

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
-from planner.grid import EgoAction, GridConfig
+from planner.grid import EgoAction, GridConfig, abortable
 from qlk_cosim.sim.road import Corridor
 
 #: A safety filter: (PID acceleration m/s^2, lateral target m) -> the allowed pair.
@@ -161,13 +161,17 @@ def apply(
 def next_targets(targets: Targets, action: EgoAction, ego_lat: int, cfg: GridConfig) -> Targets:
     """Controller targets after an ego action, as the grid moves the ego from its observed
     offset ``ego_lat`` (grid units): speed up or down by the grid's steps
-    (``cfg.ego_dv``, m/s); a nudge; a lane change, committed once
-    the ego is past the nudge. Otherwise the ego holds the offset the grid sees (a lane
-    change that a standing ego could not start is dropped, as in the grid)."""
+    (``cfg.ego_dv``, m/s); a nudge; a lane change, which past the nudge goes on under
+    every action but INDICATE, which aborts it back to the nudge while the body is still
+    in its own lane (``planner.grid.lateral_target``). Otherwise the ego holds the
+    offset the grid sees (a lane change that a standing ego could not start is dropped,
+    as in the grid)."""
     speed = targets.speed
     if action in (EgoAction.ACCEL, EgoAction.DECEL):
         speed = min(max(speed + cfg.ego_dv[action], 0.0), float(cfg.v_max))
-    if action == EgoAction.LANE_CHANGE or ego_lat > cfg.nudge_units:
+    if action == EgoAction.INDICATE and abortable(cfg, ego_lat):
+        lateral = cfg.nudge
+    elif action == EgoAction.LANE_CHANGE or ego_lat > cfg.nudge_units:
         lateral = cfg.lane_width
     elif action == EgoAction.INDICATE:
         lateral = cfg.nudge

@@ -11,6 +11,7 @@ from planner.grid import (
     EgoAction,
     GridConfig,
     HumanAction,
+    abortable,
     lane_intervals,
     lateral_rate,
     speed_action,
@@ -79,9 +80,39 @@ def test_standing_ego_told_to_change_lanes_stays_in_its_lane() -> None:
     for action in (EgoAction.LANE_CHANGE, EgoAction.INDICATE):
         out = _step(0, 0, 100, [], action, ())
         assert (out.ego_v, out.ego_lat, out.merged) == (0, 0, False)
-    # Committed (past the nudge) but braking to a stop: it stays where it is, straddling.
+    # Crossing (past the nudge) but braking to a stop: it stays where it is, straddling.
     out = _step(1, 3, 100, [], EgoAction.DECEL, ())
     assert (out.ego_v, out.ego_lat) == (0, 3)
+
+
+def test_indicate_past_the_nudge_aborts_the_lane_change_back_toward_the_nudge() -> None:
+    # At 3 m/s the ego moves 1 m (2 units) sideways per step: from 1.5 m back to the
+    # nudge; from 2.5 m (body not yet out of its lane, 2.65 m) at 1 m/s half a unit back.
+    assert _step(3, 3, 100, [], EgoAction.INDICATE, ()).ego_lat == CFG.nudge_units
+    assert _step(2, 5, 100, [], EgoAction.INDICATE, ()).ego_lat == 4
+    # Every other action goes on with the lane change.
+    for action in (EgoAction.ACCEL, EgoAction.DECEL, EgoAction.KEEP, EgoAction.LANE_CHANGE):
+        assert _step(3, 3, 100, [], action, ()).ego_lat > 3
+
+
+def test_a_lane_change_is_committed_once_the_body_has_left_its_lane() -> None:
+    # Quarter-metre units: 2.75 m is past the ego lane's edge plus half a body (2.65 m)
+    # and not yet merged (3.0 m), so INDICATE goes on toward the target lane.
+    cfg = GridConfig(lat_unit=0.25)
+    assert abortable(cfg, 10) and not abortable(cfg, 11)
+    assert not abortable(cfg, cfg.nudge_units)
+    out = step_named(cfg, 0, 3, 11, 100, (), (), (), EgoAction.INDICATE, ())
+    assert out.ego_lat > 11
+    assert step_named(cfg, 0, 3, 10, 100, (), (), (), EgoAction.INDICATE, ()).ego_lat < 10
+
+
+def test_an_aborting_ego_that_starts_in_the_target_lane_collides_with_a_car_beside_it() -> None:
+    # From 1.5 m (in both lanes) back to the nudge: it counts in the target lane for the
+    # whole step, so a car alongside collides; a car 20 m behind does not.
+    assert _step(3, 3, 100, [(-2, 3, 1)], EgoAction.INDICATE, (K,)).collision
+    assert not _step(3, 3, 100, [(-20, 3, 1)], EgoAction.INDICATE, (K,)).collision
+    # From 0.5 m (the nudge) it never touches the target lane.
+    assert not _step(3, 1, 100, [(-2, 3, 1)], EgoAction.INDICATE, (K,)).collision
 
 
 def test_lateral_speed_is_bounded_by_the_heading_limit() -> None:

@@ -32,6 +32,7 @@ STATES = {
     "one, behind": GridState(2, 0, 40, (Human("a", -6, 3),)),
     "one, nudged": GridState(3, 1, 30, (Human("a", -3, 4),)),
     "one, from rest": GridState(0, 0, 100, (Human("a", -8, 3),)),
+    "one, crossing": GridState(3, 3, 30, (Human("a", -9, 4),)),
     "two": GridState(2, 0, 40, (Human("a", -6, 3), Human("b", 7, 3))),
     "two and a third": GridState(
         3, 1, 30, (Human("a", -4, 4), Human("b", 8, 4), Human("c", -16, 3))

@@ -31,6 +31,15 @@ def test_speed_targets_move_by_the_grids_speed_steps_within_0_and_v_max() -> Non
     assert next_targets(t, EgoAction.INDICATE, 0, grid).speed == 2.0
 
 
+def test_indicate_past_the_nudge_aborts_the_lane_change_and_other_actions_go_on() -> None:
+    grid = grid_config_for(load_scenario(SCENARIOS / "one_vehicle.sumocfg"))
+    t = control.Targets(speed=3.0)
+    crossing = grid.nudge_units + 2
+    assert next_targets(t, EgoAction.INDICATE, crossing, grid).lateral == grid.nudge
+    for action in (EgoAction.ACCEL, EgoAction.KEEP, EgoAction.LANE_CHANGE):
+        assert next_targets(t, action, crossing, grid).lateral == grid.lane_width
+
+
 @pytest.mark.sumo
 def test_after_a_lane_change_on_3_2_m_lanes_the_ego_settles_on_the_target_lane_centre(
     tmp_path,

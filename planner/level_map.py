@@ -26,8 +26,9 @@ BAND_HUMAN_V = (2, 6)
 @dataclass(frozen=True)
 class BandSummary:
     """TV over the merge band: mean, median, share above 0.2, states counted, and the
-    mean over its signalling states alone (ego at the nudge offset: while it crosses the
-    lane change is committed, so both levels face the same ego and mostly agree)."""
+    mean over its signalling states alone (ego at the nudge offset: while it crosses,
+    the lane change can still be aborted, but the level-0 and level-1 egos the two
+    levels answer both go on with it in most states, so the levels mostly agree there)."""
 
     mean_tv: float
     median_tv: float

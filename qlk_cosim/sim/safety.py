@@ -186,8 +186,8 @@ def retreat_target(obs: Observation, grid: GridConfig) -> float:
 
 
 def clamp_state(state: GridState, grid: GridConfig) -> GridState:
-    """The planner's view after an aborted lane change: the ego at most at the nudge (in
-    the grid a lane change past the nudge is committed, which the abort undid)."""
+    """The planner's view after an aborted lane change: the ego at most at the nudge,
+    where the retreat is going (the grid's own abort, INDICATE, leads there too)."""
     if state.ego_lat <= grid.nudge_units:
         return state
     return replace(state, ego_lat=grid.nudge_units)

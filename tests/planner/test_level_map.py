@@ -57,8 +57,9 @@ def test_levels_command_prints_the_summary_and_writes_the_map(
     assert main(["levels", "--out", str(out), "--cache-dir", str(qtable_cache)]) == 0
     text = capsys.readouterr().out
     # 0.146 (v5), 0.133 (v5 + 1 m collision margin), 0.124 (issue 8 levels, no margin), 0.110
-    # (both), 0.108 (issue 25: the ego speeds up 3 m/s and brakes 2 m/s per step)
-    assert "merge band (36000 states): mean TV 0.108" in text
+    # (both), 0.108 (issue 25: the ego speeds up 3 m/s and brakes 2 m/s per step), 0.115
+    # (issue 34: a crossing can be aborted while the body is in its own lane)
+    assert "merge band (36000 states): mean TV 0.115" in text
     assert out.stat().st_size > 10_000
     assert main(["levels", "--out", str(tmp_path / "x.png"), "--lam", "0"]) == 2
     assert "--lam must be > 0" in capsys.readouterr().err

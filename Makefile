@@ -14,7 +14,7 @@ ROLLOUTS ?= 8600
 WORKERS ?=
 STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate roads roads-quick nnmpc-train clean
+.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate roads roads-quick fast-stream nnmpc-train clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -93,6 +93,9 @@ roads: $(STAMP)
 
 roads-quick: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/roads_quick.yaml $(STUDY_ARGS)
+
+fast-stream: $(STAMP)
+	$(BIN)/qlk-cosim sweep configs/fast_stream.yaml $(STUDY_ARGS)
 
 rate: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/rate.yaml $(STUDY_ARGS)

@@ -44,7 +44,7 @@ _COLLISION_PENALTY = 1e6
 @dataclass(frozen=True)
 class MpcConfig:
     """Horizon and post-merge checks (steps), safe gaps (s, m), stop margin (m), cost
-    weights, reference speed v_ref (m/s)."""
+    weights, reference speed v_ref (m/s; None: the grid's v_des)."""
 
     grid: GridConfig = field(default_factory=GridConfig)
     horizon: int = 8
@@ -52,7 +52,7 @@ class MpcConfig:
     standstill_gap: float = 3.0
     after_steps: int = 2
     stop_distance: int = 12
-    v_ref: int = 5
+    v_ref: float | None = None
     wait_weight: float = 1.0
     speed_weight: float = 0.02
     effort_weight: float = 0.05
@@ -64,8 +64,13 @@ class MpcConfig:
             raise ValueError("MpcConfig: need horizon >= 2 + after_steps >= 2 (crossing + after)")
         if self.time_gap < 0 or self.standstill_gap < 0:
             raise ValueError("MpcConfig: time_gap and standstill_gap must be >= 0")
-        if not 0 <= self.v_ref <= self.grid.v_max:
-            raise ValueError("MpcConfig: need 0 <= v_ref <= grid.v_max")
+        if self.v_ref is not None and not 0 <= self.v_ref <= self.grid.mps(self.grid.v_max):
+            raise ValueError("MpcConfig: need 0 <= v_ref <= the grid's top speed (m/s)")
+
+    @property
+    def ref_speed(self) -> float:
+        """The reference speed (m/s)."""
+        return self.grid.mps(self.grid.v_des) if self.v_ref is None else self.v_ref
 
 
 #: Speed changes (m/s per step) while crossing, in the order the plans try them.
@@ -123,34 +128,39 @@ def gap_deficit(
     hv: Sequence[float],
     hlane: Sequence[int],
 ) -> float:
-    """Sum (m) by which target-lane humans at ``hx`` (front bumpers, m) and speeds ``hv``
-    violate the safe gaps around an ego at ``ego_x``, ``ego_v`` (see the module doc)."""
-    length = c.grid.car_length
+    """Sum (m) by which target-lane humans at ``hx`` (front bumpers, cells) and speeds
+    ``hv`` (speed steps) violate the safe gaps around an ego at ``ego_x``, ``ego_v`` (see
+    the module doc)."""
+    g = c.grid
+    length = g.car_length
     total = 0.0
     for x, v, lane in zip(hx, hv, hlane, strict=True):
         if lane != 1:
             continue
-        rel = x - ego_x
+        rel = (x - ego_x) * g.cell
         if rel >= 0:  # ahead: its rear vs the ego's front
-            need = c.time_gap * ego_v + c.standstill_gap
+            need = c.time_gap * g.mps(ego_v) + c.standstill_gap
             gap = rel - length
         else:  # behind: the ego's rear vs its front
-            need = c.time_gap * v + c.standstill_gap
+            need = c.time_gap * g.mps(v) + c.standstill_gap
             gap = -rel - length
         total += max(0.0, need - gap)
     return total
 
 
 def stop_violation(c: MpcConfig, v: int, d: float) -> float:
-    """Metres by which braking at 1 m/s per step from speed v, d m before the obstacle,
-    ends inside the stop margin."""
-    brake = v * (v - 1) // 2  # semi-implicit Euler: (v-1) + (v-2) + ... + 0
-    return max(0.0, c.stop_distance - (d - brake))
+    """Metres by which braking one speed step per period from ``v`` steps, ``d`` cells
+    before the obstacle, ends inside the stop margin."""
+    brake = v * (v - 1) // 2  # cells, semi-implicit Euler: (v-1) + (v-2) + ... + 0
+    return max(0.0, c.stop_distance - (d - brake) * c.grid.cell)
 
 
 def speed_cost(c: MpcConfig, v_before: int, v_after: int) -> float:
-    """Comfort and speed-tracking cost of one step from v_before to v_after (m/s)."""
-    return c.speed_weight * (v_after - c.v_ref) ** 2 + c.effort_weight * abs(v_after - v_before)
+    """Comfort and speed-tracking cost of one step from v_before to v_after (speed steps;
+    the weights are per (m/s)² and per m/s)."""
+    g = c.grid
+    dev = g.mps(v_after) - c.ref_speed
+    return c.speed_weight * dev**2 + c.effort_weight * g.mps(abs(v_after - v_before))
 
 
 @dataclass(frozen=True, slots=True)
@@ -198,7 +208,7 @@ def human_collision(
     x0, x1, lat0, lat1, v1 = ego
     rate = lateral_rate(g, lat0, lat1, v1)
     tau_in, tau_out = lane_intervals(g, lat0, lat1, rate)
-    length = g.contact_length
+    length = g.contact_cells
     for a, b, lane in zip(hx0, hx1, hlane, strict=True):
         t0, t1 = (tau_in, 1.0) if lane == 1 else (0.0, tau_out)
         if overlap_in(a - x0, b - x1, t0, t1, -length, length):
@@ -227,7 +237,7 @@ def rollout_with(
         m = lat[k] >= g.merge_units
         collision.append(crash)
         merged.append(m)
-        failed.append((not m) and (not crash) and d[k] < g.d_fail)
+        failed.append((not m) and (not crash) and d[k] < g.d_fail_cells)
     deficit = tuple(gap_deficit(c, x[k], v[k], hx[k], hv[k], hlane) for k in range(len(x)))
     return Rollout(
         tuple(x),
@@ -321,9 +331,7 @@ class ConservativeMpcPlanner:
         g = c.grid
         hx, hv, hlane = human_arrays(state)
         steps = range(c.horizon + 1)
-        px = [
-            tuple(x + k * int(round(v * g.dt)) for x, v in zip(hx, hv, strict=True)) for k in steps
-        ]
+        px = [tuple(x + k * v for x, v in zip(hx, hv, strict=True)) for k in steps]
         pv = [hv] * (c.horizon + 1)
         plans = plan_family(c, state.ego_v, state.ego_lat)
         rollouts = [

@@ -47,5 +47,5 @@ def human_can_be_influenced(grid: GridConfig, gate: Gate, x: float, v: int, ego_
     """The human part at the start of the period: its front at ``x`` m from the ego's,
     behind or alongside it (less than a car length ahead; ``alongside=False``: at least
     a car length behind), and no slower than the ego (grid speeds) unless ``slower``."""
-    near = x < grid.car_length if gate.alongside else x <= -grid.car_length
+    near = x < grid.car_cells if gate.alongside else x <= -grid.car_cells
     return near and (gate.slower or v >= ego_v)

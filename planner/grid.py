@@ -1,13 +1,18 @@
 """The 40 m two-lane grid model: configuration, state, actions and the step function.
 
-Frame: longitudinal positions are the *front bumper* in metres (integer cells of
-``cell`` m) relative to the ego's front bumper at the current root, so the ego is at 0.
+Frame: longitudinal positions are the *front bumper* in integer cells of ``cell`` m
+relative to the ego's front bumper at the current root, so the ego is at 0; speeds are
+integer steps of ``speed_unit`` m/s, and a cell is the distance one speed step covers in
+one decision period (``cell = speed_unit * dt``), so positions stay whole cells. The
+paper's grid is 1 m, 1 m/s, 1 s; a faster road gets coarser steps
+(:func:`qlk_cosim.sim.geometry.grid_config_for`). Lengths in the config are in metres;
+the ``*_cells`` properties give them in cells.
 Lane 0 is the ego lane, lane 1 the target lane. The ego's lateral offset from the
 ego-lane centre is counted in units of ``lat_unit`` (0.5 m): 0 = centred, 1 = nudged,
 ``merge_units`` (6) and more = merged (within ``merge_tol`` of the target-lane centre).
 
 Dynamics per decision period ``dt`` (semi-implicit Euler, so positions stay integer):
-``v' = clip(v + a, 0, v_max)``, ``x' = x + v' dt``. A car moves sideways only while it
+``v' = clip(v + a, 0, v_max)``, ``x' = x + v'`` (cells). A car moves sideways only while it
 moves forward: the ego's lateral speed is ``min(lat_speed, v' tan(heading_max))``, so a
 standing ego does not move sideways and a lane change from a crawl takes longer; the
 lateral offset after a step is that motion rounded to whole ``lat_unit`` s. Within the
@@ -58,9 +63,13 @@ class GridConfig:
     """Geometry, dynamics and rewards of the grid game (units: m, m/s, s)."""
 
     half_window: float = 20.0
+    # Cell length (m) = speed_unit * dt; speed_unit (m/s) is one speed step. v_max, v_des
+    # and the ego's and humans' speed changes are in speed steps, positions and d_max in
+    # cells; every other length is in metres.
     cell: float = 1.0
-    v_max: int = 8
+    v_max: int = 13
     dt: float = 1.0
+    speed_unit: float = 1.0
     car_length: float = 5.0
     lane_width: float = 3.5
     car_width: float = 1.8
@@ -86,9 +95,11 @@ class GridConfig:
     collision_margin: float = 1.0
     d_fail: float = 10.0
     d_max: int = 30
-    # Human desired speed and headway (safe gap = v * headway_time + standstill_gap):
-    # 1.5 s, so a level-1 human makes room for a cut-in up to ~15 m behind (issue 8;
-    # chosen with the direction check on tuning seeds, results/history/README.md).
+    # Human desired speed (speed steps; a scenario's grid takes it from its humans'
+    # target speeds, grid_config_for) and headway (safe gap = v * headway_time +
+    # standstill_gap): 1.5 s, so a level-1 human makes room for a cut-in up to ~15 m
+    # behind (issue 8; chosen with the direction check on tuning seeds,
+    # results/history/README.md). v_max 13: the paper road's limit (13.89 m/s).
     v_des: int = 5
     headway_time: float = 1.5
     standstill_gap: float = 2.0
@@ -102,8 +113,8 @@ class GridConfig:
     # just ahead of a human that will not brake (the human's view of a careful ego).
     ego_margin_weight: float = 10.0
     # Human reward per step: -human_speed_weight * |v - v_des| / v_des, minus the headway
-    # penalty, minus human_comfort_weight per m/s of speed change. The ego does not know
-    # a human's desired speed (SUMO's humans drive at 3-8 m/s), so speed tracking is
+    # penalty, minus human_comfort_weight per speed step of change. The ego does not know
+    # a human's own desired speed (SUMO's humans drive at 3-8 m/s), so speed tracking is
     # weak: a free human's gain from 1 m/s more (0.25 / 5 per step, 0.5 discounted) just
     # pays the comfort cost of 0.5, and it keeps its speed or speeds up alike. What
     # moves a model human is the headway behind a cut-in; level 2 "drives on" at the
@@ -117,7 +128,8 @@ class GridConfig:
     def __post_init__(self) -> None:
         checks = {
             "half_window": self.half_window > 0,
-            "cell": self.cell > 0,
+            "cell": self.cell > 0 and math.isclose(self.cell, self.speed_unit * self.dt),
+            "speed_unit": self.speed_unit > 0,
             "v_max": self.v_max >= 1,
             "dt": self.dt > 0,
             "car_length": self.car_length > 0,
@@ -138,7 +150,7 @@ class GridConfig:
 
     @cached_property
     def ego_dv(self) -> tuple[int, int, int, int, int]:
-        """Speed change (m/s per step) of each ego action index (EgoAction order)."""
+        """Speed change (speed steps per decision) of each ego action index (EgoAction order)."""
         return (self.ego_accel_step, -self.ego_brake_step, 0, 0, 0)
 
     @property
@@ -164,20 +176,47 @@ class GridConfig:
         """Largest lateral speed (m/s) at forward speed ``v`` (m/s)."""
         return min(self.lat_speed, max(v, 0.0) * math.tan(self.heading_max))
 
+    def mps(self, v: Any) -> Any:
+        """Speed (m/s) of ``v`` speed steps (a number or a numpy array)."""
+        return v * self.speed_unit
+
+    def steps(self, speed: float) -> float:
+        """``speed`` (m/s) in speed steps (not rounded)."""
+        return speed / self.speed_unit
+
+    @property
+    def car_cells(self) -> float:
+        """The car length in cells."""
+        return self.car_length / self.cell
+
+    @property
+    def contact_cells(self) -> float:
+        """:attr:`contact_length` in cells."""
+        return self.contact_length / self.cell
+
+    @property
+    def d_fail_cells(self) -> float:
+        """``d_fail`` in cells."""
+        return self.d_fail / self.cell
+
+    def safe_gap_cells(self, v: Any) -> Any:
+        """:meth:`safe_gap` in cells at ``v`` speed steps (a number or a numpy array)."""
+        return self.safe_gap(self.mps(v)) / self.cell
+
     @cached_property
     def lat_reach(self) -> tuple[float, ...]:
-        """Largest lateral distance (m) in one decision period, per speed 0..v_max."""
-        return tuple(self.lat_rate(v) * self.dt for v in range(self.v_max + 1))
+        """Largest lateral distance (m) in one decision period, per speed step 0..v_max."""
+        return tuple(self.lat_rate(self.mps(v)) * self.dt for v in range(self.v_max + 1))
 
     @cached_property
     def lat_steps(self) -> tuple[int, ...]:
-        """Lateral distance (units) covered in one decision period, per speed 0..v_max:
+        """Lateral distance (units) covered in one decision period, per speed step 0..v_max:
         ``lat_reach`` rounded to the nearest unit."""
         return tuple(int(math.floor(r / self.lat_unit + 0.5)) for r in self.lat_reach)
 
     @cached_property
     def steps_to_merge(self) -> tuple[tuple[int, ...], ...]:
-        """Fewest decision steps from (lateral offset units, speed m/s) to merged, in an
+        """Fewest decision steps from (lateral offset units, speed steps) to merged, in an
         empty target lane with no obstacle (``[lat][v]``): the ego's own dynamics only,
         so a lower bound (a standing ego must speed up before it can move sideways)."""
         target = self.lat_target_units
@@ -236,11 +275,12 @@ class GridConfig:
 
 @dataclass(frozen=True, slots=True)
 class Human:
-    """A human vehicle: front-bumper position x (m, relative to the ego), speed v (m/s).
+    """A human vehicle: front-bumper position x (cells, relative to the ego), speed v
+    (speed steps; both 1 m and 1 m/s on the paper's grid).
 
-    ``speed`` is the measured, continuous speed (m/s) when the state comes from a
-    simulator (``qlk_cosim.sim.mapping.to_grid``); the tables and the search use only the
-    integer ``v``, the observation model (``planner.belief``) uses ``speed`` if known.
+    ``speed`` is the measured, continuous speed (in speed steps) when the state comes from
+    a simulator (``qlk_cosim.sim.mapping.to_grid``); the tables and the search use only
+    the integer ``v``, the observation model (``planner.belief``) uses ``speed`` if known.
     """
 
     vid: str
@@ -251,7 +291,7 @@ class Human:
 
     @property
     def measured_speed(self) -> float:
-        """The measured speed (m/s), else the grid speed."""
+        """The measured speed (speed steps), else the grid speed."""
         return float(self.v) if self.speed is None else self.speed
 
 
@@ -259,8 +299,9 @@ class Human:
 class GridState:
     """The physical state of the grid game, ego-centred (ego front bumper at x = 0).
 
-    ego_lat: lateral offset from the ego-lane centre in lat_unit units (0..lane units).
-    obstacle_d: distance (m) from the ego front bumper to the nearest ego-lane obstacle.
+    ego_v: speed steps. ego_lat: lateral offset from the ego-lane centre in lat_unit units
+    (0..lane units). obstacle_d: distance (cells) from the ego front bumper to the nearest
+    ego-lane obstacle.
     gap_unsafe: a lane change started now would be aborted at once: a target-lane vehicle
     is inside the co-simulation safety layer's gap (set by the episode; the grid's own
     feasibility is ``collision_margin``'s, see ``QlkPlanner``'s root filter).
@@ -400,15 +441,14 @@ def step_raw(
     body in the ego lane ``obstacle_d`` m ahead of the ego. Returns (ego_x, ego_v, ego_lat,
     obstacle_d, hx, hv, ego_reward, collision, merged, failed) after the step.
     """
-    dt = cfg.dt
-    L = cfg.contact_length
+    L = cfg.contact_cells
     vmax = cfg.v_max
     if ego_lat >= cfg.merge_units:  # a merged ego drives on toward v_des
         dv = (cfg.v_des > ego_v) - (cfg.v_des < ego_v)
     else:
         dv = cfg.ego_dv[ego_action]
     v1 = min(max(ego_v + dv, 0), vmax)
-    x1 = ego_x + int(round(v1 * dt))
+    x1 = ego_x + v1
     lat1 = lateral_target(cfg, ego_lat, ego_action, v1)
     rate = lateral_rate(cfg, ego_lat, lat1, v1)
     tau_in, tau_out = lane_intervals(cfg, ego_lat, lat1, rate)
@@ -423,7 +463,7 @@ def step_raw(
     nv = []
     for x, v, lane, a in zip(hx, hv, hlane, human_actions, strict=True):
         v2 = min(max(v + HUMAN_DV[a], 0), vmax)
-        x2 = x + int(round(v2 * dt))
+        x2 = x + v2
         if not collision:
             if lane == 1:
                 collision = overlap_in(x - ego_x, x2 - x1, tau_in, 1.0, -L, L)
@@ -432,7 +472,7 @@ def step_raw(
         nx.append(x2)
         nv.append(v2)
     merged = lat1 >= cfg.merge_units
-    failed = (not merged) and (not collision) and d1 < cfg.d_fail
+    failed = (not merged) and (not collision) and d1 < cfg.d_fail_cells
     if ego_lat >= cfg.merge_units:
         reward = 0.0
     elif collision:

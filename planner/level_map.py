@@ -64,7 +64,7 @@ def merge_band_mask(tables: QTables) -> np.ndarray:
         & (c["ve"] <= BAND_EGO_V[1])
         & (c["hv"] >= BAND_HUMAN_V[0])
         & (c["hv"] <= BAND_HUMAN_V[1])
-        & (c["d"] > cfg.d_fail)
+        & (c["d"] > cfg.d_fail_cells)
     )
 
 

@@ -25,13 +25,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from planner.grid import EgoAction, GridConfig
 from planner.pairspace import PairSpace, Transitions, build_transitions
 
 #: Bump when the dynamics or the solver change, so old caches are not reused.
-MODEL_VERSION = 7  # 6: issue 8 level model / issue 9 collision margin; 7: both
+MODEL_VERSION = 8  # 6: issue 8 level model / issue 9 collision margin; 7: both; 8: speed steps
 DEFAULT_CACHE = Path(".cache") / "qtables"
 #: Environment variable naming the cache folder (e.g. one on a filesystem all workers share).
 CACHE_ENV = "QLK_QTABLE_CACHE"
@@ -69,55 +69,59 @@ def _solve(
     weights: np.ndarray,
     tol: float,
     max_iter: int,
+    start: np.ndarray | None = None,
 ) -> np.ndarray:
     """Value iteration for one agent against a fixed opponent policy.
 
     reward/cont/nxt have shape (n_own, n_opp, n); weights (n_opp, n) is the opponent
-    policy. Returns Q of shape (n, n_own).
+    policy; ``start`` the first guess of the values (zeros if None: a warm start from a
+    neighbouring level's Q converges in fewer sweeps to the same fixed point, within
+    ``tol``). Returns Q of shape (n, n_own).
     """
     n_own, n_opp, n = reward.shape
     exp_r = np.ascontiguousarray(np.einsum("aon,on->an", reward, weights))  # expected reward
     wc = np.ascontiguousarray(cont * weights[None])  # discount times opponent probability
     nxt = np.ascontiguousarray(nxt)
-    v = np.zeros(n, dtype=np.float32)
+    v = np.zeros(n, dtype=np.float32) if start is None else start.astype(np.float32)
     new_v = np.empty(n, dtype=np.float32)
     q = np.empty((n_own, n), dtype=np.float32)
-    for _ in range(max_iter):
+    for it in range(max_iter):
         delta = float(_sweep(exp_r, wc, nxt, v, q, new_v))
         v, new_v = new_v, v
         if delta < tol:
+            log.debug("value iteration: %d sweeps", it + 1)
             break
     else:
         raise RuntimeError(f"value iteration did not reach tol={tol} in {max_iter} iterations")
     return np.ascontiguousarray(q.T)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _sweep(exp_r, wc, nxt, v, q, new_v):
     """One synchronous Bellman sweep in float32: ``q[a] = exp_r[a] + sum_o wc[a, o] *
     v[nxt[a, o]]``, the terms added in o order (as the numpy loop before it did), so the
     tables are the same bit for bit; ``new_v = max_a q`` (a NaN wins, as numpy's max);
     returns max |new_v - v|. A zero-weight term (the opponent's greedy level-k policy
     never takes o there, or the game ends) adds a signed zero, which changes the sum
-    only if it is a zero itself, so it is skipped (no look-up of v) unless it is."""
+    only if it is a zero itself, so it is skipped (no look-up of v) unless it is.
+    States are split over the cores: each state's sums keep their order, so the result
+    does not depend on the number of threads."""
     n_own, n_opp, n = wc.shape
-    for a in range(n_own):
-        qa = q[a]
-        qa[:] = exp_r[a]
-        for o in range(n_opp):
-            w = wc[a, o]
-            nx = nxt[a, o]
-            for s in range(n):
-                if w[s] != 0 or qa[s] == 0:
-                    qa[s] += w[s] * v[nx[s]]
+    for s in prange(n):
+        best = np.float32(0.0)
+        for a in range(n_own):
+            qs = exp_r[a, s]
+            for o in range(n_opp):
+                w = wc[a, o, s]
+                if w != 0 or qs == 0:
+                    qs += w * v[nxt[a, o, s]]
+            q[a, s] = qs
+            if a == 0 or qs > best or math.isnan(qs):
+                best = qs
+        new_v[s] = best
     delta = np.float32(0.0)
     for s in range(n):
-        best = q[0, s]
-        for a in range(1, n_own):
-            if q[a, s] > best or math.isnan(q[a, s]):
-                best = q[a, s]
-        new_v[s] = best
-        d = abs(best - v[s])
+        d = abs(new_v[s] - v[s])
         if d > delta or math.isnan(d):
             delta = d
     return delta
@@ -164,10 +168,11 @@ def build_tables(
     full = build_transitions(space)
     for k in range(1, k_max + 1):
         pe = ego_policy(q_e[k - 1], full.merged)
-        q_h.append(_solve(*_human_view(full), pe, tol, max_iter))
+        # Warm starts: the level below's values (level 0 for level 1).
+        q_h.append(_solve(*_human_view(full), pe, tol, max_iter, q_h[k - 1].max(axis=1)))
         if k < k_max:
             ph = np.ascontiguousarray(greedy_policy(q_h[k - 1]).T)
-            q_e.append(_solve(*_ego_view(full), ph, tol, max_iter))
+            q_e.append(_solve(*_ego_view(full), ph, tol, max_iter, q_e[k - 1].max(axis=1)))
     return QTables(cfg, k_max, space, tuple(q_h), tuple(q_e), time.perf_counter() - t0)
 
 

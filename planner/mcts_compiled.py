@@ -113,7 +113,7 @@ _Model = namedtuple(
         "fp",  # float64[FP_SIZE]
         "lat_next",  # int64[lat, ego action, v]: grid.lateral_target
         "lat_reach",  # float64[v]: grid.lat_reach
-        "moved",  # int64[v]: int(round(v * dt))
+        "moved",  # int64[v]: cells per period at speed step v (= v)
         "leaf",  # float64[lat, v]: the leaf value
         "lat_lookup",  # int64[lat]: PairSpace.lat_lookup
         "ego_dv",  # int64[5]
@@ -768,7 +768,7 @@ class CompiledMCTS:
             ],
             dtype=np.float64,
         )
-        self._moved = np.array([int(round(v * grid.dt)) for v in range(n_v)], dtype=np.int64)
+        self._moved = np.arange(n_v, dtype=np.int64)  # cells per period at each speed step
         self._lat_reach = np.array(grid.lat_reach, dtype=np.float64)
         self._lat_lookup = np.asarray(self.space.lat_lookup, dtype=np.int64)
         n_blocks = max(self.n_blocks, self.cfg.horizon + 3)  # a rollout spans <= H blocks
@@ -916,12 +916,12 @@ class CompiledMCTS:
         fp[FP_LAT_UNIT] = grid.lat_unit
         fp[FP_Y_IN] = grid.y_enter_target
         fp[FP_Y_OUT] = grid.y_leave_ego
-        fp[FP_CONTACT] = grid.contact_length
-        fp[FP_D_FAIL] = grid.d_fail
+        fp[FP_CONTACT] = grid.contact_cells
+        fp[FP_D_FAIL] = grid.d_fail_cells
         fp[FP_STEP_R] = grid.ego_step_reward
         fp[FP_COLL_R] = grid.ego_collision_reward
         fp[FP_FAIL_R] = grid.ego_fail_reward
-        fp[FP_CAR_LENGTH] = grid.car_length
+        fp[FP_CAR_LENGTH] = grid.car_cells
         return _Model(
             ip,
             fp,

@@ -176,22 +176,20 @@ def pair_step(
             ]
         )
         lat1 = table[lat, ve1]
-        moved = np.rint(ve1 * cfg.dt).astype(int)
+        moved = ve1  # cells: one speed step covers one cell per period
     if human_static:
         hv1, hmoved = hv, np.zeros_like(hv)
     else:
         hv1 = np.clip(hv + HUMAN_DV[a_h], 0, cfg.v_max)
-        hmoved = np.rint(hv1 * cfg.dt).astype(int)
+        hmoved = hv1
     d1 = d - moved
     rel1 = rel + hmoved - moved
     tau_in, tau_out = _lane_tau(cfg, lat, lat1, ve1)
     hit_obstacle = (~merged0) & _overlap(d, d1, 0.0, tau_out, -np.inf, 0.0)
-    hit_human = (~absent) & _overlap(
-        rel, rel1, tau_in, 1.0, -cfg.contact_length, cfg.contact_length
-    )
+    hit_human = (~absent) & _overlap(rel, rel1, tau_in, 1.0, -cfg.contact_cells, cfg.contact_cells)
     collision = hit_obstacle | hit_human
     merged1 = lat1 >= cfg.merge_units
-    failed = (~merged1) & (~collision) & (d1 < cfg.d_fail)
+    failed = (~merged1) & (~collision) & (d1 < cfg.d_fail_cells)
     absent1 = absent | (np.abs(rel1) > space.window)
     # Ego reward.
     ego_r = np.where(
@@ -201,8 +199,8 @@ def pair_step(
     )
     # Headway shortfall (0..1) of the human behind an ego in its lane.
     ego_in_target = lat1 * cfg.lat_unit > cfg.y_enter_target
-    gap = -rel1 - cfg.car_length
-    safe = cfg.safe_gap(hv1)
+    gap = -rel1 - cfg.car_cells
+    safe = cfg.safe_gap_cells(hv1)
     pen = np.where(
         (~absent1) & ego_in_target & (rel1 < 0), np.clip(1.0 - gap / safe, 0.0, 1.0), 0.0
     )

@@ -1,4 +1,7 @@
-"""Shared fixtures: the Q tables are built once per test session (in a temp cache)."""
+"""Shared fixtures: the Q tables of the default grid (the paper's road) are built once, in
+the Q-table cache the runs use (``$QLK_QTABLE_CACHE``, else .cache/qtables), so the
+co-simulation tests on the paper's road find them and the test workers build them once
+(the cache's lock)."""
 
 from __future__ import annotations
 
@@ -7,13 +10,13 @@ from pathlib import Path
 import pytest
 
 from planner.grid import GridConfig
-from planner.levelk import QTables, load_or_build
+from planner.levelk import QTables, default_cache_dir, load_or_build
 
 
 @pytest.fixture(scope="session")
-def qtable_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The session's Q-table cache folder (holds the default grid's tables)."""
-    return tmp_path_factory.mktemp("qtables")
+def qtable_cache() -> Path:
+    """The Q-table cache folder the runs use (holds the default grid's tables)."""
+    return default_cache_dir().resolve()
 
 
 @pytest.fixture(scope="session")

@@ -32,9 +32,9 @@ def _leader(s: GridState, vid: str, x: int, v: int, cfg: GridConfig) -> list[flo
     human ahead of the one at x; none within the window: LEAD_GAP_MAX at its own speed."""
     ahead = [h for h in s.humans if h.lane == 1 and h.vid != vid and h.x > x]
     if not ahead:
-        return [LEAD_GAP_MAX, float(v)]
+        return [LEAD_GAP_MAX, float(cfg.mps(v))]
     lead = min(ahead, key=lambda h: h.x)
-    return [min((lead.x - x) * cfg.cell, LEAD_GAP_MAX), float(lead.v)]
+    return [min((lead.x - x) * cfg.cell, LEAD_GAP_MAX), float(cfg.mps(lead.v))]
 
 
 def human_history(states: Sequence[GridState], vid: str, cfg: GridConfig) -> np.ndarray:
@@ -49,11 +49,11 @@ def human_history(states: Sequence[GridState], vid: str, cfg: GridConfig) -> np.
     rows: list[list[float] | None] = []
     for s in states:
         h = s.human(vid)
-        ego = [float(s.ego_v), s.ego_lat * cfg.lat_unit]
+        ego = [float(cfg.mps(s.ego_v)), s.ego_lat * cfg.lat_unit]
         rows.append(
             None
             if h is None
-            else [h.x * cfg.cell, float(h.v), *ego, *_leader(s, vid, h.x, h.v, cfg)]
+            else [h.x * cfg.cell, float(cfg.mps(h.v)), *ego, *_leader(s, vid, h.x, h.v, cfg)]
         )
     if rows[-1] is None:
         raise ValueError(f"human_history: {vid!r} is not in the last state")

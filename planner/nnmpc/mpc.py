@@ -79,7 +79,8 @@ class NnMpcPlanner:
         hx, hv, hlane = human_arrays(state)
         n_h = len(hx)
         steps = c.horizon + 1
-        base_x = np.array(hx, dtype=float)[None, :] + np.outer(np.arange(steps) * g.dt, hv)
+        # Cells; one speed step moves one cell per period.
+        base_x = np.array(hx, dtype=float)[None, :] + np.outer(np.arange(steps), hv)
         m = len(egos)
         px = np.repeat(base_x[None], m, axis=0)  # (M, H+1, n): constant velocity
         lane1 = [i for i in range(n_h) if hlane[i] == 1]
@@ -87,8 +88,8 @@ class NnMpcPlanner:
             hist = np.stack([human_history(self._states, state.humans[i].vid, g) for i in lane1])
             plan = np.empty((m, HORIZON, 3))
             for j, (x, v, lat, _d, _hit) in enumerate(egos):
-                xs = np.array(x[1:], dtype=float)
-                vs = np.array(v[1:], dtype=float)
+                xs = np.array(x[1:], dtype=float) * g.cell  # the predictor's m and m/s
+                vs = g.mps(np.array(v[1:], dtype=float))
                 ls = np.array(lat[1:], dtype=float) * g.lat_unit
                 pad = HORIZON - len(xs)  # hold speed and offset beyond the MPC horizon
                 if pad:
@@ -98,10 +99,10 @@ class NnMpcPlanner:
                 plan[j] = np.stack([xs, vs, ls], axis=1)
             disp = self.predictor.displacements_for_plans(hist, plan)[:, :, : c.horizon]
             x0 = np.array([hx[i] for i in lane1], dtype=float)
-            px[:, 1:, lane1] = x0[None, None, :] + disp.transpose(0, 2, 1)
+            px[:, 1:, lane1] = x0[None, None, :] + disp.transpose(0, 2, 1) / g.cell
         pv = np.empty_like(px)
         pv[:, 0] = np.array(hv, dtype=float)
-        pv[:, 1:] = np.maximum(np.diff(px, axis=1) / g.dt, 0.0)
+        pv[:, 1:] = np.maximum(np.diff(px, axis=1), 0.0)  # speed steps
         return [([tuple(r) for r in px[j]], [tuple(r) for r in pv[j]]) for j in range(m)]
 
     def score(self, state: GridState) -> tuple[list[Plan], list[Rollout]]:

@@ -153,6 +153,7 @@ RESULT_COLUMNS = (
     "aborts",
     "merge_speed",
     "human_brake_max",
+    "stream_speed",
     *(f"t_{p}" for p in Phase),
     "decisions",
     "mean_rollouts",

@@ -161,12 +161,12 @@ def apply(
 def next_targets(targets: Targets, action: EgoAction, ego_lat: int, cfg: GridConfig) -> Targets:
     """Controller targets after an ego action, as the grid moves the ego from its observed
     offset ``ego_lat`` (grid units): speed up or down by the grid's steps
-    (``cfg.ego_dv``, m/s); a nudge; a lane change, committed once
+    (``cfg.ego_dv``, speed steps of ``cfg.speed_unit`` m/s); a nudge; a lane change, committed once
     the ego is past the nudge. Otherwise the ego holds the offset the grid sees (a lane
     change that a standing ego could not start is dropped, as in the grid)."""
     speed = targets.speed
     if action in (EgoAction.ACCEL, EgoAction.DECEL):
-        speed = min(max(speed + cfg.ego_dv[action], 0.0), float(cfg.v_max))
+        speed = min(max(speed + cfg.mps(cfg.ego_dv[action]), 0.0), cfg.mps(float(cfg.v_max)))
     if action == EgoAction.LANE_CHANGE or ego_lat > cfg.nudge_units:
         lateral = cfg.lane_width
     elif action == EgoAction.INDICATE:

@@ -208,29 +208,35 @@ def sample_action(probs: Sequence[float] | np.ndarray, rng: np.random.Generator)
 
 
 class QlkDriver:
-    """Human driven by a policy over (ACCEL, DECEL, KEEP): ±1 m/s per decision period.
+    """Human driven by a policy over (ACCEL, DECEL, KEEP): ± one speed step
+    (``speed_unit`` m/s) per decision period.
 
     The target speed is tracked with ``setSpeed`` under SUMO's default speed mode, so the
     human still never drives into its leader; it stays in 0..``v_max`` m/s (the grid's).
     """
 
-    def __init__(self, vid: str, policy: HumanPolicy, v_max: float) -> None:
+    def __init__(
+        self, vid: str, policy: HumanPolicy, v_max: float, speed_unit: float = 1.0
+    ) -> None:
         self.vid = vid
         self.policy = policy
         self.v_max = v_max
+        self.speed_unit = speed_unit
         self.target: float | None = None
         self.last_action: HumanAction | None = None
 
     def setup(self, conn: Any) -> None:
         conn.vehicle.setLaneChangeMode(self.vid, 0)
-        self.target = float(round(conn.vehicle.getSpeed(self.vid)))
+        unit = self.speed_unit
+        self.target = float(round(conn.vehicle.getSpeed(self.vid) / unit) * unit)
 
     def on_decision(self, state: GridState, rng: np.random.Generator) -> None:
         if state.human(self.vid) is None or self.target is None:
             return
         a = sample_action(self.policy(state), rng)
         self.last_action = a
-        self.target = float(np.clip(self.target + HUMAN_DV[a], 0.0, self.v_max))
+        dv = HUMAN_DV[a] * self.speed_unit
+        self.target = float(np.clip(self.target + dv, 0.0, self.v_max))
 
     def on_step(self, conn: Any, obs: Observation) -> None:
         """Track the target speed while the human is on the road (one that reached its

@@ -149,6 +149,8 @@ class EpisodeResult:
     #: forces it open (issue 33).
     merge_speed: float | None = None
     human_brake_max: float = 0.0
+    #: The target lane's mean speed (m/s) near the ego as it crossed (``MergeWatch``).
+    stream_speed: float | None = None
     #: Time (s) in each phase until the outcome (``metrics.Phase``), in Phase order.
     phase_times: tuple[tuple[str, float], ...] = ()
     trace: tuple[dict[str, Any], ...] = ()
@@ -299,8 +301,8 @@ class Episode:
         self.obs = observe(conn, sc)
         # An ego that departs moving (on an acceleration lane, say) keeps its speed until
         # the planner changes it: the first speed target is its own speed on the grid.
-        v0 = min(max(round(self.obs.ego.speed), 0), self.grid.v_max)
-        self.targets = replace(self.targets, speed=float(v0))
+        v0 = min(max(round(self.grid.steps(self.obs.ego.speed)), 0), self.grid.v_max)
+        self.targets = replace(self.targets, speed=float(self.grid.mps(v0)))
         self.tally.min_gap = min_gap(self.obs)
         # The placement step (the ego held) is on the episode clock: in the first phase.
         first = phase(self.obs, self.grid.nudge, False, self.cfg.metrics)
@@ -458,6 +460,7 @@ class Episode:
             aborts=t.aborts,
             merge_speed=t.watch.merge_speed,
             human_brake_max=t.watch.human_brake,
+            stream_speed=t.watch.stream_speed,
             phase_times=tuple((str(p), round(s, 3)) for p, s in t.phase_time.items()),
             trace=tuple(r.as_dict() for r in t.trace),
             context=trace_context(self.scenario, self.cfg.metrics, t0),
@@ -521,6 +524,7 @@ class RunResult:
             "aborts": e.aborts,
             "merge_speed": "" if e.merge_speed is None else round(e.merge_speed, 3),
             "human_brake_max": round(e.human_brake_max, 3),
+            "stream_speed": "" if e.stream_speed is None else round(e.stream_speed, 3),
             **{f"t_{name}": s for name, s in e.phase_times},
             "decisions": e.decisions,
             "mean_rollouts": round(e.mean_rollouts, 3),

@@ -111,8 +111,9 @@ def obstacle_distance(obs: Observation) -> float | None:
 
 
 def to_grid(obs: Observation, cfg: GridConfig) -> GridState:
-    """The planner's grid state for an observation (rounded to cells, speeds clipped);
-    each human also carries its measured speed (m/s) for the observation model."""
+    """The planner's grid state for an observation (rounded to cells and speed steps,
+    speeds clipped to the grid's); each human also carries its measured speed (in speed
+    steps, unrounded) for the observation model."""
     ego = obs.ego
     lat_max = cfg.lat_target_units
     ego_lat = int(np.clip(round(ego.lat / cfg.lat_unit), 0, lat_max))
@@ -123,10 +124,11 @@ def to_grid(obs: Observation, cfg: GridConfig) -> GridState:
         x = int(round((h.s - ego.s) / cfg.cell))
         if abs(x) > cfg.window_cells or h.lane not in (0, 1):
             continue
-        v = int(np.clip(round(h.speed), 0, cfg.v_max))
-        humans.append(Human(vid=h.vid, x=x, v=v, lane=h.lane, speed=float(h.speed)))
+        speed = cfg.steps(h.speed)
+        v = int(np.clip(round(speed), 0, cfg.v_max))
+        humans.append(Human(vid=h.vid, x=x, v=v, lane=h.lane, speed=float(speed)))
     return GridState(
-        ego_v=int(np.clip(round(ego.speed), 0, cfg.v_max)),
+        ego_v=int(np.clip(round(cfg.steps(ego.speed)), 0, cfg.v_max)),
         ego_lat=ego_lat,
         obstacle_d=obstacle_d,
         humans=tuple(humans),

@@ -147,15 +147,21 @@ def stopped_time(
 SIGNALLING_LAT = 0.25
 
 
+#: Distance (m) ahead and behind the ego within which target-lane humans make the stream.
+STREAM_REACH = 50.0
+
+
 @dataclass
 class MergeWatch:
     """What tells a merge that fits into the stream from one that forces it open (issue
     33), updated every step: the ego's speed (m/s) in the step its centre first crossed
     into the target lane (None until then), and the hardest braking (m/s^2, >= 0) of the
     target-lane human that follows the ego (behind it, no other human between) while the
-    ego signals or crosses."""
+    ego signals or crosses; ``stream_speed``: the mean speed (m/s) of the target-lane
+    humans within :data:`STREAM_REACH` m of the ego in that crossing step (None if none)."""
 
     merge_speed: float | None = None
+    stream_speed: float | None = None
     human_brake: float = 0.0
     speeds: dict[str, float] = field(default_factory=dict)  # humans' speeds, last step
 
@@ -164,6 +170,8 @@ class MergeWatch:
         ego = obs.ego
         if self.merge_speed is None and not in_ego_lane(obs, lane_width):
             self.merge_speed = ego.speed
+            near = [h.speed for h in obs.humans if h.lane == 1 and abs(h.s - ego.s) <= STREAM_REACH]
+            self.stream_speed = sum(near) / len(near) if near else None
         behind = [h for h in obs.humans if h.lane == 1 and h.s < ego.s]
         follower = max(behind, key=lambda h: h.s, default=None)
         before = None if follower is None else self.speeds.get(follower.vid)

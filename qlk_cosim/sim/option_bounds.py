@@ -28,7 +28,7 @@ OPTION_BOUNDS: dict[str, tuple[float, float, str]] = {
     "standstill_gap": (0.0, 50.0, "m"),
     "after_steps": (0, 8, "steps"),
     "stop_distance": (0, 200, "m"),
-    "v_ref": (0, 8, "m/s"),
+    "v_ref": (0, 55.55, "m/s"),
     "wait_weight": (0.0, 1e6, ""),
     "speed_weight": (0.0, 1e6, ""),
     "effort_weight": (0.0, 1e6, ""),

@@ -257,7 +257,7 @@ def _scripted(cls: type) -> Callable[..., Planner]:
 def _sumo_lc(seed: int, grid: GridConfig, **kw: Any) -> Planner:
     """SUMO's own models; the ego's speed capped at the grid's v_max unless ``max_speed``,
     its lateral speed by the grid's heading limit unless ``heading_max``."""
-    kw.setdefault("max_speed", float(grid.v_max))
+    kw.setdefault("max_speed", grid.mps(float(grid.v_max)))
     kw.setdefault("heading_max", float(grid.heading_max))
     return SumoLaneChangePlanner(**kw)
 

@@ -50,7 +50,12 @@ class QlkHumans:
                 f" and {len(self.lambdas)} lambdas"
             )
         return [
-            QlkDriver(h.vid, _Policy(self.tables, h.vid, k, lam), v_max=self.tables.cfg.v_max)
+            QlkDriver(
+                h.vid,
+                _Policy(self.tables, h.vid, k, lam),
+                v_max=self.tables.cfg.mps(float(self.tables.cfg.v_max)),
+                speed_unit=self.tables.cfg.speed_unit,
+            )
             for h, k, lam in zip(scenario.humans, self.ks, self.lambdas, strict=True)
         ]
 

@@ -217,6 +217,29 @@ def test_the_egos_speed_steps_are_its_accel_and_brake_steps() -> None:
     assert out.ego_v == 7 and out.ego_x == 7
     out = step_named(cfg, 0, 4, 0, 60, (), (), (), EgoAction.DECEL, ())
     assert out.ego_v == 2
-    assert step_named(cfg, 0, 7, 0, 60, (), (), (), EgoAction.ACCEL, ()).ego_v == cfg.v_max
+    top = cfg.v_max - 1
+    assert step_named(cfg, 0, top, 0, 60, (), (), (), EgoAction.ACCEL, ()).ego_v == cfg.v_max
     with pytest.raises(ValueError, match="ego_brake_step"):
         GridConfig(ego_brake_step=0)
+
+
+def test_a_coarse_grid_moves_a_cell_per_speed_step_and_measures_contact_in_metres() -> None:
+    from dataclasses import replace
+
+    cfg = replace(GridConfig(), speed_unit=3.0, cell=3.0, v_max=9, v_des=4)
+    assert (cfg.contact_cells, cfg.d_fail_cells) == (2.0, pytest.approx(10.0 / 3.0))
+    assert cfg.lat_reach[1] == pytest.approx(cfg.lat_rate(3.0))  # one step is 3 m/s
+    out = step_named(cfg, 0, 4, 0, 30, (), (), (), EgoAction.KEEP, ())
+    assert (out.ego_x, out.ego_v) == (4, 4)  # 12 m/s for 1 s: 4 cells of 3 m
+    merged = cfg.lat_target_units
+    # a merged ego and a human 1 cell (3 m) ahead at its speed: closer than 5 + 1 m
+    hit = step_named(cfg, 0, 4, merged, 30, (1,), (4,), (1,), EgoAction.KEEP, (2,))
+    assert hit.collision
+    # 2 cells (6 m, exactly the contact length) ahead: no contact
+    clear = step_named(cfg, 0, 4, merged, 30, (2,), (4,), (1,), EgoAction.KEEP, (2,))
+    assert not clear.collision
+
+
+def test_a_cell_that_is_not_a_speed_step_per_period_is_refused() -> None:
+    with pytest.raises(ValueError, match="cell"):
+        GridConfig(speed_unit=2.0, cell=1.0)

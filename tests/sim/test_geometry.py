@@ -130,3 +130,31 @@ def test_min_gap_counts_vehicles_whose_bodies_overlap_laterally() -> None:
     assert min_gap(_obs(0.0, (beside,))) == float("inf")
     closer = _veh("bike", 110.0, lat=1.2, lane=0, width=0.65)
     assert min_gap(_obs(0.0, (closer,))) == pytest.approx(5.0)
+
+
+def test_a_motorway_on_ramp_gets_a_coarser_grid_that_reaches_its_speeds() -> None:
+    from planner.pairspace import PairSpace
+    from qlk_cosim.sim.geometry import MAX_PAIR_STATES, WINDOW_HEADWAY
+
+    sc = load_scenario(SCENARIOS / "onramp_100.sumocfg")  # 100 km/h, humans 22-26 m/s
+    grid = grid_config_for(sc)
+    assert (grid.speed_unit, grid.cell) == (3.0, 3.0)
+    assert grid.mps(grid.v_max) == 27.0  # the limit 27.78 m/s in whole 3 m/s steps
+    assert grid.mps(grid.v_des) == 24.0  # the humans' 22-26 m/s
+    assert grid.half_window >= WINDOW_HEADWAY * 26.0
+    assert PairSpace.build(grid).size <= MAX_PAIR_STATES
+    assert grid.ego_dv[:2] == (1, -1)  # 3 m/s per 1 s: what 3 m/s^2 reaches
+    assert grid_config_for(sc, grid) == grid  # a scenario's grid is its own fixed point
+
+
+def test_level_k_humans_desire_their_target_speeds() -> None:
+    sc = load_scenario(SCENARIOS / "dense_stream.sumocfg")  # targetSpeed 5-8 m/s
+    assert grid_config_for(sc).v_des == 7  # 6.5 m/s, rounded half up
+
+
+def test_a_grid_beyond_its_memory_bound_names_the_route_file() -> None:
+    from dataclasses import replace
+
+    sc = load_scenario(SCENARIOS / "one_vehicle.sumocfg")
+    with pytest.raises(ScenarioError, match=r"^one\.rou\.xml: grid: no speed unit keeps"):
+        grid_config_for(sc, replace(GridConfig(), half_window=2000.0))

@@ -132,3 +132,17 @@ def test_merge_watch_takes_the_speed_at_the_first_crossing_and_the_followers_bra
     w.update(_mw_obs(1.8, 4.5, (("h1", 90.0, 5.2), ("h2", 70.0, 4.0))), 3.5, 0.1)
     w.update(_mw_obs(2.5, 5.0, (("h1", 90.0, 5.2), ("h2", 70.0, 4.0))), 3.5, 0.1)
     assert w.merge_speed == 4.5  # the step its centre passed half the lane width
+
+
+def test_stream_speed_is_the_target_lanes_mean_speed_near_the_ego_as_it_crosses() -> None:
+    from qlk_cosim.sim.metrics import STREAM_REACH, MergeWatch
+
+    w = MergeWatch()
+    far = 100.0 + STREAM_REACH + 1.0
+    lane1 = (("h1", 120.0, 10.0), ("h2", 80.0, 14.0), ("h3", far, 30.0))
+    w.update(_mw_obs(0.5, 8.0, lane1), 3.5, 0.1)
+    assert w.stream_speed is None  # not crossed yet
+    w.update(_mw_obs(2.5, 9.0, lane1), 3.5, 0.1)
+    assert (w.merge_speed, w.stream_speed) == (9.0, pytest.approx(12.0))  # h3 is too far
+    w.update(_mw_obs(3.5, 11.0, (("h1", 120.0, 20.0),)), 3.5, 0.1)
+    assert w.stream_speed == pytest.approx(12.0)  # kept from the crossing step

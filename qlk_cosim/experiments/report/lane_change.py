@@ -56,6 +56,9 @@ class Cell:
     #: mean and max over the ok runs; None in runs CSVs without the columns (issue 33).
     merge_speed: Estimate | None = None
     forced_brake: tuple[float, float] | None = None
+    #: The mean over the runs that crossed beside humans of the ego's crossing speed over
+    #: the target lane's mean speed near it (``stream_speed``); None without the column.
+    stream_ratio: float | None = None
 
     def metric(self, key: str) -> Estimate:
         return {
@@ -74,6 +77,11 @@ def cell(rows: Sequence[Row]) -> Cell:
     phases, per_decision = _time_split(ok)
     speeds = [float(r["merge_speed"]) for r in ok if r.get("merge_speed", "") != ""]
     brakes = [float(r["human_brake_max"]) for r in ok if r.get("human_brake_max", "") != ""]
+    ratios = [
+        float(r["merge_speed"]) / float(r["stream_speed"])
+        for r in ok
+        if r.get("merge_speed", "") != "" and r.get("stream_speed", "") not in ("", "0", "0.0")
+    ]
     return Cell(
         runs=n,
         errors=len(rows) - n,
@@ -86,6 +94,7 @@ def cell(rows: Sequence[Row]) -> Cell:
         aborts_per_decision=per_decision,
         merge_speed=t_interval(speeds, floor=0.0) if speeds else None,
         forced_brake=(sum(brakes) / len(brakes), max(brakes)) if brakes else None,
+        stream_ratio=sum(ratios) / len(ratios) if ratios else None,
     )
 
 

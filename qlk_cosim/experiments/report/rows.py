@@ -120,6 +120,7 @@ NUMERIC_COLUMNS = (
     "time_to_merge",
     "merge_speed",
     "human_brake_max",
+    "stream_speed",
     "merged_at",
     "collision_at",
     "min_gap",

@@ -121,13 +121,15 @@ def merge_effect_markdown(t: Table) -> list[str]:
         c = t.cells[(s, col)]
         v = "-" if c.merge_speed is None else fmt_time(c.merge_speed)
         b = "-" if c.forced_brake is None else f"{c.forced_brake[0]:.2f} / {c.forced_brake[1]:.2f}"
-        return f"{v}; {b}"
+        r = "" if c.stream_ratio is None else f" ({100 * c.stream_ratio:.0f} % of the stream)"
+        return f"{v}{r}; {b}"
 
     header = ["Scenario", *[PLANNER_TITLES.get(c, c) for c in t.columns]]
     body = [[s] + [fmt(s, c) for c in t.columns] for s in t.scenarios]
     return [
         "What a merge does to the stream: the ego's speed (m/s) as its centre crosses into "
-        "the target lane (mean, 95% t-interval, n runs that crossed), and the hardest "
+        "the target lane (mean, 95% t-interval, n runs that crossed; in brackets the mean "
+        "ratio to the target-lane humans' mean speed within 50 m of it then), and the hardest "
         "braking (m/s²) of the human following the ego while it signals or crosses (mean / "
         "max over the runs; the episode's run-on after the merge included):",
         "",

@@ -67,7 +67,7 @@ class GridConfig:
     # and the ego's and humans' speed changes are in speed steps, positions and d_max in
     # cells; every other length is in metres.
     cell: float = 1.0
-    v_max: int = 13
+    v_max: int = 11
     dt: float = 1.0
     speed_unit: float = 1.0
     car_length: float = 5.0
@@ -94,12 +94,14 @@ class GridConfig:
     # contact in SUMO; 0 restores the old test.
     collision_margin: float = 1.0
     d_fail: float = 10.0
-    d_max: int = 30
+    d_max: int = 35
     # Human desired speed (speed steps; a scenario's grid takes it from its humans'
     # target speeds, grid_config_for) and headway (safe gap = v * headway_time +
     # standstill_gap): 1.5 s, so a level-1 human makes room for a cut-in up to ~15 m
     # behind (issue 8; chosen with the direction check on tuning seeds,
-    # results/history/README.md). v_max 13: the paper road's limit (13.89 m/s).
+    # results/history/README.md). v_max 11 and d_max 35: the paper road's grid (its top
+    # speed lowered from the 13.89 m/s limit until the pair space fits, the obstacle
+    # distance long enough to stop from it; qlk_cosim.sim.geometry).
     v_des: int = 5
     headway_time: float = 1.5
     standstill_gap: float = 2.0

@@ -4,16 +4,19 @@ Lane width, vehicle sizes, the speeds and the ego's speed steps come from the sc
 network and route files; the rewards, the lateral unit and speed and the decision period
 from ``base``. The grid scales with the road's speeds: its speed unit (and with it the
 cell, ``speed_unit * dt``) is the smallest whole multiple of ``base.speed_unit`` for
-which the top speed fits in :data:`MAX_SPEED_STEPS` steps and the pair space in
-:data:`MAX_PAIR_STATES` states, and its window holds :data:`WINDOW_HEADWAY` s of headway
-at the stream's top speed. On the paper's road (limit 13.89 m/s, humans at 3-6 m/s) that
-is the paper's 1 m / 1 m/s / 1 s grid with its 40 m window, the speed range reaching the
-limit (13 m/s); another road (or ego) gets its own tables.
+which the pair space fits in :data:`MAX_PAIR_STATES` states with a top speed between
+the stream's and the road's (at most :data:`MAX_SPEED_STEPS` steps; the highest that
+fits); its window holds :data:`WINDOW_HEADWAY` s of headway at the stream's top speed,
+and its obstacle distance reaches far enough to stop from the top speed before the fail
+line. On the paper's road (limit 13.89 m/s, humans at 3-6 m/s) that is the paper's
+1 m / 1 m/s / 1 s grid with its 40 m window and a top speed of 11 m/s; another road (or
+ego) gets its own tables.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import replace
 
 from planner.grid import GridConfig
@@ -60,29 +63,44 @@ def table_bytes(cfg: GridConfig) -> int:
     return PairSpace.build(cfg).size * 5 * 4
 
 
-def _sized(base: GridConfig, scenario: Scenario, unit: float) -> GridConfig:
-    """``base`` with the scenario's speeds on a grid of speed unit ``unit`` (m/s)."""
-    v_top = max(min(scenario.speed_limit, scenario.ego_max_speed), stream_speed(scenario))
-    v_max = math.floor(v_top / unit + 1e-9)
+def stop_cells(v: int, brake: int) -> int:
+    """Cells the grid's ego covers braking ``brake`` steps per period from ``v`` steps to
+    rest (semi-implicit Euler: (v - b) + (v - 2b) + ... > 0)."""
+    return sum(range(v - brake, 0, -brake))
+
+
+def _sized(base: GridConfig, scenario: Scenario, unit: float, v_max: int) -> GridConfig:
+    """``base`` with the scenario's speeds on a grid of speed unit ``unit`` (m/s) and top
+    speed ``v_max`` steps; d_max long enough to stop from it before the fail line."""
     cell = unit * base.dt
     window = max(base.half_window, WINDOW_HEADWAY * stream_speed(scenario))
     want = desired_speed(scenario)
     v_des = base.v_des if want is None else math.floor(want / unit + 0.5)
     base_unit = base.speed_unit
+    accel = _speed_step(base.ego_accel_step * base_unit, scenario.ego_accel, base.dt, unit, v_max)
+    brake = _speed_step(base.ego_brake_step * base_unit, scenario.ego_decel, base.dt, unit, v_max)
+    fail = math.ceil(base.d_fail / cell - 1e-9)
     return replace(
         base,
         speed_unit=unit,
         cell=cell,
         half_window=math.ceil(window / cell - 1e-9) * cell,
-        v_max=max(v_max, 1),
-        v_des=min(v_des, max(v_max, 1)),
-        ego_accel_step=_speed_step(
-            base.ego_accel_step * base_unit, scenario.ego_accel, base.dt, unit, max(v_max, 1)
-        ),
-        ego_brake_step=_speed_step(
-            base.ego_brake_step * base_unit, scenario.ego_decel, base.dt, unit, max(v_max, 1)
-        ),
+        v_max=v_max,
+        v_des=min(v_des, v_max),
+        d_max=max(base.d_max, stop_cells(v_max, brake) + fail),
+        ego_accel_step=accel,
+        ego_brake_step=brake,
     )
+
+
+def _candidates(base: GridConfig, scenario: Scenario, unit: float) -> Iterator[GridConfig]:
+    """Grids of speed unit ``unit`` from the road's top speed down to the stream's (whole
+    steps, at most :data:`MAX_SPEED_STEPS`)."""
+    v_top = max(min(scenario.speed_limit, scenario.ego_max_speed), stream_speed(scenario))
+    top = max(1, min(math.floor(v_top / unit + 1e-9), MAX_SPEED_STEPS))
+    low = max(1, min(top, math.floor(stream_speed(scenario) / unit + 1e-9)))
+    for v_max in range(top, low - 1, -1):
+        yield _sized(base, scenario, unit, v_max)
 
 
 def grid_config_for(scenario: Scenario, base: GridConfig | None = None) -> GridConfig:
@@ -128,17 +146,15 @@ def grid_config_for(scenario: Scenario, base: GridConfig | None = None) -> GridC
     n = 0
     while True:
         n += 1
-        cfg = _sized(shaped, scenario, base.speed_unit * n)
-        if n > 1 and cfg.v_max < MIN_SPEED_STEPS:
+        unit = base.speed_unit * n
+        tried = list(_candidates(shaped, scenario, unit))
+        if n > 1 and tried[0].v_max < MIN_SPEED_STEPS:
             break
-        states = PairSpace.build(cfg).size
-        sizes.append(f"{cfg.speed_unit:g} m/s: {states:,} states")
-        if (
-            cfg.v_max <= MAX_SPEED_STEPS
-            and states <= MAX_PAIR_STATES
-            and states * 20 <= MAX_TABLE_BYTES
-        ):
-            return cfg
+        for cfg in tried:
+            states = PairSpace.build(cfg).size
+            if states <= MAX_PAIR_STATES and states * 20 <= MAX_TABLE_BYTES:
+                return cfg
+        sizes.append(f"{unit:g} m/s: {states:,} states at {cfg.mps(cfg.v_max):g} m/s")
     routes = ", ".join(p.name for p in scenario.route_files)
     raise ScenarioError(
         f"{routes}: grid: no speed unit keeps the planner's grid within {MAX_PAIR_STATES:,} "

@@ -28,8 +28,8 @@ def test_speed_targets_move_by_the_grids_speed_steps_within_0_and_v_max() -> Non
     assert next_targets(t, EgoAction.ACCEL, 0, grid).speed == 5.0
     assert next_targets(t, EgoAction.DECEL, 0, grid).speed == 0.0
     assert next_targets(control.Targets(speed=7.0), EgoAction.ACCEL, 0, grid).speed == 10.0
-    # the road's limit 13.89 m/s, in whole speed steps
-    assert next_targets(control.Targets(speed=12.0), EgoAction.ACCEL, 0, grid).speed == 13.0
+    # the grid's top speed on the paper road: 11 m/s
+    assert next_targets(control.Targets(speed=10.0), EgoAction.ACCEL, 0, grid).speed == 11.0
     assert next_targets(t, EgoAction.INDICATE, 0, grid).speed == 2.0
 
 

@@ -183,3 +183,14 @@ def test_humans_start_at_their_drawn_positions_and_speeds(name: str) -> None:
             v = starts[vid]
             assert conn.vehicle.getSpeed(vid) == pytest.approx(v, abs=0.2)
             assert conn.vehicle.getLanePosition(vid) == pytest.approx(pos[vid] + 0.1 * v, abs=0.03)
+
+
+def test_two_opponents_puts_one_human_ahead_of_the_ego_and_one_behind_it_in_the_window() -> None:
+    sc = load_scenario(SCENARIOS / "two_opponents.sumocfg")
+    ego_front, half_window = 100.0, 20.0  # the ego's departPos; the planner's 40 m window
+    h0, h1 = sc.humans
+    for seed in (*range(100), *range(1000, 1100)):
+        pos = platoon_positions(sc, draw(sc, seed))
+        assert ego_front < pos["h0"] < ego_front + half_window, seed
+        assert ego_front - half_window < pos["h1"] < ego_front, seed
+        assert 8.0 <= pos["h0"] - h0.length - pos["h1"] <= 14.0, seed  # room for the 5 m ego

@@ -1,4 +1,5 @@
-# Issue 25: Table I on tuning seeds (1000 and up, 40 runs per k combination, T = 1 s) with
+# Issue 25: Table I on tuning seeds (1000 and up, 40 runs per k combination, 86,000 rollouts per
+# decision: the Python engine's T = 1 s) with
 # the search's backup: "mean" everywhere (the default before) against "max1" while the ego
 # approaches the nudge and "mean" from the nudge on (PlannerConfig.nudge_backup), each with
 # and without information gain; the gap filter and probing patience 0 in all.

@@ -1,4 +1,5 @@
-# Issue 25: Table I on tuning seeds (1000 and up, 40 runs per k combination, T = 1 s)
+# Issue 25: Table I on tuning seeds (1000 and up, 40 runs per k combination, 86,000 rollouts per
+# decision: the Python engine's T = 1 s)
 # with the probing patience at 3 (the default then) and 0, beside qlk-noig; made at
 # 3940894, before the gap filter (PlannerConfig.gap_filter, default "signal" since).
 name: belief-patience-tuning

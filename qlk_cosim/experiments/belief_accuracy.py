@@ -21,6 +21,9 @@ from qlk_cosim.experiments.stats import Estimate, wilson
 
 #: |P(true k) - 0.5| below which a final belief counts as having stayed put.
 STAY_PUT = 0.02
+#: Decisions at which the planner must have taken a human as an opponent for its belief
+#: to count in Table I's opponents-only accuracy (the paper's "opponents").
+OPPONENT_DECISIONS = 2
 
 Row = dict[str, str]
 K = TypeVar("K")
@@ -37,6 +40,13 @@ class Belief:
     scenario: str = ""
     vid: str = ""  # the human's SUMO id ('' where the runs CSV does not give it)
     observed: int = 0  # how many of the human's actions the ego observed
+    opponent: int | None = None  # decisions it was an opponent (None: not in the runs CSV)
+
+    @property
+    def is_opponent(self) -> bool:
+        """The planner took the human as an opponent at ``OPPONENT_DECISIONS`` or more
+        decisions (False where the runs CSV does not say)."""
+        return self.opponent is not None and self.opponent >= OPPONENT_DECISIONS
 
     @property
     def moved(self) -> bool:
@@ -49,8 +59,9 @@ class Belief:
 
 def beliefs(rows: Iterable[Row]) -> list[Belief]:
     """Every human's final belief of the ok belief rows (``human_k``, ``human_lambda``,
-    ``p_true_k``, ``human_ids``, ``n_observed``: ';'-joined per human; an empty
-    ``human_lambda`` gives None, an empty ``human_ids`` or ``n_observed`` '' and 0)."""
+    ``p_true_k``, ``human_ids``, ``n_observed``, ``n_opponent``: ';'-joined per human; an
+    empty ``human_lambda`` or ``n_opponent`` gives None, an empty ``human_ids`` or
+    ``n_observed`` '' and 0)."""
     out = []
     for r in rows:
         if r.get("status") != "ok" or r.get("kind") != "belief":
@@ -60,6 +71,7 @@ def beliefs(rows: Iterable[Row]) -> list[Belief]:
         lams = (r.get("human_lambda") or blank).split(";")
         vids = (r.get("human_ids") or blank).split(";")
         seen = (r.get("n_observed") or blank).split(";")
+        opp = (r.get("n_opponent") or blank).split(";")
         ps = r["p_true_k"].split(";")
         scenario = r.get("scenario", "")
         out += [
@@ -71,8 +83,9 @@ def beliefs(rows: Iterable[Row]) -> list[Belief]:
                 scenario,
                 vid,
                 int(n or 0),
+                int(o) if o else None,
             )
-            for k, lam, p, vid, n in zip(ks, lams, ps, vids, seen, strict=True)
+            for k, lam, p, vid, n, o in zip(ks, lams, ps, vids, seen, opp, strict=True)
         ]
     return out
 
@@ -80,6 +93,16 @@ def beliefs(rows: Iterable[Row]) -> list[Belief]:
 def accuracy(bs: Sequence[Belief]) -> Estimate:
     """Share of ``bs`` with P(true k) > 0.5, with its Wilson interval."""
     return wilson(sum(b.accurate for b in bs), len(bs))
+
+
+def counts_opponents(bs: Sequence[Belief]) -> bool:
+    """Whether every belief of ``bs`` says at how many decisions it was an opponent."""
+    return bool(bs) and all(b.opponent is not None for b in bs)
+
+
+def opponents(bs: Sequence[Belief]) -> list[Belief]:
+    """The beliefs of humans that were an opponent (``Belief.is_opponent``)."""
+    return [b for b in bs if b.is_opponent]
 
 
 @dataclass(frozen=True)

@@ -162,7 +162,16 @@ RESULT_COLUMNS = (
     "sumo_time",
 )
 #: Belief runs: per human, ';'-separated in scenario order.
-BELIEF_COLUMNS = ("human_ids", "human_k", "human_lambda", "p_true_k", "n_observed", "accurate")
+#: ``n_opponent``: the decisions at which the planner took the human as an opponent.
+BELIEF_COLUMNS = (
+    "human_ids",
+    "human_k",
+    "human_lambda",
+    "p_true_k",
+    "n_observed",
+    "accurate",
+    "n_opponent",
+)
 #: ``inputs``: the scenario's files and a digest of each when the run was made
 #: (``qlk_cosim.experiments.inputs``; a resumed sweep stops if they changed).
 PROVENANCE_COLUMNS = ("extra", "commit", "host", "finished_at", "inputs")
@@ -264,6 +273,7 @@ def _belief(spec: RunSpec, scenario: Scenario) -> dict[str, Any]:
         p_true_k=";".join(f"{p:.6f}" for p in p_true),
         n_observed=";".join(str(probe.observed.get(v, 0)) for v in ids),
         accurate=";".join(str(int(p > 0.5)) for p in p_true),
+        n_opponent=";".join(str(probe.opponent.get(v, 0)) for v in ids),
     )
     return row
 

@@ -63,16 +63,19 @@ def qlk_drivers(tables: QTables, ks: Sequence[int], lambdas: Sequence[float]) ->
 class BeliefRecorder:
     """Wraps a ql-k planner; counts, per human, the decisions at which the planner could
     observe its action (in the target lane of the grid at this and the previous decision,
-    which is when ``QlkPlanner`` updates its belief)."""
+    which is when ``QlkPlanner`` updates its belief), and those at which the planner took it
+    as an opponent (``opponent``: in the decision's ``opponents``)."""
 
     def __init__(self, planner: QlkPlanner) -> None:
         self.planner = planner
         self.observed: dict[str, int] = {}
+        self.opponent: dict[str, int] = {}
         self._prev: set[str] = set()
 
     def reset(self) -> None:
         self.planner.reset()
         self.observed = {}
+        self.opponent = {}
         self._prev = set()
 
     @property
@@ -90,7 +93,10 @@ class BeliefRecorder:
         for vid in now & self._prev:
             self.observed[vid] = self.observed.get(vid, 0) + 1
         self._prev = now
-        return self.planner.act(state)
+        decision = self.planner.act(state)
+        for vid in decision.info.opponents:
+            self.opponent[vid] = self.opponent.get(vid, 0) + 1
+        return decision
 
     def final_belief(self, vid: str) -> dict[int, float]:
         """The planner's belief over k for ``vid`` after its last decision."""

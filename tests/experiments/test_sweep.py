@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from cosim_helpers import SCENARIOS, copy_scenario, edit_file
 
+from planner.budget import Budget
 from qlk_cosim.cli import main
 from qlk_cosim.experiments import sweep as sweep_mod
 from qlk_cosim.experiments.sweep import run_specs
@@ -184,6 +185,31 @@ def test_belief_run_observes_qlk_humans_and_writes_table1(tmp_path: Path) -> Non
     assert any(abs(float(r["p_true_k"]) - 0.5) > 1e-3 for r in rows)  # beliefs moved
     text = (tmp_path / "out" / "table1.md").read_text()
     assert "| One | " in text and "at the end of the episode" in text
+
+
+@pytest.mark.sumo
+def test_belief_row_counts_the_decisions_each_human_was_an_opponent() -> None:
+    from qlk_cosim.experiments.runs import RunSpec, execute
+
+    spec = RunSpec(
+        kind="belief",
+        scenario_file=str(SCENARIOS / "two_opponents.sumocfg"),
+        n_humans=2,
+        label="qlk",
+        registry_name="qlk",
+        planner_kwargs=(("observe_all", True),),
+        seed=1000,
+        yielding=False,
+        budget=Budget(rollouts=300),
+        max_time=20.0,
+        human_k=(1, 2),
+        human_lambda=(3.0, 3.0),
+    )
+    row = execute(spec)
+    assert row["status"] == "ok", row["error"]
+    # One human ahead and one behind the ego: the opponent rule takes both, from the start.
+    counts = [int(n) for n in row["n_opponent"].split(";")]
+    assert all(2 <= n <= int(row["decisions"]) for n in counts), counts
 
 
 @pytest.mark.sumo

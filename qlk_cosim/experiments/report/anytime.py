@@ -30,8 +30,9 @@ def write_anytime(rows: Sequence[Row], out: str | Path, stem: str = ANYTIME.stem
     planners = sorted({r["planner"] for r in rows}, key=planner_rank)
     lines = [f"# Anytime curve: {', '.join(planners)} against the planner budget", ""]
     lines += md_table(header, body)
-    lines += ["", "Columns: planner budget per decision (rollout counts; ≈ T on the machine "]
-    lines[-1] += "that measured the equivalence, see results/README.md). Intervals as in Table II."
+    lines += ["", "Columns: planner budget per decision (rollout counts, or seconds of wall "]
+    lines[-1] += "clock). Intervals as in Table II."
+    lines += ["", t.budget_note] if t.budget_note else []
     lines += ["", speed_line(t)]
     lines += ["", *provenance(t.commits, t.hosts), ""]
     paths[1].write_text("\n".join(lines))

@@ -18,6 +18,7 @@ from qlk_cosim.experiments.report.rows import (
     is_true,
     planner_columns,
     planner_rank,
+    python_engine_note,
     scenario_key,
     scenario_labels,
     scenario_title,
@@ -147,6 +148,8 @@ class Table:
     paired: dict[tuple[str, str], Paired] = field(default_factory=dict)
     #: The same pairs with timed-out runs counted as the episode limit.
     paired_at_limit: dict[tuple[str, str], Paired] = field(default_factory=dict)
+    #: What the rollout budgets' T stood for (``rows.python_engine_note``; '' if none).
+    budget_note: str = ""
 
 
 def planner_speed(rows: Iterable[Row]) -> tuple[float, float]:
@@ -205,7 +208,10 @@ def lane_change_table(rows: Sequence[Row], reference: str | None = None) -> Tabl
     budgets = {c: budget_label(cols[c][0]) for c in columns}
     speed = {c: planner_speed(cols[c]) for c in columns}
     commits, hosts = distinct(rows, "commit"), distinct(rows, "host")
-    return Table(scenarios, columns, cells, commits, hosts, budgets, speed, pair_cells, at_limit)
+    note = python_engine_note(rows)
+    return Table(
+        scenarios, columns, cells, commits, hosts, budgets, speed, pair_cells, at_limit, note
+    )
 
 
 def speed_line(t: Table) -> str:

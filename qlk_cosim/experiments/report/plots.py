@@ -82,7 +82,11 @@ def plot_curve(t: Table, rows: Sequence[Row], path: Path) -> None:
         r = cols[c][0]
         x = r.get("budget_t") or r.get("budget_seconds") or r.get("budget_rollouts") or "nan"
         xs.append(float(x))
-    unit = "T (s, or its rollout equivalent)" if any(r.get("budget_t") for r in rows) else ""
+    unit = (
+        "the Python engine's T (s) of the rollout count"
+        if any(r.get("budget_t") for r in rows)
+        else ""
+    )
     fig, axes = plt.subplots(1, len(METRICS), figsize=(4.2 * len(METRICS), 3.6))
     for ax, (key, name) in zip(axes, METRICS, strict=True):
         scale = 1.0 if key == "time_to_merge_s" else 100.0

@@ -47,13 +47,41 @@ def is_true(x: str) -> bool:
 
 
 def budget_label(r: Row) -> str:
-    """'200000 rollouts (≈1 s)', '1 s' or '' for a planner without a budget."""
-    t = f"{float(r['budget_t']):g} s" if r.get("budget_t") else ""
+    """A row's budget per decision: '86000 rollouts', '1 s wall clock' or '' for a
+    planner without a budget. A rollout count is never shown as seconds: what it stood
+    for is ``python_engine_note``'s."""
     if r.get("budget_rollouts"):
-        return f"{r['budget_rollouts']} rollouts" + (f" (≈{t})" if t else "")
+        return f"{r['budget_rollouts']} rollouts"
     if r.get("budget_seconds"):
-        return f"{float(r['budget_seconds']):g} s"
+        return f"{float(r['budget_seconds']):g} s wall clock"
     return ""
+
+
+#: Rollouts per second of the Python search engine on the measuring machine: the rate at
+#: which the configs' ``equivalent_seconds`` (the runs CSV's ``budget_t``) were set.
+PYTHON_ENGINE_RATE = 86_000
+
+
+def python_engine_note(rows: Iterable[Row]) -> str:
+    """The sentence a table needs when its rollout budgets carry a T (``budget_t``): that
+    T is the Python engine's, not the seconds these runs took ('' without one)."""
+    pairs = sorted(
+        {
+            (int(r["budget_rollouts"]), float(r["budget_t"]))
+            for r in rows
+            if r.get("budget_rollouts") and r.get("budget_t")
+        }
+    )
+    if not pairs:
+        return ""
+    said = ", ".join(f"{n} rollouts = T {t:g} s" for n, t in pairs)
+    return (
+        f"Budgets are rollouts per decision. The protocol's T ({said}) is the time the "
+        f"Python search engine took for them on the measuring machine (about "
+        f"{PYTHON_ENGINE_RATE:,} rollouts/s, results/rate/README.md); the compiled engine "
+        "these runs used takes a small fraction of it (see the planner's measured seconds "
+        "per decision)."
+    )
 
 
 def budget_key(r: Row) -> tuple[float, float]:

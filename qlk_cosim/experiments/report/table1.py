@@ -14,6 +14,7 @@ from qlk_cosim.experiments import belief_accuracy as bs
 from qlk_cosim.experiments.records import write_rows
 from qlk_cosim.experiments.report.files import TABLE1
 from qlk_cosim.experiments.report.fmt import fmt_rate, md_table, num, provenance, section
+from qlk_cosim.experiments.report.lane_change import planner_speed
 from qlk_cosim.experiments.report.rows import (
     PLANNER_TITLES,
     Row,
@@ -21,6 +22,7 @@ from qlk_cosim.experiments.report.rows import (
     budget_label,
     distinct,
     planner_rank,
+    python_engine_note,
     scenario_key,
     scenario_labels,
 )
@@ -29,13 +31,17 @@ from qlk_cosim.experiments.stats import Estimate, wilson
 READ_POINT = (
     "Accuracy is read once per run, at the end of the episode (merge, collision or "
     "timeout), from the ego's belief after its last decision: a human's belief is "
-    "accurate if it gives P(k = true k) > 0.5 (the uniform prior, 0.5, is not). Every "
-    "human of the scenario counts (each is an opponent at some point of the interaction), "
-    "so a two-opponent run adds two beliefs; the average over k combinations equals the "
-    "pooled share because every combination has the same number of runs. 'observed' is "
-    "the mean number of the human's actions the ego observed (the human was in the "
-    "planner's 40 m window at two consecutive decisions); 'moved' is the mean |P(true k) "
-    "− 0.5|. The Wilson interval treats beliefs as independent."
+    "accurate if it gives P(k = true k) > 0.5 (the uniform prior, 0.5, is not). "
+    "'opponents' counts the humans the planner took as opponents (the paper's rule: the "
+    "nearest human ahead and the nearest behind, in the 40 m window) at "
+    f"{bs.OPPONENT_DECISIONS} or more decisions, the paper's definition of the case; "
+    "'every human' counts every human of the scenario, opponent or not ('-': the runs "
+    "CSV predates the opponent count). The "
+    "average over k combinations equals the pooled share because every combination has "
+    "the same number of runs. 'observed' is the mean number of the human's actions the "
+    "ego observed (the human was in the planner's window at two consecutive decisions); "
+    "'opponent' the share of beliefs whose human was an opponent; 'moved' the mean "
+    "|P(true k) − 0.5|. The Wilson interval treats beliefs as independent."
 )
 
 
@@ -46,6 +52,9 @@ class BeliefCell:
     mean_observed: float
     share_observed: float
     mean_moved: float
+    #: Over the opponents only (None where the runs CSV has no opponent count).
+    opponents: Estimate | None = None
+    share_opponent: float = math.nan
 
 
 def belief_cell(rows: Sequence[Row]) -> BeliefCell:
@@ -53,24 +62,34 @@ def belief_cell(rows: Sequence[Row]) -> BeliefCell:
     n = len(items)
     if n == 0:
         return BeliefCell(wilson(0, 0), math.nan, math.nan, math.nan, math.nan)
+    counted = bs.counts_opponents(items)
+    opps = bs.opponents(items)
     return BeliefCell(
         accuracy=bs.accuracy(items),
         mean_p_true=sum(b.p_true for b in items) / n,
         mean_observed=sum(b.observed for b in items) / n,
         share_observed=sum(b.observed > 0 for b in items) / n,
         mean_moved=sum(abs(b.p_true - 0.5) for b in items) / n,
+        opponents=bs.accuracy(opps) if counted else None,
+        share_opponent=len(opps) / n if counted else math.nan,
     )
 
 
-def _t_label(r: Row) -> str:
-    if r.get("budget_t"):
-        return f"{float(r['budget_t']):g}"
+def _budget_cell(r: Row) -> str:
+    """A row's budget per decision for Table I's budget column: the rollout count, or
+    the seconds of wall clock of a ``--seconds`` run."""
+    if r.get("budget_rollouts"):
+        return r["budget_rollouts"]
     return budget_label(r)
 
 
 def _opponents_title(n: tuple[int, str], names: dict[int, str]) -> str:
     """'One', 'Two', ... plus the scenario name when two scenarios share the count."""
     return names.get(n[0], str(n[0])) + (f" ({n[1]})" if n[1] else "")
+
+
+def _fmt_opponents(c: BeliefCell) -> str:
+    return "-" if c.opponents is None else fmt_rate(c.opponents)
 
 
 def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) -> list[Path]:
@@ -87,8 +106,8 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) 
     budget_of: dict[str, tuple[float, float]] = {}
     labels = scenario_labels(rows)
     for r in rows:
-        groups[(labels[scenario_key(r)], _t_label(r), r["planner"])].append(r)
-        budget_of[_t_label(r)] = budget_key(r)
+        groups[(labels[scenario_key(r)], _budget_cell(r), r["planner"])].append(r)
+        budget_of[_budget_cell(r)] = budget_key(r)
     opps = sorted({g[0] for g in groups})
     ts = sorted({g[1] for g in groups}, key=lambda t: budget_of[t])
     planners = sorted({g[2] for g in groups}, key=planner_rank)
@@ -100,14 +119,19 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) 
         for combo in [*combos, "all"]:
             sub = rs if combo == "all" else [r for r in rs if r["human_k"] == combo]
             c = belief_cell(sub)
+            o = c.opponents
             detail.append(
                 {
                     "opponents": n[0] if not n[1] else f"{n[0]} ({n[1]})",
-                    "T_s": t,
+                    "budget": t,
                     "planner": p,
                     "true_k": combo,
                     "runs": sum(r["status"] == "ok" for r in sub),
                     "errors": sum(r["status"] != "ok" for r in sub),
+                    "opponent_beliefs": "" if o is None else o.n,
+                    "accuracy_opponents": "" if o is None else num(o.value),
+                    "accuracy_opponents_lo": "" if o is None else num(o.lo),
+                    "accuracy_opponents_hi": "" if o is None else num(o.hi),
                     "beliefs": c.accuracy.n,
                     "accuracy": num(c.accuracy.value),
                     "accuracy_lo": num(c.accuracy.lo),
@@ -115,6 +139,7 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) 
                     "mean_p_true_k": num(c.mean_p_true),
                     "mean_observed": num(c.mean_observed, 2),
                     "share_observed": num(c.share_observed),
+                    "share_opponent": num(c.share_opponent),
                     "mean_moved": num(c.mean_moved),
                 }
             )
@@ -127,28 +152,37 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) 
             cells = [belief_cell(groups.get((n, t, p), [])) for p in planners]
             main_rows.append(
                 [_opponents_title(n, names) if i == 0 else "", t]
-                + [fmt_rate(c.accuracy) for c in cells]
+                + [x for c in cells for x in (_fmt_opponents(c), fmt_rate(c.accuracy))]
             )
-    header = ["# Opponents", "T (s)", *[PLANNER_TITLES.get(p, p) for p in planners]]
+    header = ["# Opponents", "rollouts per decision"]
+    header += [
+        f"{PLANNER_TITLES.get(p, p)}, {part}"
+        for p in planners
+        for part in ("opponents", "every human")
+    ]
     lines = ["# Table I: belief accuracy", ""] + md_table(header, main_rows)
     lines += ["", READ_POINT, "", "## Per k combination", ""]
     drows = [
         [
             str(d["opponents"]),
-            d["T_s"],
+            d["budget"],
             d["planner"],
             d["true_k"].replace(";", ","),
+            d["accuracy_opponents"] or "-",
+            str(d["opponent_beliefs"]) or "-",
             d["accuracy"],
             d["mean_p_true_k"],
             d["mean_observed"],
             d["share_observed"],
+            d["share_opponent"] or "-",
             d["mean_moved"],
             str(d["beliefs"]),
         ]
         for d in detail
     ]
-    dheader = ["opp.", "T (s)", "planner", "true k", "accuracy", "mean P(true k)"]
-    dheader += ["observed", "share observed", "moved", "beliefs"]
+    dheader = ["opp.", "rollouts", "planner", "true k", "accuracy (opponents)", "opponents"]
+    dheader += ["accuracy (every human)", "mean P(true k)", "observed", "share observed"]
+    dheader += ["share opponent", "moved", "beliefs"]
     lines += md_table(dheader, drows)
     type_rows = belief_type_rows(rows)
     human_rows = belief_human_rows(rows)
@@ -161,12 +195,26 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) 
         paths.append(TABLE1.path(out, "calibration", stem))
         write_rows(paths[4], calibration_rows)
         lines += ["", *belief_calibration_markdown(calibration_rows)]
-    by_label = {budget_label(r): budget_key(r) for r in rows}
-    budgets = sorted(by_label, key=lambda b: by_label[b])
-    lines += ["", f"Budgets: {'; '.join(budgets)}."]
+    lines += ["", budgets_line(rows)]
     lines += ["", *provenance(distinct(rows, "commit"), distinct(rows, "host")), ""]
     paths[1].write_text("\n".join(lines))
     return paths
+
+
+def budgets_line(rows: Sequence[Row]) -> str:
+    """Each budget per decision with the planner's measured seconds per decision in its
+    runs, and what a rollout count's T stood for (``python_engine_note``)."""
+    by_label: dict[str, list[Row]] = defaultdict(list)
+    for r in rows:
+        by_label[budget_label(r)].append(r)
+    parts = []
+    for label in sorted(by_label, key=lambda b: budget_key(by_label[b][0])):
+        _, per_decision = planner_speed(by_label[label])
+        took = "" if math.isnan(per_decision) else f" ({per_decision:.3g} s per decision)"
+        parts.append(label + took)
+    line = f"Budgets per decision, with the planner's measured time: {'; '.join(parts)}."
+    note = python_engine_note(rows)
+    return line + (f" {note}" if note else "")
 
 
 def belief_type_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
@@ -208,6 +256,7 @@ def belief_human_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
     for key in sorted(groups, key=lambda t: (planner_rank(t[0]), t[1], t[2])):
         sub = groups[key]
         acc = bs.accuracy(sub)
+        counted = bs.counts_opponents(sub)
         out.append(
             {
                 "planner": key[0],
@@ -218,6 +267,7 @@ def belief_human_rows(rows: Sequence[Row]) -> list[dict[str, str]]:
                 "accuracy_lo": num(acc.lo),
                 "accuracy_hi": num(acc.hi),
                 "share_stayed": num(bs.stay_put(sub).share_stayed),
+                "share_opponent": num(len(bs.opponents(sub)) / len(sub)) if counted else "",
             }
         )
     return out
@@ -292,14 +342,15 @@ def belief_human_markdown(human_rows: Sequence[dict[str, str]]) -> list[str]:
     lines = section(
         "Per human of each scenario",
         "Pooled over k, λ and budgets: each human's accuracy (95% Wilson interval) and the "
-        "share of its beliefs that stayed put. A human that starts beside or just behind "
-        "the standing ego can pass it before the ego signals; its belief then cannot move, "
-        "whoever drives.",
+        "share of its beliefs that stayed put, and of those whose human was an opponent "
+        "('-': not in the runs CSV). A human that starts beside or just behind the standing "
+        "ego can pass it before the ego signals; its belief then cannot move, whoever drives.",
     )
-    header = ["planner", "scenario", "human", "beliefs", "accuracy", "stayed put"]
+    header = ["planner", "scenario", "human", "beliefs", "accuracy", "stayed put", "opponent"]
     body = [
         [d["planner"], d["scenario"] or "-", d["human"] or "-", d["beliefs"]]
         + [f"{d['accuracy']} [{d['accuracy_lo']}, {d['accuracy_hi']}]", d["share_stayed"]]
+        + [d.get("share_opponent") or "-"]
         for d in human_rows
     ]
     return lines + md_table(header, body)

@@ -101,7 +101,8 @@ def table_markdown(t: Table, title: str) -> str:
         "Collision and timeout as in the paper's note (timeout: within 10 m of the stopped "
         "vehicle, 15 s standing, or the episode limit). Error runs are left out.",
         "",
-        f"Runs per planner: {runs}. Planner budgets: {budgets}.",
+        f"Runs per planner: {runs}. Planner budgets per decision: {budgets}.",
+        *(["", t.budget_note] if t.budget_note else []),
         "",
         speed_line(t),
         "",

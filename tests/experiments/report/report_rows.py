@@ -69,7 +69,7 @@ def read_csv(path: str | Path) -> list[dict[str, str]]:
 
 
 def budget_runs() -> list[dict[str, Any]]:
-    """qlk at two rollout budgets (≈0.5 s and 1 s): 2 merges each, different times;
+    """qlk at two rollout budgets (labelled T 0.5 s and 1 s): 2 merges each, different times;
     one collision at the small budget only."""
     rows = []
     for n, t, times in ((8000, 0.5, (8.0, 10.0)), (160000, 1.0, (4.0, 6.0))):

@@ -25,7 +25,7 @@ def test_table1_counts_each_humans_belief_and_strictly_above_one_half(tmp_path: 
     assert detail[("2", "qlk", "all")]["accuracy"] == "0.5"
     assert detail[("2", "qlk-noig", "1;2")]["beliefs"] == "2"
     md = paths[1].read_text()
-    assert "| One | 1 | 50% [" in md and "| Two | 1 | 50% [" in md
+    assert "| One | 1000 | - | 50% [" in md and "| Two | 1000 | - | 50% [" in md
 
 
 def test_table1_keeps_two_scenarios_with_the_same_number_of_humans_apart(tmp_path: Path) -> None:
@@ -38,7 +38,7 @@ def test_table1_keeps_two_scenarios_with_the_same_number_of_humans_apart(tmp_pat
     acc = {d["opponents"]: d["accuracy"] for d in read_csv(paths[0]) if d["true_k"] == "all"}
     assert acc == {"1 (a)": "1", "1 (b)": "0"}
     md = paths[1].read_text()
-    assert "| One (a) | 1 | 100% [" in md and "| One (b) | 1 | 0% [" in md
+    assert "| One (a) | 1000 | - | 100% [" in md and "| One (b) | 1000 | - | 0% [" in md
 
 
 def test_table1_splits_the_beliefs_that_stayed_at_the_prior_from_those_that_moved(
@@ -77,6 +77,25 @@ def test_table1_gives_each_human_of_a_scenario_its_own_accuracy(tmp_path: Path) 
     assert "| qlk | two | h1 | 2 | 1 [" in paths[1].read_text()
 
 
+def test_table1_counts_only_humans_that_were_opponents_at_two_decisions_beside_every_human(
+    tmp_path: Path,
+) -> None:
+    two = {"scenario": "two", "human_ids": "h0;h1", "human_lambda": "1;1"}
+    rows = [  # h1 was an opponent at one decision only: left out of the opponents figure
+        belief_row(2, "qlk", "1;2", "0.9;0.5", "3;3", 0, 1.0) | two | {"n_opponent": "4;1"},
+        belief_row(2, "qlk", "2;1", "0.8;0.3", "3;3", 1, 1.0) | two | {"n_opponent": "2;2"},
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    paths = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)
+    d = next(d for d in read_csv(paths[0]) if d["true_k"] == "all")
+    assert (d["opponent_beliefs"], d["accuracy_opponents"]) == ("3", "0.6667")
+    assert (d["beliefs"], d["accuracy"], d["share_opponent"]) == ("4", "0.5", "0.75")
+    md = paths[1].read_text()
+    assert "| Two | 1000 | 67% [" in md and "(2/3) | 50% [" in md
+    humans = {h["human"]: h for h in read_csv(paths[3])}
+    assert (humans["h0"]["share_opponent"], humans["h1"]["share_opponent"]) == ("1", "0.5")
+
+
 def test_table1_lists_its_budgets_from_smallest_to_largest(tmp_path: Path) -> None:
     rows = [
         belief_row(1, "qlk", "1", "0.9", "3", 0, t)  # 2000 rollouts sorts before 500 as text
@@ -84,7 +103,20 @@ def test_table1_lists_its_budgets_from_smallest_to_largest(tmp_path: Path) -> No
     ]
     write_rows(tmp_path / "runs.csv", rows)
     md = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)[1].read_text()
-    assert "Budgets: 500 rollouts (≈0.5 s); 1000 rollouts (≈1 s); 2000 rollouts (≈2 s)." in md
+    assert "measured time: 500 rollouts; 1000 rollouts; 2000 rollouts." in md
+
+
+def test_table1_states_rollouts_per_decision_and_calls_their_t_the_python_engines(
+    tmp_path: Path,
+) -> None:
+    rows = [
+        belief_row(1, "qlk", "1", "0.9", "3", 0, 1.0) | {"decisions": 4, "mean_planner_time": 0.07}
+    ]
+    write_rows(tmp_path / "runs.csv", rows)
+    md = write_table1(read_runs(tmp_path / "runs.csv"), tmp_path)[1].read_text()
+    assert "| # Opponents | rollouts per decision |" in md and "T (s)" not in md
+    assert "1000 rollouts (0.07 s per decision)" in md
+    assert "1000 rollouts = T 1 s) is the time the Python search engine took" in md
 
 
 def test_table1_calibration_sets_each_bins_mean_belief_beside_the_share_of_level1_humans(

@@ -103,12 +103,22 @@ def test_table2_cells_count_merges_collisions_and_timeouts_separately(tmp_path: 
 
 def test_a_planner_with_several_budgets_gets_one_column_per_budget() -> None:
     t = lane_change_table(as_text(budget_runs()))
-    small, large = "qlk @ 8000 rollouts (≈0.5 s)", "qlk @ 160000 rollouts (≈1 s)"
+    small, large = "qlk @ 8000 rollouts", "qlk @ 160000 rollouts"
     assert set(t.columns) == {small, large}
     assert t.cells[("1 other vehicle", small)].time_to_merge.value == pytest.approx(9.0)
     assert t.cells[("1 other vehicle", large)].time_to_merge.value == pytest.approx(5.0)
     assert t.cells[("1 other vehicle", small)].collision.value == pytest.approx(1 / 3)
     assert t.cells[("1 other vehicle", large)].collision.value == 0.0
+
+
+def test_table2_says_a_rollout_budgets_t_was_the_python_engines_not_these_runs_seconds(
+    tmp_path: Path,
+) -> None:
+    write_table2(as_text(budget_runs()), tmp_path)
+    md = (tmp_path / "table2.md").read_text()
+    assert "Planner budgets per decision: qlk @ 8000 rollouts: 8000 rollouts" in md
+    assert "≈" not in md
+    assert "(8000 rollouts = T 0.5 s, 160000 rollouts = T 1 s) is the time the Python" in md
 
 
 def test_two_scenarios_with_the_same_number_of_humans_get_separate_cells() -> None:

@@ -78,9 +78,9 @@ def python_engine_note(rows: Iterable[Row]) -> str:
     return (
         f"Budgets are rollouts per decision. The protocol's T ({said}) is the time the "
         f"Python search engine took for them on the measuring machine (about "
-        f"{PYTHON_ENGINE_RATE:,} rollouts/s, results/rate/README.md); the compiled engine "
-        "these runs used takes a small fraction of it (see the planner's measured seconds "
-        "per decision)."
+        f"{PYTHON_ENGINE_RATE:,} rollouts/s); the compiled engine, the default, runs about "
+        "1.2 M rollouts/s there (results/rate/README.md). The seconds per decision these "
+        "runs took are the planner's measured time."
     )
 
 
@@ -182,6 +182,11 @@ def _check_row(r: Row) -> tuple[str, str, str] | None:
     return None
 
 
+#: Spec columns a runs CSV written before they existed lacks (``run_on``: such runs went
+#: on for 0 s after the merge); such a file is still reported.
+LATER_SPEC_COLUMNS = frozenset({"run_on"})
+
+
 def check_runs_rows(path: Path, rows: list[Row]) -> None:
     """ValueError naming the file (and row, run id and column) unless ``rows`` are a
     runs CSV's that the tables can read: the spec columns present, the numeric columns
@@ -190,7 +195,7 @@ def check_runs_rows(path: Path, rows: list[Row]) -> None:
 
     if not rows:
         return
-    missing = [c for c in SPEC_COLUMNS if c not in rows[0]]
+    missing = [c for c in SPEC_COLUMNS if c not in rows[0] and c not in LATER_SPEC_COLUMNS]
     if missing:
         raise ValueError(
             f"{path}: not a runs CSV of sweep, anytime or belief (no column "

@@ -49,6 +49,15 @@ def test_report_on_another_programs_csv_says_it_is_not_a_runs_file(
     assert f"{other}: not a runs CSV of sweep, anytime or belief (no column run_id" in err
 
 
+def test_report_reads_a_runs_file_written_before_the_run_on_column(tmp_path: Path) -> None:
+    rows = [lane_change_row("qlk", s) for s in (0, 1)]
+    for r in rows:
+        del r["run_on"]
+    write_rows(tmp_path / "runs.csv", rows)
+    assert main(["report", str(tmp_path / "runs.csv")]) == 0
+    assert "| time to merge (s) |" in (tmp_path / "table2.md").read_text()
+
+
 def test_report_names_row_run_id_and_column_of_a_non_numeric_cell(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

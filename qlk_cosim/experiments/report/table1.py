@@ -40,7 +40,8 @@ READ_POINT = (
     "average over k combinations equals the pooled share because every combination has "
     "the same number of runs. 'observed' is the mean number of the human's actions the "
     "ego observed (the human was in the planner's window at two consecutive decisions); "
-    "'opponent' the share of beliefs whose human was an opponent; 'moved' the mean "
+    "'opponent' the share of beliefs whose human was an opponent, 'runs all opponents' "
+    "the share of runs in which every human was one; 'moved' the mean "
     "|P(true k) − 0.5|. The Wilson interval treats beliefs as independent."
 )
 
@@ -55,6 +56,8 @@ class BeliefCell:
     #: Over the opponents only (None where the runs CSV has no opponent count).
     opponents: Estimate | None = None
     share_opponent: float = math.nan
+    #: Share of the runs in which every human was an opponent (nan as ``opponents``).
+    runs_all_opponents: float = math.nan
 
 
 def belief_cell(rows: Sequence[Row]) -> BeliefCell:
@@ -64,6 +67,8 @@ def belief_cell(rows: Sequence[Row]) -> BeliefCell:
         return BeliefCell(wilson(0, 0), math.nan, math.nan, math.nan, math.nan)
     counted = bs.counts_opponents(items)
     opps = bs.opponents(items)
+    ok = [r for r in rows if r.get("status") == "ok" and r.get("kind") == "belief"]
+    all_opp = sum(all(b.is_opponent for b in bs.beliefs([r])) for r in ok)
     return BeliefCell(
         accuracy=bs.accuracy(items),
         mean_p_true=sum(b.p_true for b in items) / n,
@@ -72,6 +77,7 @@ def belief_cell(rows: Sequence[Row]) -> BeliefCell:
         mean_moved=sum(abs(b.p_true - 0.5) for b in items) / n,
         opponents=bs.accuracy(opps) if counted else None,
         share_opponent=len(opps) / n if counted else math.nan,
+        runs_all_opponents=all_opp / len(ok) if counted else math.nan,
     )
 
 
@@ -140,6 +146,7 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) 
                     "mean_observed": num(c.mean_observed, 2),
                     "share_observed": num(c.share_observed),
                     "share_opponent": num(c.share_opponent),
+                    "share_runs_all_opponents": num(c.runs_all_opponents),
                     "mean_moved": num(c.mean_moved),
                 }
             )
@@ -175,6 +182,7 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) 
             d["mean_observed"],
             d["share_observed"],
             d["share_opponent"] or "-",
+            d["share_runs_all_opponents"] or "-",
             d["mean_moved"],
             str(d["beliefs"]),
         ]
@@ -182,7 +190,7 @@ def write_table1(rows: Sequence[Row], out: str | Path, stem: str = TABLE1.stem) 
     ]
     dheader = ["opp.", "rollouts", "planner", "true k", "accuracy (opponents)", "opponents"]
     dheader += ["accuracy (every human)", "mean P(true k)", "observed", "share observed"]
-    dheader += ["share opponent", "moved", "beliefs"]
+    dheader += ["share opponent", "runs all opponents", "moved", "beliefs"]
     lines += md_table(dheader, drows)
     type_rows = belief_type_rows(rows)
     human_rows = belief_human_rows(rows)

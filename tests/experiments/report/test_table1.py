@@ -90,6 +90,7 @@ def test_table1_counts_only_humans_that_were_opponents_at_two_decisions_beside_e
     d = next(d for d in read_csv(paths[0]) if d["true_k"] == "all")
     assert (d["opponent_beliefs"], d["accuracy_opponents"]) == ("3", "0.6667")
     assert (d["beliefs"], d["accuracy"], d["share_opponent"]) == ("4", "0.5", "0.75")
+    assert d["share_runs_all_opponents"] == "0.5"  # the second run only
     md = paths[1].read_text()
     assert "| Two | 1000 | 67% [" in md and "(2/3) | 50% [" in md
     humans = {h["human"]: h for h in read_csv(paths[3])}

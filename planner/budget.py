@@ -24,8 +24,10 @@ class Budget:
     """Per decision: wall-clock ``seconds`` and/or a count of ``rollouts`` (whichever is
     reached first ends the search; a rollout count alone is reproducible).
 
-    ``equivalent_seconds`` (s) only labels tables: the wall-clock T that a rollout count
-    stands for on the measuring machine (``make rate``).
+    ``equivalent_seconds`` (s) only labels tables: the T a rollout count stood for on the
+    Python search engine (about 86,000 rollouts/s on the measuring machine); the compiled
+    engine runs the count in a small fraction of it (``make rate``), so the tables give
+    the count and the measured seconds, never this T as the runs' time.
     """
 
     seconds: float | None = None

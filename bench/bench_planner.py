@@ -127,6 +127,46 @@ def fresh_process_first_decision(cache_dir: str | None = None) -> dict[str, floa
     return {"extra_s": imp + first - statistics.mean(later), "later_s": statistics.mean(later)}
 
 
+def road_grids(rollouts: int = 20000, protocol_rollouts: int = 86000) -> list[str]:
+    """One line per distinct grid of the committed scenarios (``sumo_scenarios/``): its
+    units and size, the Q tables' build (s, 0 if cached) and largest table (MB), the
+    compiled engine's rollouts/s with 2 opponents and the wall time of a decision at the
+    protocols' rollout budget."""
+    from planner.pairspace import PairSpace
+    from qlk_cosim.sim.geometry import grid_config_for, table_bytes
+    from qlk_cosim.sim.scenario import load_scenario
+
+    root = Path(__file__).resolve().parent.parent / "sumo_scenarios"
+    grids: dict[GridConfig, list[str]] = {}
+    for f in sorted(root.glob("*.sumocfg")):
+        grids.setdefault(grid_config_for(load_scenario(f)), []).append(f.stem)
+    lines = []
+    for g, names in grids.items():
+        t0 = time.perf_counter()
+        tables = load_or_build(g, 2)
+        built = time.perf_counter() - t0
+        v = g.v_des
+        two = (
+            GridState(v, 0, g.d_max, (Human("a", -6, v), Human("b", 7, v))),
+            GridState(v, 1, g.d_max // 2, (Human("a", -4, v), Human("b", 8, v))),
+        )
+        rates = rollouts_per_second(tables, two, rollouts)
+        cfg = PlannerConfig(budget=Budget(rollouts=protocol_rollouts))
+        p = QlkPlanner(cfg, seed=0, tables=tables)
+        t0 = time.perf_counter()
+        p.act(two[0])
+        decision = time.perf_counter() - t0
+        lines.append(
+            f"{g.speed_unit:g} m/s steps, {g.cell:g} m cells, top {g.mps(g.v_max):g} m/s, "
+            f"window ±{g.half_window:g} m, {PairSpace.build(g).size:,} pair states, "
+            f"largest table {table_bytes(g) / 2**20:.0f} MB, value iteration {built:.1f} s "
+            f"(0: cached), {min(rates):,.0f} rollouts/s (2 opponents, min of 2 states), "
+            f"decision at {protocol_rollouts:,} rollouts {decision * 1000:.0f} ms: "
+            f"{', '.join(names)}"
+        )
+    return lines
+
+
 def _rates(label: str, rates: list[float]) -> str:
     shown = ", ".join(f"{r:,.0f}" for r in rates)
     return f"{label}: min {min(rates):,.0f} (per state: {shown})"
@@ -169,6 +209,9 @@ def main(argv=None) -> int:
             f"(per state: {', '.join(f'{r:.1f}x' for r in ratio)})"
         )
         print("  " + _rates("compiled, in-tree gate off", rates["gate off"]))
+    print("every committed road's grid (compiled engine):")
+    for line in road_grids(args.rollouts):
+        print("  " + line)
     for engine in ("python", "compiled"):
         lat = decision_latency(tables, engine=engine)
         print(

@@ -24,6 +24,7 @@ from planner.mcts import BACKUPS, MctsConfig, SearchResult, constrained_choice
 from planner.mcts_compiled import make_tree
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
+from planner.voi import VOI_MODES, info_weight
 
 #: Values of ``PlannerConfig.gap_filter``.
 GAP_FILTERS = ("signal", "best", "off")
@@ -84,6 +85,11 @@ class PlannerConfig:
     # of 20 dense_stream tuning runs, this in none; results/history/README.md). A planner without
     # the bonus (phi = 0) then also searches with two trees.
     nudge_backup: str | None = "mean"
+    # Where the information bonus is paid (planner.voi): "off", everywhere; "choice",
+    # only at roots where some opponent's level hypotheses disagree on the ego's best
+    # action (from the level-k ego Q tables); "vpi", phi scaled by the root's value of
+    # perfect information in units of one period's cost, capped at 1 (issue 34).
+    voi: str = "off"
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -97,6 +103,11 @@ class PlannerConfig:
             raise ValueError(
                 f"PlannerConfig: invalid field(s) gap_filter (got {self.gap_filter!r}, "
                 f"want one of {', '.join(GAP_FILTERS)})"
+            )
+        if self.voi not in VOI_MODES:
+            raise ValueError(
+                f"PlannerConfig: invalid field(s) voi (got {self.voi!r}, "
+                f"want one of {', '.join(VOI_MODES)})"
             )
         if self.observe_until not in OBSERVE_UNTIL:
             raise ValueError(
@@ -196,6 +207,7 @@ class QlkPlanner:
         if self.tables.k_max != cfg.k_max or self.tables.cfg != cfg.grid:
             raise ValueError("Q tables were built for another grid config or k_max")
         self.policies = PolicyTable(self.tables, cfg.lambdas)
+        self._groups = bl.k_groups(self.policies.thetas)
         self.seed = seed
         self.reset()
 
@@ -298,8 +310,12 @@ class QlkPlanner:
             if h.lane == 1 and h.vid not in self.beliefs:
                 self.beliefs[h.vid] = bl.uniform(n_theta)
         opponents = select_opponents(state)
-        result = self.tree.search(state, opponents, self.beliefs, self.config.budget)
         cfg = self.config
+        weight = 1.0
+        if self.tree is self._probing_tree and cfg.mcts.phi > 0:
+            groups = self._groups
+            weight = info_weight(cfg.voi, self.tables, state, opponents, self.beliefs, groups)
+        result = self.tree.search(state, opponents, self.beliefs, cfg.budget, weight)
         result = gap_filtered(result, state, cfg.grid, cfg.mcts.delta, cfg.gap_filter)
         self._prev = state
         self._prev_action = result.action

@@ -3,8 +3,10 @@
 Level 0 is non-strategic: it treats the other agent as a static obstacle where it
 stands. Level k >= 1 is the best response to an opponent playing level k-1 (the
 opponent's level-(k-1) policy is the argmax of its Q, ties split evenly). We store the
-human's Q at levels 1..k_max (and, for completeness, level 0 and the ego's levels
-0..k_max-1); quantal policies are formed online from them for any rationality.
+human's Q at levels 1..k_max (and level 0), and the ego's at levels 0..k_max+1: ego
+level k+1 is the best response to a level-k human, so the ego's best action under each
+hypothesis k of the belief is read from ``ego[k + 1]`` (the value of information,
+``planner.voi``); quantal policies are formed online from them for any rationality.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from planner.grid import EgoAction, GridConfig
 from planner.pairspace import PairSpace, Transitions, build_transitions
 
 #: Bump when the dynamics or the solver change, so old caches are not reused.
-MODEL_VERSION = 7  # 6: issue 8 level model / issue 9 collision margin; 7: both
+MODEL_VERSION = 8  # 6: issue 8 level model / issue 9 collision margin; 7: both; 8: ego to k_max+1
 DEFAULT_CACHE = Path(".cache") / "qtables"
 #: Environment variable naming the cache folder (e.g. one on a filesystem all workers share).
 CACHE_ENV = "QLK_QTABLE_CACHE"
@@ -47,7 +49,7 @@ class QTables:
     k_max: int
     space: PairSpace
     human: tuple[np.ndarray, ...]  # levels 0..k_max
-    ego: tuple[np.ndarray, ...]  # levels 0..k_max-1
+    ego: tuple[np.ndarray, ...]  # levels 0..k_max+1 (level k+1: against a level-k human)
     build_seconds: float = 0.0
 
     def human_q(self, k: int, index: int) -> np.ndarray:
@@ -165,9 +167,10 @@ def build_tables(
     for k in range(1, k_max + 1):
         pe = ego_policy(q_e[k - 1], full.merged)
         q_h.append(_solve(*_human_view(full), pe, tol, max_iter))
-        if k < k_max:
-            ph = np.ascontiguousarray(greedy_policy(q_h[k - 1]).T)
-            q_e.append(_solve(*_ego_view(full), ph, tol, max_iter))
+        ph = np.ascontiguousarray(greedy_policy(q_h[k - 1]).T)
+        q_e.append(_solve(*_ego_view(full), ph, tol, max_iter))
+    ph = np.ascontiguousarray(greedy_policy(q_h[k_max]).T)
+    q_e.append(_solve(*_ego_view(full), ph, tol, max_iter))
     return QTables(cfg, k_max, space, tuple(q_h), tuple(q_e), time.perf_counter() - t0)
 
 
@@ -350,7 +353,7 @@ def read_cache(
     key = arrays.get("key")
     if key is None or key.shape != () or str(key) != cache_key(cfg, k_max):
         return "no or another config hash inside"
-    want = {f"h{k}": 3 for k in range(k_max + 1)} | {f"e{k}": 5 for k in range(k_max)}
+    want = {f"h{k}": 3 for k in range(k_max + 1)} | {f"e{k}": 5 for k in range(k_max + 2)}
     for name, cols in want.items():
         q = arrays.get(name)
         if q is None:
@@ -360,7 +363,7 @@ def read_cache(
         if not np.isfinite(q).all():
             return f"array {name} has non-finite values"
     human = tuple(arrays[f"h{k}"] for k in range(k_max + 1))
-    return human, tuple(arrays[f"e{k}"] for k in range(k_max))
+    return human, tuple(arrays[f"e{k}"] for k in range(k_max + 2))
 
 
 def cache_path(cfg: GridConfig, k_max: int, cache_dir: Path | str = DEFAULT_CACHE) -> Path:

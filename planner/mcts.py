@@ -269,6 +269,7 @@ class MCTS:
         self._pending: _Node | None = None
         self._groups = bl.k_groups(policies.thetas)
         self._info_scale = 1.0  # 1 / number of opponents of the current root
+        self._phi = self.cfg.phi  # the information-gain weight of the current search
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
         self._max_backup = BACKUPS.index(self.cfg.backup)
         g, step = self.cfg.gamma, grid.ego_step_reward
@@ -287,9 +288,13 @@ class MCTS:
         opponents: tuple[str, ...],
         beliefs: dict[str, bl.Belief],
         budget: Budget,
+        info_weight: float = 1.0,
     ) -> SearchResult:
-        """Run rollouts from ``state`` until the budget is spent; pick the best action."""
+        """Run rollouts from ``state`` until the budget is spent; pick the best action.
+        ``info_weight`` (0..1) scales phi for the nodes this search expands (those of a
+        reused subtree keep the rewards they were made with; ``planner.voi``)."""
         t0 = time.perf_counter()
+        self._phi = self.cfg.phi * info_weight
         reused = self._try_reuse(state, opponents)
         if not reused:
             self._new_root(state, opponents, beliefs)
@@ -595,6 +600,6 @@ class MCTS:
             )
         ents = self._entropies(beliefs)
         gain = sum(node.entropies) - sum(ents)
-        r = reward + self.cfg.phi * gain
+        r = reward + self._phi * gain
         terminal = collision or merged or failed
         return _Node(x1, v1, lat1, d1, hx1, hv1, terminal, beliefs, ents, r, collision)

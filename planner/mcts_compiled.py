@@ -799,14 +799,18 @@ class CompiledMCTS:
         opponents: tuple[str, ...],
         beliefs: dict[str, bl.Belief],
         budget: Budget,
+        info_weight: float = 1.0,
     ) -> SearchResult:
-        """Run rollouts from ``state`` until the budget is spent; pick the best action."""
+        """Run rollouts from ``state`` until the budget is spent; pick the best action
+        (``info_weight`` as in ``MCTS.search``)."""
         clock = time.perf_counter
         t0 = clock()
         reused = self._try_reuse(state, opponents)
         if not reused:
             self._new_root(state, opponents, beliefs)
         m, t = self._model, self.tree
+        assert m is not None  # set by _new_root
+        m.fp[FP_PHI] = self.cfg.phi * info_weight
         root = int(t.state[S_ROOT])
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]

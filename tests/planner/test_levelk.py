@@ -81,7 +81,7 @@ def test_level1_human_brakes_for_an_ego_cutting_in_ahead_of_it(tables: QTables) 
 def test_q_tables_have_one_row_per_pair_state(tables: QTables) -> None:
     n = tables.space.size
     assert [q.shape for q in tables.human] == [(n, 3)] * 3
-    assert [q.shape for q in tables.ego] == [(n, 5)] * 2
+    assert [q.shape for q in tables.ego] == [(n, 5)] * 4  # levels 0..k_max + 1
     assert all(np.isfinite(q).all() for q in tables.human + tables.ego)
 
 

@@ -26,6 +26,7 @@ from planner.mcts import MCTS, MctsConfig
 from planner.mcts_compiled import CompiledMCTS, make_tree
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable, human_policy
+from planner.voi import VOI_MODES
 
 STATES = {
     "no opponent": GridState(3, 0, 60, (Human("l", 14, 2, lane=0),)),
@@ -88,6 +89,19 @@ def test_engines_build_the_same_tree(tables: QTables, state, config) -> None:
         _same(a, b)
 
 
+@pytest.mark.parametrize("weight", [0.0, 0.37])
+def test_engines_build_the_same_tree_with_a_scaled_information_bonus(
+    tables: QTables, weight: float
+) -> None:
+    s = STATES["two"]
+    opp = select_opponents(s)
+    py, cc = _pair(tables, MctsConfig(), 3, GATE)
+    beliefs = {v: BELIEFS["uniform"] for v in opp}
+    a = py.search(s, opp, beliefs, Budget(rollouts=1500), weight)
+    b = cc.search(s, opp, beliefs, Budget(rollouts=1500), weight)
+    _same(a, b)
+
+
 def test_engines_agree_on_the_chance_constraint(tables: QTables) -> None:
     # A human right beside a nudged ego: the lane change is risky; the constraint binds
     # when the best-valued action is over delta (a large lagrangian-free search).
@@ -134,8 +148,10 @@ def test_engines_agree_over_episodes_with_root_reuse(
     reused = 0
     for seed in range(5):
         runs = []
+        voi = VOI_MODES[seed % len(VOI_MODES)]
         for engine in ("python", "compiled"):
-            cfg = PlannerConfig(mcts=MctsConfig(engine=engine), budget=Budget(rollouts=700))
+            mcts = MctsConfig(engine=engine)
+            cfg = PlannerConfig(mcts=mcts, budget=Budget(rollouts=700), voi=voi)
             runs.append(_episode(QlkPlanner(cfg, seed=seed, tables=tables), tables, seed))
         assert len(runs[0]) == len(runs[1])
         for a, b in zip(*runs, strict=True):

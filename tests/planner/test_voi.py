@@ -1,0 +1,72 @@
+"""The value of information at the root (planner.voi) and the planner's voi option."""
+
+from __future__ import annotations
+
+import pytest
+
+from planner import belief as bl
+from planner.agent import PlannerConfig, QlkPlanner
+from planner.budget import Budget
+from planner.grid import GridState, Human
+from planner.levelk import QTables
+from planner.mcts import MctsConfig
+from planner.voi import info_weight, opponent_vpi
+
+THETAS = tuple((k, lam) for k in (1, 2) for lam in (1.0, 3.0, 5.0))
+GROUPS = bl.k_groups(THETAS)
+UNIFORM = bl.uniform(6)
+#: A standing ego at rest, a human 5 m behind at 4 m/s: the best response to a level-1
+#: human differs from the best response to a level-2 one.
+SPLIT = GridState(0, 0, 40, (Human("a", -5, 4),))
+#: A human 15 m ahead: whatever its level, the ego's best action is the same.
+AGREE = GridState(3, 0, 40, (Human("a", 15, 3),))
+
+
+def test_vpi_is_positive_where_the_levels_call_for_different_ego_actions(
+    tables: QTables,
+) -> None:
+    vpi, differs = opponent_vpi(tables, SPLIT, "a", UNIFORM, GROUPS)
+    assert differs and vpi > 0
+
+
+def test_vpi_is_zero_once_the_level_is_known(tables: QTables) -> None:
+    certain = (0.5, 0.25, 0.25, 0.0, 0.0, 0.0)
+    vpi, differs = opponent_vpi(tables, SPLIT, "a", certain, GROUPS)
+    assert differs and vpi == pytest.approx(0.0, abs=1e-9)
+
+
+def test_vpi_is_zero_where_every_level_calls_for_the_same_ego_action(
+    tables: QTables,
+) -> None:
+    vpi, differs = opponent_vpi(tables, AGREE, "a", UNIFORM, GROUPS)
+    assert not differs and vpi == 0.0
+
+
+def test_info_weight_of_each_mode(tables: QTables) -> None:
+    beliefs = {"a": UNIFORM}
+    vpi, _ = opponent_vpi(tables, SPLIT, "a", UNIFORM, GROUPS)
+    step = abs(tables.cfg.ego_step_reward)
+    assert info_weight("off", tables, AGREE, ("a",), beliefs, GROUPS) == 1.0
+    assert info_weight("choice", tables, AGREE, ("a",), beliefs, GROUPS) == 0.0
+    assert info_weight("choice", tables, SPLIT, ("a",), beliefs, GROUPS) == 1.0
+    assert info_weight("vpi", tables, AGREE, ("a",), beliefs, GROUPS) == 0.0
+    assert info_weight("vpi", tables, SPLIT, ("a",), beliefs, GROUPS) == min(1.0, vpi / step)
+    assert info_weight("vpi", tables, SPLIT, (), beliefs, GROUPS) == 1.0
+
+
+def test_unknown_voi_mode_is_rejected() -> None:
+    with pytest.raises(ValueError, match="voi"):
+        PlannerConfig(voi="sometimes")
+
+
+def test_a_root_where_no_answer_changes_the_choice_searches_as_without_the_bonus(
+    tables: QTables,
+) -> None:
+    budget = Budget(rollouts=800)
+    gated = PlannerConfig(budget=budget, voi="choice")
+    plain = PlannerConfig(budget=budget, mcts=MctsConfig(phi=0.0))
+    got = [QlkPlanner(c, seed=4, tables=tables).act(AGREE).info.values for c in (gated, plain)]
+    assert got[0] == got[1]
+    here = QlkPlanner(gated, seed=4, tables=tables).act(SPLIT).info.values
+    there = QlkPlanner(plain, seed=4, tables=tables).act(SPLIT).info.values
+    assert here != there

@@ -88,8 +88,12 @@ class PlannerConfig:
     # Where the information bonus is paid (planner.voi): "off", everywhere; "choice",
     # only at roots where some opponent's level hypotheses disagree on the ego's best
     # action (from the level-k ego Q tables); "vpi", phi scaled by the root's value of
-    # perfect information in units of one period's cost, capped at 1 (issue 34).
-    voi: str = "off"
+    # perfect information in units of one period's cost, capped at 1 (issue 34). "vpi"
+    # chosen on seeds 1000-1003 (configs/voi_tuning.yaml, results/tuning/voi/): the
+    # only variant no slower than qlk-noig on Table II's scenarios (1.00 on all three,
+    # "off" 1.08-1.14, "choice" 0.99-1.06) that keeps most of the probing's gain where a
+    # gap has to be made (platoon_beside 0.71, dense_stream 0.79 x qlk-noig).
+    voi: str = "vpi"
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:

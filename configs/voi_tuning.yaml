@@ -1,7 +1,7 @@
 # Value of information (issue 34 item 1), on tuning seeds from 1000 (disjoint from every
 # reported protocol): where the information bonus is paid (PlannerConfig.voi) against
 # qlk-noig, on Table II's scenarios and the interaction scenarios, yielding humans on even
-# seeds. 6 scenarios x 4 planner columns x 6 seeds = 144 runs (results/tuning/voi/).
+# seeds. 6 scenarios x 4 planner columns x 4 seeds = 96 runs (results/tuning/voi/).
 name: voi_tuning
 out: results/tuning/voi
 runs_file: runs.csv
@@ -19,6 +19,6 @@ planners:
   - {name: qlk, label: qlk-voi-vpi, kwargs: {voi: vpi}}
 budget: {rollouts: 86000, equivalent_seconds: 1.0}
 budgeted_planners: [qlk-noig, qlk-voi-off, qlk-voi-choice, qlk-voi-vpi]
-seeds: {first: 1000, count: 6}
+seeds: {first: 1000, count: 4}
 yielding: even-seeds
 max_time: 60.0

@@ -88,7 +88,8 @@ class PlannerConfig:
     # Where the information bonus is paid (planner.voi): "off", everywhere; "choice",
     # only at roots where some opponent's level hypotheses disagree on the ego's best
     # action (from the level-k ego Q tables); "vpi", phi scaled by the root's value of
-    # perfect information in units of one period's cost, capped at 1 (issue 34). "vpi"
+    # perfect information in units of one period's cost, capped at 1 (issue 34);
+    # "vpi-node", that weight at every node of the search (MctsConfig.node_vpi). "vpi"
     # chosen on seeds 1000-1003 (configs/voi_tuning.yaml, results/tuning/voi/): the
     # only variant no slower than qlk-noig on Table II's scenarios (1.00 on all three,
     # "off" 1.08-1.14, "choice" 0.99-1.06) that keeps most of the probing's gain where a
@@ -220,7 +221,8 @@ class QlkPlanner:
         self.rng = np.random.default_rng(self.seed)
         cfg = self.config
         gate = cfg.gate if cfg.gate_in_tree else None
-        self._probing_tree = make_tree(cfg.grid, self.policies, cfg.mcts, self.rng, gate)
+        probing = replace(cfg.mcts, node_vpi=True) if cfg.voi == "vpi-node" else cfg.mcts
+        self._probing_tree = make_tree(cfg.grid, self.policies, probing, self.rng, gate)
         # Its own random stream (the compiled engine draws its uniforms in blocks, so two
         # trees on one stream would not draw as the reference engine does).
         nudge_mcts = replace(cfg.mcts, phi=0.0, backup=cfg.nudge_backup or cfg.mcts.backup)

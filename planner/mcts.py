@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from planner import belief as bl
+from planner import voi
 from planner.budget import Budget
 from planner.fields import check_fields
 from planner.gates import Gate, ego_can_influence, human_can_be_influenced
@@ -109,6 +110,10 @@ class MctsConfig:
     # Chosen on seeds 1000-1019 with PlannerConfig.nudge_backup = "mean" (the search at
     # the nudge keeps the mean; results/history/README.md, issue 25).
     backup: str = "max1"
+    # Weight each step's information gain by the value of perfect information at the
+    # node it leaves (planner.voi, "vpi-node"): learning counts only where it could
+    # change the ego's choice. False: the gain as it is.
+    node_vpi: bool = False
 
     def __post_init__(self) -> None:
         check_fields(
@@ -272,6 +277,8 @@ class MCTS:
         self._phi = self.cfg.phi  # the information-gain weight of the current search
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
         self._max_backup = BACKUPS.index(self.cfg.backup)
+        tables = policies.tables
+        self._ego_q = tuple(tables.ego[k + 1] for k in range(1, tables.k_max + 1))
         g, step = self.cfg.gamma, grid.ego_step_reward
         #: leaf value per [lat][v]: n steps to merge cost step * (1 + g + ... + g^(n-2))
         self._leaf = tuple(
@@ -563,6 +570,24 @@ class MCTS:
                 q = n.action_values
                 ret = max(q[b] for b in range(_N_EGO) if na[b])
 
+    def _node_weight(self, node: _Node) -> float:
+        """The information weight at ``node``: its opponents' largest VPI (planner.voi)
+        in units of one period's cost, capped at 1."""
+        best = 0.0
+        idx = self.space.index
+        for i, b in zip(self._opp, node.beliefs, strict=True):
+            s = idx(
+                node.ego_lat,
+                node.ego_v,
+                node.human_x[i] - node.ego_x,
+                node.human_v[i],
+                node.obstacle_d,
+            )
+            v = voi.vpi([q[s] for q in self._ego_q], voi.k_marginal(b, self._groups))
+            if v > best:
+                best = v
+        return voi.weight_of(best, self.grid.ego_step_reward)
+
     def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:
         acts = [_KEEP] * len(node.human_x)
         for i, ai in zip(self._opp, oa, strict=True):
@@ -600,6 +625,8 @@ class MCTS:
             )
         ents = self._entropies(beliefs)
         gain = sum(node.entropies) - sum(ents)
+        if self.cfg.node_vpi:
+            gain = self._node_weight(node) * gain
         r = reward + self._phi * gain
         terminal = collision or merged or failed
         return _Node(x1, v1, lat1, d1, hx1, hv1, terminal, beliefs, ents, r, collision)

@@ -79,8 +79,9 @@ _BATCH_SECONDS = 0.001
     IP_NJOINT,
     IP_LEAF,
     IP_MAXB,
+    IP_NODE_VPI,
     IP_SIZE,
-) = range(22)
+) = range(23)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -119,6 +120,7 @@ _Model = namedtuple(
         "ego_dv",  # int64[5]
         "human_dv",  # int64[3]
         "qh",  # float32[k_max, n_states, 3]: the humans' Q, levels 1..k_max
+        "qe",  # float32[k_max, n_states, 5]: the ego's Q against each of those levels
         "lams",  # float64[n_lambda]
         "theta_group",  # int64[n_theta]: index of each hypothesis's level
         "lanes",  # int64[n_humans]
@@ -355,6 +357,50 @@ def _init_node(t, node, r, term, coll):
 
 
 @njit(cache=True)
+def _node_weight(m, t, node, acc):
+    """MCTS._node_weight: the largest VPI of the opponents at ``node`` (planner.voi.vpi,
+    the same arithmetic in the same order) over one period's cost, capped at 1."""
+    n_groups = m.ip[IP_NGROUPS]
+    n_a = m.qe.shape[2]
+    ints = t.ints
+    ex = ints[node, C_EX]
+    best = 0.0
+    for j in range(m.ip[IP_NOPP]):
+        i = m.opp[j]
+        idx = _pair_index(
+            m,
+            ints[node, C_ELAT],
+            ints[node, C_EV],
+            t.hx[node, i] - ex,
+            t.hv[node, i],
+            ints[node, C_D],
+        )
+        acc[:] = 0.0
+        for th in range(m.ip[IP_NTHETA]):
+            acc[m.theta_group[th]] += t.bel[node, j, th]
+        informed = 0.0
+        for k in range(n_groups):
+            top = -math.inf
+            for a in range(n_a):
+                qv = np.float64(m.qe[k, idx, a])
+                if qv > top:
+                    top = qv
+            informed += acc[k] * top
+        mixed = -math.inf
+        for a in range(n_a):
+            x = 0.0
+            for k in range(n_groups):
+                x += acc[k] * np.float64(m.qe[k, idx, a])
+            if x > mixed:
+                mixed = x
+        v = max(informed - mixed, 0.0)
+        if v > best:
+            best = v
+    step = abs(m.fp[FP_STEP_R])
+    return min(1.0, best / step) if step > 0 else 1.0
+
+
+@njit(cache=True)
 def _expand(m, t, node, a, oa, acts, rows, acc):
     """MCTS._expand: a new child of ``node`` under (a, oa); returns its index."""
     ip = m.ip
@@ -407,7 +453,10 @@ def _expand(m, t, node, a, oa, acts, rows, acc):
         t.ent[c, j] = e
         s0 += t.ent[node, j]
         s1 += e
-    r = reward + fp[FP_PHI] * (s0 - s1)
+    gain = s0 - s1
+    if ip[IP_NODE_VPI] != 0:
+        gain = _node_weight(m, t, node, acc) * gain
+    r = reward + fp[FP_PHI] * gain
     _init_node(t, c, r, 1 if (collision or merged or failed) else 0, 1 if collision else 0)
     return c
 
@@ -744,6 +793,9 @@ class CompiledMCTS:
         self._qh = np.ascontiguousarray(
             np.stack([tables.human[k] for k in range(1, tables.k_max + 1)]), dtype=np.float32
         )
+        self._qe = np.ascontiguousarray(
+            np.stack([tables.ego[k + 1] for k in range(1, tables.k_max + 1)]), dtype=np.float32
+        )
         self._lams = np.asarray(policies.lambdas, dtype=np.float64)
         groups = bl.k_groups(policies.thetas)
         self._theta_group = np.zeros(len(policies.thetas), np.int64)
@@ -910,6 +962,7 @@ class CompiledMCTS:
         ip[IP_NJOINT] = 3**n_opp
         ip[IP_LEAF] = cfg.leaf_value
         ip[IP_MAXB] = BACKUPS.index(cfg.backup)  # 0: mean, 1: every node, 2: depth 1
+        ip[IP_NODE_VPI] = cfg.node_vpi
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct
@@ -937,6 +990,7 @@ class CompiledMCTS:
             np.asarray(grid.ego_dv, np.int64),
             np.asarray(HUMAN_DV, np.int64),
             self._qh,
+            self._qe,
             self._lams,
             self._theta_group,
             np.asarray(self._lanes, np.int64),

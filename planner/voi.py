@@ -16,17 +16,55 @@ planner scales phi at the root by a weight in [0, 1] from it (``PlannerConfig.vo
 - ``"choice"``: 1 if some opponent's hypotheses disagree on the best ego action, else 0;
 - ``"vpi"``: the largest VPI over the opponents in units of one decision period's cost
   (``|GridConfig.ego_step_reward|``), capped at 1: learning is worth the full bonus
-  once it may save the ego a period.
+  once it may save the ego a period;
+- ``"vpi-node"``: the same weight at every node of the tree, from the node's state and
+  beliefs, on the gain of each step out of it (``MctsConfig.node_vpi``): the search
+  pays for information where, further on, it could change the ego's choice.
 """
 
 from __future__ import annotations
+
+import math
 
 from planner import belief as bl
 from planner.grid import GridState
 from planner.levelk import QTables
 
 #: Values of ``PlannerConfig.voi``.
-VOI_MODES = ("off", "choice", "vpi")
+VOI_MODES = ("off", "choice", "vpi", "vpi-node")
+
+
+def vpi(qs, pk) -> float:
+    """E_k[max_a Q_k(a)] - max_a E_k[Q_k(a)] (>= 0) for the ego's action values ``qs[k]``
+    under each level and the k-marginal ``pk``. The compiled engine repeats this
+    arithmetic in this order (``mcts_compiled._node_weight``)."""
+    informed = 0.0
+    for p, q in zip(pk, qs, strict=True):
+        informed += p * max(float(x) for x in q)
+    mixed = -math.inf
+    for a in range(len(qs[0])):
+        x = 0.0
+        for p, q in zip(pk, qs, strict=True):
+            x += p * float(q[a])
+        if x > mixed:
+            mixed = x
+    return max(informed - mixed, 0.0)
+
+
+def k_marginal(belief: bl.Belief, groups) -> list[float]:
+    """P(k) per level group, summed in index order."""
+    out = []
+    for g in groups:
+        p = 0.0
+        for i in g:
+            p += belief[i]
+        out.append(p)
+    return out
+
+
+def ego_rows(tables: QTables, index: int) -> list:
+    """The ego's action values at pair state ``index`` against each human level 1..k_max."""
+    return [tables.ego[k + 1][index] for k in range(1, tables.k_max + 1)]
 
 
 def opponent_vpi(
@@ -35,14 +73,11 @@ def opponent_vpi(
     """(VPI in reward units, whether the hypotheses' best ego actions differ) of human
     ``vid`` of ``state`` under ``belief`` (its k-marginal from ``groups``, levels 1..)."""
     h = next(h for h in state.humans if h.vid == vid)
-    s = tables.space.index(state.ego_lat, state.ego_v, h.x, h.v, state.obstacle_d)
-    pk = [sum(belief[i] for i in g) for g in groups]
-    qs = [tables.ego[k + 1][s] for k in range(1, len(groups) + 1)]
+    qs = ego_rows(
+        tables, tables.space.index(state.ego_lat, state.ego_v, h.x, h.v, state.obstacle_d)
+    )
     best = [int(q.argmax()) for q in qs]
-    n_a = len(qs[0])
-    mixed = max(sum(p * float(q[a]) for p, q in zip(pk, qs, strict=True)) for a in range(n_a))
-    informed = sum(p * float(q.max()) for p, q in zip(pk, qs, strict=True))
-    return max(informed - mixed, 0.0), len(set(best)) > 1
+    return vpi(qs, k_marginal(belief, groups)), len(set(best)) > 1
 
 
 def info_weight(
@@ -54,10 +89,15 @@ def info_weight(
     groups,
 ) -> float:
     """The weight (0..1) of the information bonus at the root under ``mode``."""
-    if mode == "off" or not opponents:
+    if mode in ("off", "vpi-node") or not opponents:
         return 1.0
     got = [opponent_vpi(tables, state, v, beliefs[v], groups) for v in opponents]
     if mode == "choice":
         return 1.0 if any(differs for _, differs in got) else 0.0
-    step = abs(tables.cfg.ego_step_reward)
-    return min(1.0, max(vpi for vpi, _ in got) / step) if step > 0 else 1.0
+    return weight_of(max(v for v, _ in got), tables.cfg.ego_step_reward)
+
+
+def weight_of(value: float, step_reward: float) -> float:
+    """A VPI (reward units) as a weight: in units of one period's cost, capped at 1."""
+    step = abs(step_reward)
+    return min(1.0, value / step) if step > 0 else 1.0

@@ -54,6 +54,7 @@ CONFIGS = {
     "unconstrained, phi 0, H 6": MctsConfig(delta=None, phi=0.0, horizon=6),
     "max backup": MctsConfig(backup="max"),
     "max backup at depth 1": MctsConfig(backup="max1", phi=3.0),
+    "gain weighted by each node's value of information": MctsConfig(node_vpi=True),
 }
 GATE = Gate("overlap", True, False)
 

@@ -52,6 +52,8 @@ def test_info_weight_of_each_mode(tables: QTables) -> None:
     assert info_weight("vpi", tables, AGREE, ("a",), beliefs, GROUPS) == 0.0
     assert info_weight("vpi", tables, SPLIT, ("a",), beliefs, GROUPS) == min(1.0, vpi / step)
     assert info_weight("vpi", tables, SPLIT, (), beliefs, GROUPS) == 1.0
+    # vpi-node weighs the gain at every node of the search, not at the root
+    assert info_weight("vpi-node", tables, AGREE, ("a",), beliefs, GROUPS) == 1.0
 
 
 def test_unknown_voi_mode_is_rejected() -> None:

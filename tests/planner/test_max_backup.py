@@ -16,7 +16,7 @@ STREAM = GridState(0, 0, 100, (Human("a", 13, 5), Human("b", 2, 5), Human("c", -
 
 
 def _act(tables: QTables, backup: str, state: GridState = STREAM):
-    cfg = PlannerConfig(mcts=MctsConfig(backup=backup), budget=Budget(rollouts=20_000))
+    cfg = PlannerConfig(mcts=MctsConfig(backup=backup), budget=Budget(rollouts=20_000), voi="off")
     return QlkPlanner(cfg, seed=1, tables=tables).act(state)
 
 

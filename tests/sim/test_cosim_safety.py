@@ -153,7 +153,7 @@ def test_with_the_gap_filter_the_layer_has_no_lane_change_to_abort() -> None:
     for mode in ("off", "signal"):
         grid = grid_config_for(sc)
         budget = Budget(rollouts=2000)
-        planner = make_planner("qlk", 1001, grid=grid, budget=budget, gap_filter=mode)
+        planner = make_planner("qlk", 1001, grid=grid, budget=budget, gap_filter=mode, voi="off")
         r = run(sc, planner, "qlk", 1001, EpisodeConfig(yielding=True, trace=True))
         rows[mode], traces[mode] = r.episode, r.trace_rows()
     aborted: list[int] = []  # per trace row carrying "abort": the decision it belongs to

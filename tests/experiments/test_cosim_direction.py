@@ -66,7 +66,7 @@ def test_probing_qlk_ego_learns_the_kind_of_the_human_it_merges_ahead_of(yieldin
     # merges ahead of shows its kind (measured P(k = 1): 0.91 yielding, 0.006 aggressive;
     # seeds 1002-1007 alike, 0.70-0.95 and 0.06-0.27). (On seed 1000 the ego that speeds
     # up 3 m/s per decision merges before the platoon arrives: nobody interacts.)
-    follower = check_run(PLATOON, 1001, yielding, rollouts=8600, ego="qlk")[0]
+    follower = check_run(PLATOON, 1001, yielding, rollouts=8600, ego="qlk", voi="off")[0]
     if yielding:
         assert follower.p_k1 > 0.8, follower
     else:

@@ -152,6 +152,7 @@ def test_same_seed_and_rollout_budget_give_identical_row_and_trace(tmp_path: Pat
         # slower than it, so their beliefs move (on two_vehicles the ego cuts in at once).
         six = str(SCENARIOS / "six_vehicles.sumocfg")
         args = ["run", "--scenario", six, "--planner", "qlk", "--seed", "0", "--rollouts", "300"]
+        args += ["--set", "voi='off'"]  # the bonus everywhere: the ego signals, beliefs move
         assert main([*args, "--csv", str(runs), "--trace", str(trace), "--max-time", "20"]) == 0
         (row,) = _rows(runs)
         steps = [{k: v for k, v in r.items() if k != "planner_time"} for r in _rows(trace)]

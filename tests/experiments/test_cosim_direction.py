@@ -67,8 +67,9 @@ def test_probing_qlk_ego_learns_the_kind_of_the_human_it_merges_ahead_of(yieldin
     # MODEL_VERSION 8: 0.95 yielding, 0.05 aggressive; seeds 1001-1005: 0.70-0.97 and
     # 0.05-0.14, except seed 1001's aggressive follower at 0.38, which was 0.006 with the
     # crossing committed). (On seed 1000 the ego that speeds up 3 m/s per decision merges
-    # before the platoon arrives: nobody interacts.)
-    follower = check_run(PLATOON, 1002, yielding, rollouts=8600, ego="qlk")[0]
+    # before the platoon arrives: nobody interacts.) The bonus everywhere (voi off): the
+    # probing ego itself.
+    follower = check_run(PLATOON, 1002, yielding, rollouts=8600, ego="qlk", voi="off")[0]
     if yielding:
         assert follower.p_k1 > 0.8, follower
     else:

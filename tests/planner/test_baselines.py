@@ -55,8 +55,9 @@ def run_loop(planner, ego_v: int, obstacle_d: int, humans: list[tuple[int, int]]
 def test_changes_lane_at_once_when_the_target_lane_is_empty() -> None:
     d = ConservativeMpcPlanner().act(GridState(ego_v=5, ego_lat=0, obstacle_d=60))
     assert d.action == EgoAction.LANE_CHANGE
-    # Plans enumerated (deterministic): 9 target speeds x lane-change steps x crossing speeds.
-    assert d.info.rollouts == 144
+    # Plans enumerated (deterministic): v_max + 1 target speeds x lane-change steps x
+    # crossing speeds.
+    assert d.info.rollouts == (CFG.v_max + 1) * 16
     again = ConservativeMpcPlanner().act(GridState(ego_v=5, ego_lat=0, obstacle_d=60))
     assert (again.action, again.info.cost) == (d.action, d.info.cost)
 
@@ -90,12 +91,13 @@ def test_never_changes_lane_into_a_gap_below_the_safe_gap(v: int) -> None:
     assert changed or v < 3
 
 
-def test_waits_for_a_faster_car_alongside_then_merges_behind_it() -> None:
+def test_does_not_cut_in_beside_a_faster_car_and_merges_clear_of_it() -> None:
+    # With the paper road's top speed (11 m/s) it may pull ahead of the car (up to 8 m/s
+    # it had to wait and merge behind it); either way not at once and at a safe distance.
     r = run_loop(ConservativeMpcPlanner(), ego_v=3, obstacle_d=80, humans=[(-2, 5)], steps=30)
     assert r.actions[0] != EgoAction.LANE_CHANGE
     assert r.merged and not r.collision
-    assert r.rel_x[0] - CFG.car_length >= 3.0  # the car is ahead, at a safe distance
-    assert len(r.actions) >= 4  # it waited
+    assert abs(r.rel_x[0]) - CFG.car_length >= 3.0
 
 
 def test_stops_before_the_obstacle_when_the_target_lane_is_jammed() -> None:

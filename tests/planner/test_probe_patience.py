@@ -15,8 +15,12 @@ HUMAN = Human("a", -7, 3)
 
 
 def _planner(tables: QTables, patience: int | None, phi: float = 10.0) -> QlkPlanner:
+    # The bonus everywhere (voi off): patience is about the probing ego itself.
     cfg = PlannerConfig(
-        mcts=MctsConfig(phi=phi), budget=Budget(rollouts=3000), probe_patience=patience
+        mcts=MctsConfig(phi=phi),
+        budget=Budget(rollouts=3000),
+        probe_patience=patience,
+        voi="off",
     )
     return QlkPlanner(cfg, seed=4, tables=tables)
 

@@ -15,9 +15,10 @@ from planner.voi import info_weight, opponent_vpi
 THETAS = tuple((k, lam) for k in (1, 2) for lam in (1.0, 3.0, 5.0))
 GROUPS = bl.k_groups(THETAS)
 UNIFORM = bl.uniform(6)
-#: A standing ego at rest, a human 5 m behind at 4 m/s: the best response to a level-1
-#: human differs from the best response to a level-2 one.
-SPLIT = GridState(0, 0, 40, (Human("a", -5, 4),))
+#: An ego at 2 m/s 20 m before the obstacle, a human 5 m behind at 3 m/s: the best
+#: response to a level-1 human differs from the best response to a level-2 one (the
+#: paper road's grid: VPI 1.2 at a uniform belief).
+SPLIT = GridState(2, 0, 20, (Human("a", -5, 3),))
 #: A human 15 m ahead: whatever its level, the ego's best action is the same.
 AGREE = GridState(3, 0, 40, (Human("a", 15, 3),))
 

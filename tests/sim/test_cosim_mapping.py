@@ -36,7 +36,7 @@ def test_a_lane_of_another_length_is_scaled_to_the_ego_lanes_frame() -> None:
 def test_grid_state_rounds_clips_and_windows() -> None:
     ego = _veh("ego", 100.0, v=4.6, lane=0, lat=0.55)
     humans = (
-        _veh("h0", 110.4, v=9.7),  # x=10, v clipped to v_max
+        _veh("h0", 110.4, v=12.7),  # x=10, v clipped to v_max (11)
         _veh("h1", 79.6, v=-0.2),  # x=-20 is inside the window (|x| <= 20)
         _veh("h2", 78.0),  # x=-22 outside
         _veh("h3", 130.0),  # x=30 outside
@@ -46,7 +46,7 @@ def test_grid_state_rounds_clips_and_windows() -> None:
         ego_v=5,
         ego_lat=1,
         obstacle_d=80,
-        humans=(Human("h0", 10, 8, 1, speed=9.7), Human("h1", -20, 0, 1, speed=-0.2)),
+        humans=(Human("h0", 10, 11, 1, speed=12.7), Human("h1", -20, 0, 1, speed=-0.2)),
     )
 
 

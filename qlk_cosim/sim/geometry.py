@@ -15,6 +15,7 @@ ego) gets its own tables.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterator
 from dataclasses import replace
@@ -58,9 +59,13 @@ def desired_speed(scenario: Scenario) -> float | None:
     return sum(mids) / len(mids)
 
 
+#: Bytes per pair state of the largest Q table (the ego's: 5 float32).
+_TABLE_BYTES_PER_STATE = 5 * 4
+
+
 def table_bytes(cfg: GridConfig) -> int:
     """Bytes of the largest Q table on ``cfg`` (the ego's: 5 float32 per pair state)."""
-    return PairSpace.build(cfg).size * 5 * 4
+    return PairSpace.build(cfg).size * _TABLE_BYTES_PER_STATE
 
 
 def stop_cells(v: int, brake: int) -> int:
@@ -143,16 +148,14 @@ def grid_config_for(scenario: Scenario, base: GridConfig | None = None) -> GridC
         base, lane_width=scenario.lane_width, car_width=scenario.ego_width, car_length=length
     )
     sizes = []
-    n = 0
-    while True:
-        n += 1
+    for n in itertools.count(1):
         unit = base.speed_unit * n
         tried = list(_candidates(shaped, scenario, unit))
         if n > 1 and tried[0].v_max < MIN_SPEED_STEPS:
             break
         for cfg in tried:
             states = PairSpace.build(cfg).size
-            if states <= MAX_PAIR_STATES and states * 20 <= MAX_TABLE_BYTES:
+            if states <= MAX_PAIR_STATES and states * _TABLE_BYTES_PER_STATE <= MAX_TABLE_BYTES:
                 return cfg
         sizes.append(f"{unit:g} m/s: {states:,} states at {cfg.mps(cfg.v_max):g} m/s")
     routes = ", ".join(p.name for p in scenario.route_files)

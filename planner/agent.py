@@ -95,6 +95,14 @@ class PlannerConfig:
     # "off" 1.08-1.14, "choice" 0.99-1.06) that keeps most of the probing's gain where a
     # gap has to be made (platoon_beside 0.71, dense_stream 0.79 x qlk-noig).
     voi: str = "vpi"
+    # Decisions in an episode at which a lane change would have been aborted at once
+    # (``GridState.gap_unsafe``: a target-lane vehicle inside the safety layer's gap,
+    # the ego short of the nudge) after which the information bonus is paid in full
+    # whatever ``voi`` says: the stream has not opened a gap by itself, so the only way
+    # in is a human who yields, and learning who will is worth the bonus (issue 34: the
+    # root's VPI from the level-k ego tables is 0 in a dense stream, where probing
+    # halved the time to merge). None: ``voi`` alone.
+    probe_blocked: int | None = None
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -118,6 +126,14 @@ class PlannerConfig:
             raise ValueError(
                 f"PlannerConfig: invalid field(s) observe_until (got {self.observe_until!r}, "
                 f"want one of {', '.join(OBSERVE_UNTIL)})"
+            )
+        blocked = self.probe_blocked
+        if blocked is not None and (
+            isinstance(blocked, bool) or not isinstance(blocked, int) or blocked < 0
+        ):
+            raise ValueError(
+                f"PlannerConfig: invalid field(s) probe_blocked (got {blocked!r}, "
+                "want None or a whole number of decisions >= 0)"
             )
         patience = self.probe_patience
         if patience is not None and (
@@ -240,6 +256,7 @@ class QlkPlanner:
         #: The tree of the last search (the one a real step advances).
         self.tree = self._probing_tree
         self._at_nudge = 0  # decisions in a row with the ego signalling or crossing
+        self._blocked = 0  # decisions short of the nudge with the gap unsafe (episode)
         self.beliefs: dict[str, bl.Belief] = {}
         self._prev: GridState | None = None
         self._prev_action: EgoAction | None = None
@@ -317,8 +334,11 @@ class QlkPlanner:
                 self.beliefs[h.vid] = bl.uniform(n_theta)
         opponents = select_opponents(state)
         cfg = self.config
+        if state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units:
+            self._blocked += 1
         weight = 1.0
-        if self.tree is self._probing_tree and cfg.mcts.phi > 0:
+        blocked = cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked
+        if self.tree is self._probing_tree and cfg.mcts.phi > 0 and not blocked:
             groups = self._groups
             weight = info_weight(cfg.voi, self.tables, state, opponents, self.beliefs, groups)
         result = self.tree.search(state, opponents, self.beliefs, cfg.budget, weight)

@@ -44,7 +44,9 @@ def rollouts_per_second(
 ) -> list[float]:
     """Best-of-``repeats`` rollouts/s from a fresh tree in each state with search engine
     ``engine``; ``options``: PlannerConfig fields."""
-    cfg = PlannerConfig(mcts=MctsConfig(engine=engine), budget=Budget(rollouts=rollouts), **options)
+    cfg = PlannerConfig(
+        grid=tables.cfg, mcts=MctsConfig(engine=engine), budget=Budget(rollouts=rollouts), **options
+    )
     out = []
     for s in states:
         best = 0.0
@@ -151,7 +153,7 @@ def road_grids(rollouts: int = 20000, protocol_rollouts: int = 86000) -> list[st
             GridState(v, 1, g.d_max // 2, (Human("a", -4, v), Human("b", 8, v))),
         )
         rates = rollouts_per_second(tables, two, rollouts)
-        cfg = PlannerConfig(budget=Budget(rollouts=protocol_rollouts))
+        cfg = PlannerConfig(grid=g, budget=Budget(rollouts=protocol_rollouts))
         p = QlkPlanner(cfg, seed=0, tables=tables)
         t0 = time.perf_counter()
         p.act(two[0])

@@ -97,12 +97,21 @@ class PlannerConfig:
     voi: str = "vpi"
     # Decisions in an episode at which a lane change would have been aborted at once
     # (``GridState.gap_unsafe``: a target-lane vehicle inside the safety layer's gap,
-    # the ego short of the nudge) after which the information bonus is paid in full
-    # whatever ``voi`` says: the stream has not opened a gap by itself, so the only way
-    # in is a human who yields, and learning who will is worth the bonus (issue 34: the
-    # root's VPI from the level-k ego tables is 0 in a dense stream, where probing
-    # halved the time to merge). None: ``voi`` alone.
-    probe_blocked: int | None = None
+    # the ego short of the nudge and slower than ``probe_blocked_below`` m/s) after which
+    # the information bonus is paid in full whatever ``voi`` says: the stream has left
+    # the ego no gap, so the only way in is a human who yields, and learning who will is
+    # worth the bonus (issue 34: the root's VPI from the level-k ego tables is 0 in a
+    # dense stream, where probing halved the time to merge). 0 and 2 m/s chosen on seeds
+    # 1000-1005 (configs/probe_blocked_tuning.yaml, results/tuning/probe_blocked/):
+    # 0.87 / 0.80 / 0.83 x qlk-noig on dense_stream / narrow_bend / platoon_beside,
+    # where vpi alone was 1.35 / 1.00 / 1.00, at a cost on Table II's roads (1.07 / 0.99
+    # / 1.07 against 1.00 / 1.00 / 1.04). ``probe_blocked_slowed``: count only once the
+    # ego has been at that speed or faster (not its start from rest; 1.30 x on
+    # dense_stream: the probing comes too late). None: ``voi`` alone (only the ql-k
+    # planners with the safety layer get the flag).
+    probe_blocked: int | None = 0
+    probe_blocked_below: float = 2.0
+    probe_blocked_slowed: bool = False
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -257,6 +266,7 @@ class QlkPlanner:
         self.tree = self._probing_tree
         self._at_nudge = 0  # decisions in a row with the ego signalling or crossing
         self._blocked = 0  # decisions short of the nudge with the gap unsafe (episode)
+        self._was_fast = False  # the ego has been at probe_blocked_below or faster
         self.beliefs: dict[str, bl.Belief] = {}
         self._prev: GridState | None = None
         self._prev_action: EgoAction | None = None
@@ -334,7 +344,10 @@ class QlkPlanner:
                 self.beliefs[h.vid] = bl.uniform(n_theta)
         opponents = select_opponents(state)
         cfg = self.config
-        if state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units:
+        slow = cfg.grid.mps(state.ego_v) < cfg.probe_blocked_below
+        self._was_fast = self._was_fast or not slow
+        slowed = slow and (self._was_fast or not cfg.probe_blocked_slowed)
+        if state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed:
             self._blocked += 1
         weight = 1.0
         blocked = cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked

@@ -73,3 +73,53 @@ def test_a_root_where_no_answer_changes_the_choice_searches_as_without_the_bonus
     here = QlkPlanner(gated, seed=4, tables=tables).act(SPLIT).info.values
     there = QlkPlanner(plain, seed=4, tables=tables).act(SPLIT).info.values
     assert here != there
+
+
+#: AGREE with the ego slow (1 m/s) and a lane change there flagged unsafe: the stream
+#: has no gap for it.
+BLOCKED = GridState(1, 0, 40, (Human("a", 15, 3),), gap_unsafe=True)
+
+
+def _weights(cfg: PlannerConfig, tables: QTables, states) -> list[float]:
+    """The information weight each decision's search was given."""
+    planner = QlkPlanner(cfg, seed=4, tables=tables)
+    seen: list[float] = []
+    search = planner.tree.search
+
+    def spy(state, opponents, beliefs, budget, info_weight=1.0):
+        seen.append(info_weight)
+        return search(state, opponents, beliefs, budget, info_weight)
+
+    planner.tree.search = spy  # type: ignore[method-assign]
+    for s in states:
+        planner.act(s)
+    return seen
+
+
+def test_an_approach_blocked_past_the_count_pays_the_bonus_in_full(tables: QTables) -> None:
+    budget = Budget(rollouts=200)
+    vpi_only = PlannerConfig(budget=budget, probe_blocked=None)
+    blocked = PlannerConfig(budget=budget, probe_blocked=1, probe_blocked_below=2.0)
+    assert _weights(vpi_only, tables, [BLOCKED] * 3) == [0.0, 0.0, 0.0]
+    assert _weights(blocked, tables, [BLOCKED] * 3) == [0.0, 1.0, 1.0]
+
+
+def test_a_fast_ego_or_a_safe_gap_does_not_count_as_blocked(tables: QTables) -> None:
+    cfg = PlannerConfig(budget=Budget(rollouts=200), probe_blocked=0, probe_blocked_below=2.0)
+    fast = GridState(3, 0, 40, BLOCKED.humans, gap_unsafe=True)
+    assert _weights(cfg, tables, [fast, AGREE, fast]) == [0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, True])
+def test_probe_blocked_must_be_a_count_of_decisions(bad) -> None:
+    with pytest.raises(ValueError, match="probe_blocked"):
+        PlannerConfig(probe_blocked=bad)
+
+
+def test_an_ego_slowed_after_moving_counts_only_with_probe_blocked_slowed(
+    tables: QTables,
+) -> None:
+    cfg = PlannerConfig(budget=Budget(rollouts=200), probe_blocked_slowed=True)
+    fast = GridState(3, 0, 40, BLOCKED.humans)
+    assert _weights(cfg, tables, [BLOCKED, BLOCKED]) == [0.0, 0.0]
+    assert _weights(cfg, tables, [fast, BLOCKED]) == [0.0, 1.0]

@@ -220,7 +220,11 @@ class RunsFile:
         """Rewrite the file under this version's header, the original kept as a backup."""
         backup = keep_original(self.path, text)
         self._rewrite(rows)
-        note = f". Its {len(rows)} rows count as done; move the file to run them again"
+        note = (
+            f". Its {len(rows)} rows are kept and count as done unless the sweep's "
+            "--rerun-before, --rerun-changed or --retry-errors selects them; move the "
+            "file to run them all again"
+        )
         warn_widened(self.path, missing, backup, note)
 
     def _rewrite(self, rows: Sequence[Mapping[str, Any]]) -> None:

@@ -116,6 +116,7 @@ def test_runs_file_of_an_older_version_is_widened_and_its_runs_count_as_done(
         again = run_specs(specs, runs, 1, progress=False, runner=fake_ok)
     assert (again.skipped, again.done) == (3, 1)
     assert "no column interventions" in caplog.text and "pre-migration-1" in caplog.text
+    assert "unless the sweep's --rerun-before, --rerun-changed or --retry-errors" in caplog.text
     assert (tmp_path / "out" / "runs.csv.pre-migration-1").read_bytes() == old
     with runs.open(newline="") as f:
         assert next(__import__("csv").reader(f)) == list(columns("lane-change"))

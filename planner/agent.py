@@ -96,22 +96,25 @@ class PlannerConfig:
     # gap has to be made (platoon_beside 0.71, dense_stream 0.79 x qlk-noig).
     voi: str = "vpi"
     # Decisions in an episode at which a lane change would have been aborted at once
-    # (``GridState.gap_unsafe``: a target-lane vehicle inside the safety layer's gap,
-    # the ego short of the nudge and slower than ``probe_blocked_below`` m/s) after which
-    # the information bonus is paid in full whatever ``voi`` says: the stream has left
-    # the ego no gap, so the only way in is a human who yields, and learning who will is
-    # worth the bonus (issue 34: the root's VPI from the level-k ego tables is 0 in a
-    # dense stream, where probing halved the time to merge). 0 and 2 m/s chosen on seeds
-    # 1000-1005 (configs/probe_blocked_tuning.yaml, results/tuning/probe_blocked/):
-    # 0.87 / 0.80 / 0.83 x qlk-noig on dense_stream / narrow_bend / platoon_beside,
-    # where vpi alone was 1.35 / 1.00 / 1.00, at a cost on Table II's roads (1.07 / 0.99
-    # / 1.07 against 1.00 / 1.00 / 1.04). ``probe_blocked_slowed``: count only once the
-    # ego has been at that speed or faster (not its start from rest; 1.30 x on
-    # dense_stream: the probing comes too late). None: ``voi`` alone (only the ql-k
-    # planners with the safety layer get the flag).
+    # (``GridState.gap_unsafe``: a target-lane vehicle inside the safety layer's gap)
+    # with the ego short of the nudge, slower than ``probe_blocked_below`` m/s and at
+    # least ``probe_blocked_stream`` target-lane humans in the game (a stream, not one
+    # car that will pass), after which the information bonus is paid in full whatever
+    # ``voi`` says: the stream has left the ego no gap, so the only way in is a human who
+    # yields, and learning who will is worth the bonus (issue 34: the root's VPI from
+    # the level-k ego tables is 0 in a dense stream, where probing halved the time to
+    # merge). 0, 2 m/s and 2 humans chosen on seeds 1000-1005
+    # (configs/probe_blocked_tuning.yaml, results/tuning/probe_blocked/): 0.87 / 0.80 /
+    # 0.83 x qlk-noig on dense_stream / narrow_bend / platoon_beside, where vpi alone was
+    # 1.35 / 1.00 / 1.00, and 1.00 / 0.99 / 1.07 on Table II's roads (one human:
+    # 1.07 on one_vehicle; three humans: 1.12 on platoon_beside). ``probe_blocked_slowed``:
+    # count only once the ego has been at that speed or faster (not its start from
+    # rest; 1.30 x on dense_stream: the probing comes too late). None: ``voi`` alone
+    # (only the ql-k planners with the safety layer get the flag).
     probe_blocked: int | None = 0
     probe_blocked_below: float = 2.0
     probe_blocked_slowed: bool = False
+    probe_blocked_stream: int = 2
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -347,7 +350,8 @@ class QlkPlanner:
         slow = cfg.grid.mps(state.ego_v) < cfg.probe_blocked_below
         self._was_fast = self._was_fast or not slow
         slowed = slow and (self._was_fast or not cfg.probe_blocked_slowed)
-        if state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed:
+        stream = sum(1 for h in state.humans if h.lane == 1) >= cfg.probe_blocked_stream
+        if state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed and stream:
             self._blocked += 1
         weight = 1.0
         blocked = cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked

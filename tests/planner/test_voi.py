@@ -75,9 +75,9 @@ def test_a_root_where_no_answer_changes_the_choice_searches_as_without_the_bonus
     assert here != there
 
 
-#: AGREE with the ego slow (1 m/s) and a lane change there flagged unsafe: the stream
-#: has no gap for it.
-BLOCKED = GridState(1, 0, 40, (Human("a", 15, 3),), gap_unsafe=True)
+#: The ego slow (1 m/s), two humans ahead in the target lane (where every level calls for
+#: the same ego action) and a lane change flagged unsafe: the stream has no gap for it.
+BLOCKED = GridState(1, 0, 40, (Human("a", 15, 3), Human("b", 25, 3)), gap_unsafe=True)
 
 
 def _weights(cfg: PlannerConfig, tables: QTables, states) -> list[float]:
@@ -108,6 +108,13 @@ def test_a_fast_ego_or_a_safe_gap_does_not_count_as_blocked(tables: QTables) -> 
     cfg = PlannerConfig(budget=Budget(rollouts=200), probe_blocked=0, probe_blocked_below=2.0)
     fast = GridState(3, 0, 40, BLOCKED.humans, gap_unsafe=True)
     assert _weights(cfg, tables, [fast, AGREE, fast]) == [0.0, 0.0, 0.0]
+
+
+def test_one_human_in_the_way_is_not_a_blocked_stream(tables: QTables) -> None:
+    cfg = PlannerConfig(budget=Budget(rollouts=200))
+    one = GridState(1, 0, 40, BLOCKED.humans[:1], gap_unsafe=True)
+    assert _weights(cfg, tables, [one, one]) == [0.0, 0.0]
+    assert _weights(cfg, tables, [BLOCKED, BLOCKED]) == [1.0, 1.0]
 
 
 @pytest.mark.parametrize("bad", [-1, 1.5, True])

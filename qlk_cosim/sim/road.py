@@ -329,6 +329,10 @@ def _build(
         b.add_vias(t_vias, TARGET, end, gap)
         if e_conn is not None:
             b.add_vias(e_vias, EGO, end, gap)
+        for lane in edge.getLanes():  # the other lanes' junction lanes onto the route
+            game = b.spans[lane.getID()].game_lane
+            for conn in _onward(lane, nxt):
+                b.add_vias(_via_lanes(net, conn), game, end, gap)
         s = end + gap
         ego = e_conn.getToLane() if e_conn is not None else None
         tgt = t_conn.getToLane()

@@ -44,6 +44,16 @@ def test_a_route_over_four_edges_has_one_frame_that_runs_on_through_the_junction
     ]
 
 
+def test_every_junction_lane_onto_the_route_is_in_the_corridor() -> None:
+    # onramp_100: the highway's left lane acc_2 (beyond the target lane) crosses the
+    # junction on :e_0_1; an ego that went on into it after merging was "off its route"
+    road = load_scenario(SCENARIOS / "onramp_100.sumocfg").road
+    far, left = road.span(":e_0_1"), road.span("acc_2")
+    assert far is not None and left is not None and far.game_lane == left.game_lane == 2
+    before = road.span("acc_1")
+    assert before is not None and far.start == pytest.approx(before.start + before.length)
+
+
 def test_a_lane_drop_ends_the_ego_lane_where_the_right_lane_stops() -> None:
     sc = load_scenario(SCENARIOS / "lane_drop.sumocfg")
     before = sc.road.span("before_0")

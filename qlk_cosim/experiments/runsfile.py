@@ -236,14 +236,14 @@ class RunsFile:
             view = view[os.write(self._fd, view) :]
         os.fsync(self._fd)
 
-    def supersede(self, ids: set[str]) -> Path | None:
-        """Move the rows whose run id is in ``ids`` to ``<name>.superseded-<n>`` (the first
+    def supersede(self, ids: set[str], why: str = "superseded") -> Path | None:
+        """Move the rows whose run id is in ``ids`` to ``<name>.<why>-<n>`` (the first
         ``n`` not taken, written and fsynced first), so they count as not done; returns
         that path, or None when no row matched."""
         old = [r for r in self._rows if r["run_id"] in ids]
         if not old:
             return None
-        kept = keep_aside(self.path, "superseded", csv_text(self.header, old))
+        kept = keep_aside(self.path, why, csv_text(self.header, old))
         self._rows = [r for r in self._rows if r["run_id"] not in ids]
         self._rewrite(self._rows)
         return kept

@@ -70,7 +70,10 @@ def _common(p: argparse.ArgumentParser) -> None:
         "--out", default=None, help="output folder for runs CSV and tables (default: config out)"
     )
     p.add_argument(
-        "--retry-errors", action="store_true", help="run again the runs recorded as errors"
+        "--retry-errors",
+        action="store_true",
+        help="run again the runs recorded as errors (their error rows are kept in "
+        "<runs file>.retried-<n>, so the runs file has one row per run)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
@@ -215,6 +218,8 @@ def warm_cache(specs: list[RunSpec]) -> None:
 
 def _summary(o: SweepOutcome, runs: Path) -> str:
     old = f", {o.superseded} rows of older code kept in {o.superseded_to}" if o.superseded else ""
+    if o.retried:
+        old += f", {o.retried} error rows run again (kept in {o.retried_to})"
     return (
         f"{o.total} runs: {o.skipped} already done, {o.done} run now ({o.errors} errors, "
         f"{o.crashed} of them crashed workers){old}"

@@ -9,7 +9,8 @@
   parent handles Ctrl-C (and SIGTERM), keeps every row already written and stops the
   workers.
 - Resumable: rows are keyed by ``run_id``; specs whose id is already in runs.csv are
-  skipped (error rows too, unless ``retry_errors``).
+  skipped (error rows too, unless ``retry_errors``: then they move to
+  ``runs.csv.retried-<n>`` and their runs go again, one row per run).
 - A failing run is a row with ``status=error``. A worker that dies (a crash inside
   SUMO) breaks the pool: the runs that were in flight are then re-run one by one, each
   in a fresh worker; the one whose worker dies again is recorded as an error row, the
@@ -61,6 +62,8 @@ class SweepOutcome:
     crashed: int = 0  # runs whose worker process died (recorded as error rows)
     superseded: int = 0  # rows of older code moved out to be run again (``stale``)
     superseded_to: Path | None = None  # where those rows were kept
+    retried: int = 0  # error rows moved out to be run again (``retry_errors``)
+    retried_to: Path | None = None  # where those rows were kept
 
 
 #: How often a worker checks that its parent is alive (s).
@@ -304,9 +307,20 @@ def run_specs(
         limits = Limits(run_timeout, kill_grace)
         old = stale(runs.rows()) if stale is not None else set()
         kept = runs.supersede(old)
+        failed: set[str] = set()
+        if retry_errors:  # one row per run: the error rows move aside, their runs go again
+            ids = {s.run_id for s in specs}
+            failed = {r["run_id"] for r in runs.rows() if r["status"] != "ok"} & ids
+        failed_to = runs.supersede(failed, "retried")
         executor = executor or ProcessPool(workers)
         out = _run_locked(specs, runs, executor, retry_errors, progress, desc, runner, limits)
-        return replace(out, superseded=len(old), superseded_to=kept)
+        return replace(
+            out,
+            superseded=len(old),
+            superseded_to=kept,
+            retried=len(failed),
+            retried_to=failed_to,
+        )
 
 
 def _run_locked(

@@ -244,9 +244,12 @@ def test_resume_skips_error_rows_unless_retry_errors_is_given(
     assert "2 runs: 2 already done, 0 run now" in capsys.readouterr().err
     assert len(_rows(runs)) == 2
     assert main(["sweep", str(cfg), "--no-progress", "--retry-errors"]) == 0
-    assert "2 runs: 1 already done, 1 run now (1 errors" in capsys.readouterr().err
-    rows = _rows(runs)
-    assert len(rows) == 3 and [r["scenario_file"] for r in rows].count(str(bad)) == 2
+    err = capsys.readouterr().err
+    assert "2 runs: 1 already done, 1 run now (1 errors" in err
+    assert "1 error rows run again (kept in" in err and "runs.csv.retried-1" in err
+    rows = _rows(runs)  # one row per run; the first error row kept aside
+    assert len(rows) == 2 and [r["scenario_file"] for r in rows].count(str(bad)) == 1
+    assert len(_rows(runs.with_name("runs.csv.retried-1"))) == 1
 
 
 @pytest.mark.sumo

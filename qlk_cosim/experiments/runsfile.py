@@ -26,7 +26,7 @@ import fcntl
 import io
 import logging
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -236,15 +236,20 @@ class RunsFile:
             view = view[os.write(self._fd, view) :]
         os.fsync(self._fd)
 
-    def supersede(self, ids: set[str], why: str = "superseded") -> Path | None:
-        """Move the rows whose run id is in ``ids`` to ``<name>.<why>-<n>`` (the first
+    def supersede(self, ids: set[str]) -> Path | None:
+        """Move the rows whose run id is in ``ids`` to ``<name>.superseded-<n>`` (the first
         ``n`` not taken, written and fsynced first), so they count as not done; returns
         that path, or None when no row matched."""
-        old = [r for r in self._rows if r["run_id"] in ids]
+        return self.set_aside(lambda r: r["run_id"] in ids, "superseded")
+
+    def set_aside(self, out: Callable[[Mapping[str, str]], bool], why: str) -> Path | None:
+        """Move the rows for which ``out`` holds to ``<name>.<why>-<n>`` (as
+        :meth:`supersede`); returns that path, or None when no row matched."""
+        old = [r for r in self._rows if out(r)]
         if not old:
             return None
         kept = keep_aside(self.path, why, csv_text(self.header, old))
-        self._rows = [r for r in self._rows if r["run_id"] not in ids]
+        self._rows = [r for r in self._rows if not out(r)]
         self._rewrite(self._rows)
         return kept
 

@@ -307,11 +307,14 @@ def run_specs(
         limits = Limits(run_timeout, kill_grace)
         old = stale(runs.rows()) if stale is not None else set()
         kept = runs.supersede(old)
-        failed: set[str] = set()
-        if retry_errors:  # one row per run: the error rows move aside, their runs go again
-            ids = {s.run_id for s in specs}
-            failed = {r["run_id"] for r in runs.rows() if r["status"] != "ok"} & ids
-        failed_to = runs.supersede(failed, "retried")
+        ids = {s.run_id for s in specs}
+
+        def errored(r: Mapping[str, str]) -> bool:
+            return r["status"] != "ok" and r["run_id"] in ids
+
+        # one row per run: the error rows move aside, and their runs go again
+        failed = [r for r in runs.rows() if errored(r)] if retry_errors else []
+        failed_to = runs.set_aside(errored, "retried") if retry_errors else None
         executor = executor or ProcessPool(workers)
         out = _run_locked(specs, runs, executor, retry_errors, progress, desc, runner, limits)
         return replace(

@@ -154,3 +154,16 @@ def test_run_csv_of_an_older_version_gets_the_new_columns(tmp_path: Path, caplog
     ]
     with pytest.raises(ValueError, match="not in the existing header"):
         append_row(path, {"scenario": "c", "other": 1})
+
+
+def test_setting_error_rows_aside_keeps_the_ok_row_of_the_same_run(tmp_path: Path) -> None:
+    path = tmp_path / "runs.csv"
+    header = ["run_id", "status"]
+    with RunsFile(path, header) as runs:
+        for row in ({"run_id": "a", "status": "error"}, {"run_id": "a", "status": "ok"}):
+            runs.append(row)
+        runs.append({"run_id": "b", "status": "error"})
+        kept = runs.set_aside(lambda r: r["status"] != "ok", "retried")
+    assert kept == tmp_path / "runs.csv.retried-1"
+    assert read_rows(path) == [{"run_id": "a", "status": "ok"}]
+    assert [r["run_id"] for r in read_rows(kept)] == ["a", "b"]

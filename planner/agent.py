@@ -139,22 +139,13 @@ class PlannerConfig:
                 f"PlannerConfig: invalid field(s) observe_until (got {self.observe_until!r}, "
                 f"want one of {', '.join(OBSERVE_UNTIL)})"
             )
-        blocked = self.probe_blocked
-        if blocked is not None and (
-            isinstance(blocked, bool) or not isinstance(blocked, int) or blocked < 0
-        ):
-            raise ValueError(
-                f"PlannerConfig: invalid field(s) probe_blocked (got {blocked!r}, "
-                "want None or a whole number of decisions >= 0)"
-            )
-        patience = self.probe_patience
-        if patience is not None and (
-            isinstance(patience, bool) or not isinstance(patience, int) or patience < 0
-        ):
-            raise ValueError(
-                f"PlannerConfig: invalid field(s) probe_patience (got {patience!r}, "
-                "want None or a whole number of decisions >= 0)"
-            )
+        for name in ("probe_blocked", "probe_patience"):  # decision counts
+            n = getattr(self, name)
+            if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 0):
+                raise ValueError(
+                    f"PlannerConfig: invalid field(s) {name} (got {n!r}, "
+                    "want None or a whole number of decisions >= 0)"
+                )
 
     @property
     def gate(self) -> Gate | None:
@@ -332,6 +323,18 @@ class QlkPlanner:
             tree.reset()
             self.tree = tree
 
+    def _blocked_now(self, state: GridState) -> bool:
+        """Count ``state`` if it blocks the approach (``PlannerConfig.probe_blocked``);
+        whether the episode has now had more such decisions than that count."""
+        cfg = self.config
+        slow = cfg.grid.mps(state.ego_v) < cfg.probe_blocked_below
+        self._was_fast = self._was_fast or not slow
+        slowed = slow and (self._was_fast or not cfg.probe_blocked_slowed)
+        stream = sum(1 for h in state.humans if h.lane == 1) >= cfg.probe_blocked_stream
+        if state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed and stream:
+            self._blocked += 1
+        return cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked
+
     def act(self, state: GridState) -> Decision:
         """Choose the ego action for ``state`` (see the module docstring)."""
         observed: dict[str, int] = {}
@@ -347,14 +350,8 @@ class QlkPlanner:
                 self.beliefs[h.vid] = bl.uniform(n_theta)
         opponents = select_opponents(state)
         cfg = self.config
-        slow = cfg.grid.mps(state.ego_v) < cfg.probe_blocked_below
-        self._was_fast = self._was_fast or not slow
-        slowed = slow and (self._was_fast or not cfg.probe_blocked_slowed)
-        stream = sum(1 for h in state.humans if h.lane == 1) >= cfg.probe_blocked_stream
-        if state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed and stream:
-            self._blocked += 1
+        blocked = self._blocked_now(state)  # every decision counts, whichever tree
         weight = 1.0
-        blocked = cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked
         if self.tree is self._probing_tree and cfg.mcts.phi > 0 and not blocked:
             groups = self._groups
             weight = info_weight(cfg.voi, self.tables, state, opponents, self.beliefs, groups)

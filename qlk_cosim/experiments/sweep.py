@@ -313,15 +313,15 @@ def run_specs(
             return r["status"] != "ok" and r["run_id"] in ids
 
         # one row per run: the error rows move aside, and their runs go again
-        failed = [r for r in runs.rows() if errored(r)] if retry_errors else []
-        failed_to = runs.set_aside(errored, "retried") if retry_errors else None
+        failed = sum(map(errored, runs.rows())) if retry_errors else 0
+        failed_to = runs.set_aside(errored, "retried") if failed else None
         executor = executor or ProcessPool(workers)
         out = _run_locked(specs, runs, executor, retry_errors, progress, desc, runner, limits)
         return replace(
             out,
             superseded=len(old),
             superseded_to=kept,
-            retried=len(failed),
+            retried=failed,
             retried_to=failed_to,
         )
 

@@ -114,6 +114,13 @@ class MctsConfig:
     # node it leaves (planner.voi, "vpi-node"): learning counts only where it could
     # change the ego's choice. False: the gain as it is.
     node_vpi: bool = False
+    # Value of an unmerged leaf at depth H against the opponents (issue 33): the lower of
+    # ``leaf_value``'s bound and, for each opponent, the ego's pair-game value against it
+    # (``QTables.ego[k + 1]`` at the leaf's pair state, max over the ego's actions of its
+    # belief-weighted Q: planner.voi.mixed_value), the hardest opponent's. The pair game
+    # sees past the horizon: a gap that opens only if the ego first matches the stream's
+    # speed, a lane end that comes before a human will let it in. False: the bound alone.
+    pair_leaf: bool = False
 
     def __post_init__(self) -> None:
         check_fields(
@@ -553,6 +560,8 @@ class MCTS:
         ret = 0.0
         if depth == horizon and not node.terminal:
             ret = self._leaf[node.ego_lat][node.ego_v]
+            if self.cfg.pair_leaf:
+                ret = min(ret, self._pair_value(node))
         elif node.collided:  # flag the path for the chance constraint's risk pass
             ret = self._lagrangian
             for n, a, _ in path:
@@ -569,6 +578,24 @@ class MCTS:
                 na = n.action_visits
                 q = n.action_values
                 ret = max(q[b] for b in range(_N_EGO) if na[b])
+
+    def _pair_value(self, node: _Node) -> float:
+        """The lowest over the opponents of the ego's pair-game value at ``node``
+        (``MctsConfig.pair_leaf``); +inf without opponents."""
+        worst = math.inf
+        idx = self.space.index
+        for i, b in zip(self._opp, node.beliefs, strict=True):
+            s = idx(
+                node.ego_lat,
+                node.ego_v,
+                node.human_x[i] - node.ego_x,
+                node.human_v[i],
+                node.obstacle_d,
+            )
+            v = voi.mixed_value([q[s] for q in self._ego_q], voi.k_marginal(b, self._groups))
+            if v < worst:
+                worst = v
+        return worst
 
     def _node_weight(self, node: _Node) -> float:
         """The information weight at ``node``: its opponents' largest VPI (planner.voi)

@@ -80,8 +80,9 @@ _BATCH_SECONDS = 0.001
     IP_LEAF,
     IP_MAXB,
     IP_NODE_VPI,
+    IP_PAIR_LEAF,
     IP_SIZE,
-) = range(23)
+) = range(24)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -401,6 +402,40 @@ def _node_weight(m, t, node, acc):
 
 
 @njit(cache=True)
+def _pair_leaf(m, t, node, acc):
+    """MCTS._pair_value: the lowest over the opponents of max_a sum_k p(k) Q_{k+1}(s, a)
+    at ``node`` (planner.voi.mixed_value, the same arithmetic in the same order)."""
+    n_groups = m.ip[IP_NGROUPS]
+    n_a = m.qe.shape[2]
+    ints = t.ints
+    ex = ints[node, C_EX]
+    worst = math.inf
+    for j in range(m.ip[IP_NOPP]):
+        i = m.opp[j]
+        idx = _pair_index(
+            m,
+            ints[node, C_ELAT],
+            ints[node, C_EV],
+            t.hx[node, i] - ex,
+            t.hv[node, i],
+            ints[node, C_D],
+        )
+        acc[:] = 0.0
+        for th in range(m.ip[IP_NTHETA]):
+            acc[m.theta_group[th]] += t.bel[node, j, th]
+        mixed = -math.inf
+        for a in range(n_a):
+            x = 0.0
+            for k in range(n_groups):
+                x += acc[k] * np.float64(m.qe[k, idx, a])
+            if x > mixed:
+                mixed = x
+        if mixed < worst:
+            worst = mixed
+    return worst
+
+
+@njit(cache=True)
 def _expand(m, t, node, a, oa, acts, rows, acc):
     """MCTS._expand: a new child of ``node`` under (a, oa); returns its index."""
     ip = m.ip
@@ -523,8 +558,9 @@ def _rollout(m, t, path, path_a, oa, acts, rows, acc):
     path[depth] = node
     ret = 0.0
     if depth == horizon and ints[node, C_TERM] == 0:
-        if ip[IP_LEAF] != 0:
-            ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
+        ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
+        if ip[IP_PAIR_LEAF] != 0:
+            ret = min(ret, _pair_leaf(m, t, node, acc))
     elif ints[node, C_COLL] != 0:
         ret = fp[FP_LAGR]
         for i in range(depth):
@@ -815,7 +851,10 @@ class CompiledMCTS:
         g, step_reward = cfg.gamma, grid.ego_step_reward
         self._leaf = np.array(
             [
-                [step_reward * sum(g**k for k in range(n - 1)) for n in row]
+                [
+                    step_reward * sum(g**k for k in range(n - 1)) if cfg.leaf_value else 0.0
+                    for n in row
+                ]
                 for row in grid.steps_to_merge
             ],
             dtype=np.float64,
@@ -963,6 +1002,7 @@ class CompiledMCTS:
         ip[IP_LEAF] = cfg.leaf_value
         ip[IP_MAXB] = BACKUPS.index(cfg.backup)  # 0: mean, 1: every node, 2: depth 1
         ip[IP_NODE_VPI] = cfg.node_vpi
+        ip[IP_PAIR_LEAF] = cfg.pair_leaf
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

@@ -51,6 +51,19 @@ def vpi(qs, pk) -> float:
     return max(informed - mixed, 0.0)
 
 
+def mixed_value(qs, pk) -> float:
+    """max_a E_k[Q_k(a)]: the ego's value when it must act before it knows the level (the
+    second term of ``vpi``, in the same arithmetic; ``mcts_compiled._pair_leaf``)."""
+    mixed = -math.inf
+    for a in range(len(qs[0])):
+        x = 0.0
+        for p, q in zip(pk, qs, strict=True):
+            x += p * float(q[a])
+        if x > mixed:
+            mixed = x
+    return mixed
+
+
 def k_marginal(belief: bl.Belief, groups) -> list[float]:
     """P(k) per level group, summed in index order."""
     out = []

@@ -56,6 +56,8 @@ CONFIGS = {
     "max backup": MctsConfig(backup="max"),
     "max backup at depth 1": MctsConfig(backup="max1", phi=3.0),
     "gain weighted by each node's value of information": MctsConfig(node_vpi=True),
+    "leaf valued against the opponents": MctsConfig(pair_leaf=True),
+    "pair leaf alone, no bound": MctsConfig(pair_leaf=True, leaf_value=False, phi=3.0),
 }
 GATE = Gate("overlap", True, False)
 

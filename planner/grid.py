@@ -33,6 +33,7 @@ from functools import cached_property
 from typing import Any, NamedTuple
 
 from planner.fields import check_fields
+from planner.rss import SafetyConfig, crossing_conflict
 
 
 class EgoAction(IntEnum):
@@ -452,6 +453,7 @@ def step_raw(
     hlane: tuple[int, ...],
     ego_action: int,
     human_actions: Sequence[int],
+    rss: SafetyConfig | None = None,
 ) -> tuple[int, int, int, int, tuple[int, ...], tuple[int, ...], float, bool, bool, bool]:
     """Advance the grid one decision period (tuple form, for the search hot path).
 
@@ -461,6 +463,10 @@ def step_raw(
     length plus the safety margin) front bumper to front bumper; the obstacle is a static
     body in the ego lane ``obstacle_d`` m ahead of the ego. Returns (ego_x, ego_v, ego_lat,
     obstacle_d, hx, hv, ego_reward, collision, merged, failed) after the step.
+    With ``rss`` (the safety layer's parameters), a lane change that would start or go
+    on past the nudge while the ego's body is still in its own lane is aborted toward the
+    nudge (as INDICATE) where a target-lane human is closer than its RSS gap at the
+    step's start (:func:`planner.rss.crossing_conflict`), as the layer aborts it in SUMO.
     """
     L = cfg.contact_cells
     vmax = cfg.v_max
@@ -471,6 +477,14 @@ def step_raw(
     v1 = min(max(ego_v + dv, 0), vmax)
     x1 = ego_x + v1
     lat1 = lateral_target(cfg, ego_lat, ego_action, v1)
+    if (
+        rss is not None
+        and lat1 > cfg.nudge_units
+        and lat1 > ego_lat
+        and ego_lat * cfg.lat_unit < cfg.y_leave_ego
+        and crossing_conflict(cfg, rss, ego_x, ego_v, hx, hv, hlane)
+    ):
+        lat1 = lateral_target(cfg, ego_lat, EgoAction.INDICATE, v1)
     rate = lateral_rate(cfg, ego_lat, lat1, v1)
     tau_in, tau_out = lane_intervals(cfg, ego_lat, lat1, rate)
     d1 = obstacle_d - (x1 - ego_x)

@@ -48,6 +48,7 @@ from planner.gates import Gate, ego_can_influence, human_can_be_influenced
 from planner.grid import EGO_ACTIONS, EgoAction, GridConfig, GridState, HumanAction, step_raw
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
+from planner.rss import SafetyConfig
 
 _KEEP = int(HumanAction.KEEP)
 _N_EGO = len(EGO_ACTIONS)
@@ -121,6 +122,13 @@ class MctsConfig:
     # sees past the horizon: a gap that opens only if the ego first matches the stream's
     # speed, a lane end that comes before a human will let it in. False: the bound alone.
     pair_leaf: bool = False
+    # The grid's lane change as the co-simulation's safety layer lets it go (issue 33):
+    # a crossing that starts (or goes on, the body still in its own lane) while a
+    # target-lane human is closer than its RSS gap is aborted toward the nudge
+    # (planner.rss, grid.step_raw), so a merge into a faster stream must first match its
+    # speed. False: the grid's contact test alone (a cut-in a human cannot brake for is
+    # planned, and the layer holds the ego at the nudge).
+    rss_abort: bool = False
 
     def __post_init__(self) -> None:
         check_fields(
@@ -284,6 +292,7 @@ class MCTS:
         self._phi = self.cfg.phi  # the information-gain weight of the current search
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
         self._max_backup = BACKUPS.index(self.cfg.backup)
+        self._rss = SafetyConfig() if self.cfg.rss_abort else None
         tables = policies.tables
         self._ego_q = tuple(tables.ego[k + 1] for k in range(1, tables.k_max + 1))
         g, step = self.cfg.gamma, grid.ego_step_reward
@@ -472,6 +481,7 @@ class MCTS:
                 self._lanes,
                 a,
                 tuple(acts),
+                self._rss,
             )
             if out[7]:
                 total += p
@@ -630,6 +640,7 @@ class MCTS:
             self._lanes,
             a,
             acts,
+            self._rss,
         )
         floor = self.cfg.likelihood_floor
         gate = self.gate

@@ -46,8 +46,10 @@ from planner.levelk import QTables
 from planner.mcts import BACKUPS, MCTS, Budget, MctsConfig, SearchResult, constrained_choice
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
+from planner.rss import SafetyConfig
 
 _N_EGO = len(EGO_ACTIONS)
+_INDICATE = int(EgoAction.INDICATE)
 _KEEP_H = 2
 #: Uniforms per block and the index past which a new block starts (as ``mcts._Uniforms``).
 _BLOCK = 4096
@@ -81,8 +83,9 @@ _BATCH_SECONDS = 0.001
     IP_MAXB,
     IP_NODE_VPI,
     IP_PAIR_LEAF,
+    IP_RSS,
     IP_SIZE,
-) = range(24)
+) = range(25)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -100,8 +103,17 @@ _BATCH_SECONDS = 0.001
     FP_COLL_R,
     FP_FAIL_R,
     FP_CAR_LENGTH,
+    FP_SPEED_UNIT,
+    FP_CELL,
+    FP_RSS_EGO_REACTION,
+    FP_RSS_EGO_BRAKE,
+    FP_RSS_LEAD_BRAKE,
+    FP_RSS_HUMAN_REACTION,
+    FP_RSS_HUMAN_ACCEL,
+    FP_RSS_HUMAN_BRAKE,
+    FP_RSS_MARGIN,
     FP_SIZE,
-) = range(16)
+) = range(25)
 # Integer columns of a node (``_Tree.ints``).
 C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
 # Search state (``_Tree.state``): nodes in use, current uniform block and index, root.
@@ -165,6 +177,52 @@ def _overlap_in(r0, r1, t0, t1, lo, hi):
 
 
 @njit(cache=True)
+def _rss_gap(v_rear, v_front, rho, accel, b_rear, b_front):
+    """planner.rss.rss_gap."""
+    v = v_rear + accel * rho
+    stop_rear = v * v / (2 * b_rear)
+    d = v_rear * rho + 0.5 * accel * rho * rho + stop_rear - v_front * v_front / (2 * b_front)
+    return max(d, 0.0)
+
+
+@njit(cache=True)
+def _rss_conflict(m, ex, ev, hx, hv):
+    """planner.rss.crossing_conflict (the same arithmetic in the same order)."""
+    fp = m.fp
+    u = fp[FP_SPEED_UNIT]
+    c = fp[FP_CELL]
+    car = fp[FP_CAR_LENGTH]
+    ve = ev * u
+    for i in range(hx.shape[0]):
+        if m.lanes[i] != 1:
+            continue
+        rel = hx[i] - ex
+        vh = hv[i] * u
+        ahead = (rel - car) * c
+        behind = (-car - rel) * c
+        if ahead >= 0:
+            need = _rss_gap(
+                ve, vh, fp[FP_RSS_EGO_REACTION], 0.0, fp[FP_RSS_EGO_BRAKE], fp[FP_RSS_LEAD_BRAKE]
+            )
+            gap = ahead
+        elif behind >= 0:
+            need = _rss_gap(
+                vh,
+                ve,
+                fp[FP_RSS_HUMAN_REACTION],
+                fp[FP_RSS_HUMAN_ACCEL],
+                fp[FP_RSS_HUMAN_BRAKE],
+                fp[FP_RSS_EGO_BRAKE],
+            )
+            gap = behind
+        else:
+            return True
+        if gap < need + fp[FP_RSS_MARGIN]:
+            return True
+    return False
+
+
+@njit(cache=True)
 def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
     """grid.step_raw into ``nhx``/``nhv``; returns (x1, v1, lat1, d1, reward, collision,
     merged, failed)."""
@@ -181,6 +239,14 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
     x1 = ex + m.moved[v1]
     lat1 = m.lat_next[elat, a, v1]
     lat_unit = fp[FP_LAT_UNIT]
+    if (
+        ip[IP_RSS] != 0
+        and lat1 > ip[IP_NUDGE]
+        and lat1 > elat
+        and elat * lat_unit < fp[FP_Y_OUT]
+        and _rss_conflict(m, ex, ev, hx, hv)
+    ):
+        lat1 = m.lat_next[elat, _INDICATE, v1]
     rate = max(m.lat_reach[v1], abs(lat1 - elat) * lat_unit)
     y0 = elat * lat_unit
     y1 = lat1 * lat_unit
@@ -1003,6 +1069,7 @@ class CompiledMCTS:
         ip[IP_MAXB] = BACKUPS.index(cfg.backup)  # 0: mean, 1: every node, 2: depth 1
         ip[IP_NODE_VPI] = cfg.node_vpi
         ip[IP_PAIR_LEAF] = cfg.pair_leaf
+        ip[IP_RSS] = cfg.rss_abort
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct
@@ -1019,6 +1086,16 @@ class CompiledMCTS:
         fp[FP_COLL_R] = grid.ego_collision_reward
         fp[FP_FAIL_R] = grid.ego_fail_reward
         fp[FP_CAR_LENGTH] = grid.car_cells
+        fp[FP_SPEED_UNIT] = grid.speed_unit
+        fp[FP_CELL] = grid.cell
+        rss = SafetyConfig()
+        fp[FP_RSS_EGO_REACTION] = rss.ego_reaction
+        fp[FP_RSS_EGO_BRAKE] = rss.ego_brake
+        fp[FP_RSS_LEAD_BRAKE] = rss.lead_brake_max
+        fp[FP_RSS_HUMAN_REACTION] = rss.human_reaction
+        fp[FP_RSS_HUMAN_ACCEL] = rss.human_accel
+        fp[FP_RSS_HUMAN_BRAKE] = rss.human_brake
+        fp[FP_RSS_MARGIN] = rss.margin
         return _Model(
             ip,
             fp,

@@ -28,57 +28,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from planner.fields import check_fields
 from planner.grid import GridConfig, GridState
+from planner.rss import SafetyConfig, rss_gap
 from qlk_cosim.sim.mapping import Observation, VehicleObs
 
-
-@dataclass(frozen=True)
-class SafetyConfig:
-    """RSS parameters (s, m/s^2, m), from the scenarios' vTypes: the ego reacts within
-    ``ego_reaction`` (the guard acts every 0.1 s step on the state after the last one and
-    checks the gap after the coming step) and brakes at its decel, 5 m/s^2 (the
-    controller never brakes harder); a vehicle ahead brakes at most at a human's
-    emergencyDecel, 6 m/s^2 (what the fault-injected hard brake uses); a human behind is
-    counted on to brake at 4 m/s^2 (between its decel 3 and emergencyDecel 6) after 0.3 s
-    (SUMO's humans react within their 0.1 s action step; two more steps of margin).
-    ``margin`` is added to every safe gap; a lane change aborted in a decision period
-    resumes only with ``hysteresis`` more. Tuned on seeds 1000-1019 (results/history/README.md):
-    0.5 s / 0.2 s / 0.5 m aborted so many lane changes that merges took 30 % longer."""
-
-    ego_reaction: float = 0.1
-    ego_brake: float = 5.0
-    lead_brake_max: float = 6.0
-    human_reaction: float = 0.3
-    human_accel: float = 0.0
-    human_brake: float = 4.0
-    margin: float = 0.3
-    hysteresis: float = 0.5
-
-    def __post_init__(self) -> None:
-        check_fields(
-            "SafetyConfig",
-            {
-                "ego_reaction": self.ego_reaction >= 0,
-                "ego_brake": self.ego_brake > 0,
-                "lead_brake_max": self.lead_brake_max > 0,
-                "human_reaction": self.human_reaction >= 0,
-                "human_accel": self.human_accel >= 0,
-                "human_brake": self.human_brake > 0,
-                "margin": self.margin >= 0,
-                "hysteresis": self.hysteresis >= 0,
-            },
-        )
-
-
-def rss_gap(
-    v_rear: float, v_front: float, rho: float, accel: float, b_rear: float, b_front: float
-) -> float:
-    """RSS minimal longitudinal gap (m, >= 0) between a rear car at ``v_rear`` and a front
-    car at ``v_front`` (m/s); see the module docstring."""
-    v = v_rear + accel * rho
-    d = v_rear * rho + 0.5 * accel * rho * rho + v * v / (2 * b_rear) - v_front**2 / (2 * b_front)
-    return max(d, 0.0)
+__all__ = ["SafetyConfig", "rss_gap"]  # kept here too: the layer's parameters and gap
 
 
 def _overlaps_lane(lat: float, width: float, lane: int, lane_width: float) -> bool:

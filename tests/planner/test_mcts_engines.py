@@ -58,6 +58,7 @@ CONFIGS = {
     "gain weighted by each node's value of information": MctsConfig(node_vpi=True),
     "leaf valued against the opponents": MctsConfig(pair_leaf=True),
     "pair leaf alone, no bound": MctsConfig(pair_leaf=True, leaf_value=False, phi=3.0),
+    "lane changes aborted where the RSS gap is short": MctsConfig(rss_abort=True),
 }
 GATE = Gate("overlap", True, False)
 

@@ -1,0 +1,110 @@
+"""The RSS safe gaps of the co-simulation's safety layer, and the grid's prediction of it.
+
+``SafetyConfig`` and ``rss_gap`` are the safety layer's (``qlk_cosim.sim.safety``, which
+documents the rules); they live here so that the search can predict the layer: with
+``MctsConfig.rss_abort`` a grid lane change that starts while a target-lane human is
+closer than its RSS gap is aborted to the nudge, as the layer aborts it in SUMO
+(:func:`crossing_conflict`, used by ``planner.grid.step_raw`` and the compiled engine).
+Without it the grid lets the ego cut in just ahead of a human 13 m/s faster, where the
+layer holds it at the nudge, so the search never sees a reason to match the stream's
+speed (issue 33, onramp_100).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from planner.fields import check_fields
+
+if TYPE_CHECKING:
+    from planner.grid import GridConfig
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """RSS parameters (s, m/s^2, m), from the scenarios' vTypes: the ego reacts within
+    ``ego_reaction`` (the guard acts every 0.1 s step on the state after the last one and
+    checks the gap after the coming step) and brakes at its decel, 5 m/s^2 (the
+    controller never brakes harder); a vehicle ahead brakes at most at a human's
+    emergencyDecel, 6 m/s^2 (what the fault-injected hard brake uses); a human behind is
+    counted on to brake at 4 m/s^2 (between its decel 3 and emergencyDecel 6) after 0.3 s
+    (SUMO's humans react within their 0.1 s action step; two more steps of margin).
+    ``margin`` is added to every safe gap; a lane change aborted in a decision period
+    resumes only with ``hysteresis`` more. Tuned on seeds 1000-1019 (results/history/README.md):
+    0.5 s / 0.2 s / 0.5 m aborted so many lane changes that merges took 30 % longer."""
+
+    ego_reaction: float = 0.1
+    ego_brake: float = 5.0
+    lead_brake_max: float = 6.0
+    human_reaction: float = 0.3
+    human_accel: float = 0.0
+    human_brake: float = 4.0
+    margin: float = 0.3
+    hysteresis: float = 0.5
+
+    def __post_init__(self) -> None:
+        check_fields(
+            "SafetyConfig",
+            {
+                "ego_reaction": self.ego_reaction >= 0,
+                "ego_brake": self.ego_brake > 0,
+                "lead_brake_max": self.lead_brake_max > 0,
+                "human_reaction": self.human_reaction >= 0,
+                "human_accel": self.human_accel >= 0,
+                "human_brake": self.human_brake > 0,
+                "margin": self.margin >= 0,
+                "hysteresis": self.hysteresis >= 0,
+            },
+        )
+
+
+def rss_gap(
+    v_rear: float, v_front: float, rho: float, accel: float, b_rear: float, b_front: float
+) -> float:
+    """RSS minimal longitudinal gap (m, >= 0) between a rear car at ``v_rear`` and a front
+    car at ``v_front`` (m/s); see the module docstring."""
+    v = v_rear + accel * rho
+    stop_rear = v * v / (2 * b_rear)
+    d = v_rear * rho + 0.5 * accel * rho * rho + stop_rear - v_front * v_front / (2 * b_front)
+    return max(d, 0.0)
+
+
+def crossing_conflict(
+    cfg: GridConfig,
+    rss: SafetyConfig,
+    ego_x: int,
+    ego_v: int,
+    hx: Sequence[int],
+    hv: Sequence[int],
+    hlane: Sequence[int],
+) -> bool:
+    """The grid's ``qlk_cosim.sim.safety.lane_change_conflict``: some target-lane human
+    (lane 1) of the state (positions in cells in the frame of ``ego_x``, speeds in speed
+    steps) is closer than its RSS gap plus ``rss.margin``, or alongside. The arithmetic
+    order is the compiled engine's (``mcts_compiled._rss_conflict``)."""
+    u = cfg.speed_unit
+    c = cfg.cell
+    car = cfg.car_cells
+    ve = ego_v * u
+    for x, v, lane in zip(hx, hv, hlane, strict=True):
+        if lane != 1:
+            continue
+        rel = x - ego_x
+        vh = v * u
+        ahead = (rel - car) * c
+        behind = (-car - rel) * c
+        if ahead >= 0:
+            need = rss_gap(ve, vh, rss.ego_reaction, 0.0, rss.ego_brake, rss.lead_brake_max)
+            gap = ahead
+        elif behind >= 0:
+            need = rss_gap(
+                vh, ve, rss.human_reaction, rss.human_accel, rss.human_brake, rss.ego_brake
+            )
+            gap = behind
+        else:
+            return True  # alongside
+        if gap < need + rss.margin:
+            return True
+    return False

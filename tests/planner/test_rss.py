@@ -1,0 +1,85 @@
+"""The grid's prediction of the safety layer's lane-change abort (planner.rss)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.grid import EgoAction, GridConfig, step_raw
+from planner.rss import SafetyConfig, crossing_conflict
+from qlk_cosim.sim.mapping import Observation, VehicleObs
+from qlk_cosim.sim.safety import lane_change_conflict
+
+#: The onramp_100 grid: 3 m cells, 3 m/s speed steps, up to 27 m/s.
+FAST = GridConfig(
+    half_window=66.0,
+    cell=3.0,
+    speed_unit=3.0,
+    v_max=9,
+    d_max=40,
+    v_des=8,
+    ego_accel_step=1,
+    ego_brake_step=1,
+)
+RSS = SafetyConfig()
+
+
+def _lane_change(cfg: GridConfig, ego_v: int, human_x: int, human_v: int, rss) -> int:
+    out = step_raw(
+        cfg,
+        0,
+        ego_v,
+        cfg.nudge_units,
+        40,
+        (human_x,),
+        (human_v,),
+        (1,),
+        EgoAction.LANE_CHANGE,
+        (2,),
+        rss,
+    )
+    return out[2]
+
+
+def test_lane_change_ahead_of_a_much_faster_human_is_aborted_to_the_nudge() -> None:
+    # The ego at 9 m/s, a human at 21 m/s 30 m behind: the RSS gap it needs is ~55 m.
+    assert _lane_change(FAST, 3, -10, 7, None) >= FAST.merge_units  # the contact test alone
+    assert _lane_change(FAST, 3, -10, 7, RSS) == FAST.nudge_units
+
+
+def test_the_same_lane_change_goes_once_the_ego_nearly_matches_the_stream() -> None:
+    # At 18 m/s the human 36 m behind needs ~29 m: the crossing goes on.
+    assert _lane_change(FAST, 6, -12, 7, RSS) >= FAST.merge_units
+
+
+def test_a_crossing_under_way_turns_back_toward_the_nudge_when_the_gap_closes() -> None:
+    cfg = GridConfig()
+    lat = 3  # 1.5 m: past the nudge, the body still in its own lane
+    free = step_raw(cfg, 0, 3, lat, 30, (-9,), (3,), (1,), EgoAction.KEEP, (2,), RSS)
+    closing = step_raw(cfg, 0, 3, lat, 30, (-9,), (9,), (1,), EgoAction.KEEP, (2,), RSS)
+    assert free[2] > lat
+    assert cfg.nudge_units <= closing[2] < lat
+
+
+def test_grid_conflict_agrees_with_the_safety_layer_on_the_same_positions() -> None:
+    # The grid's check is the layer's, read in cells and speed steps: on random states
+    # both name a conflict exactly when the other does.
+    rng = np.random.default_rng(5)
+    agree = conflicts = 0
+    for cfg in (GridConfig(), FAST):
+        for _ in range(400):
+            ev = int(rng.integers(0, cfg.v_max + 1))
+            n = int(rng.integers(1, 4))
+            hx = tuple(int(x) for x in rng.integers(-cfg.window_cells, cfg.window_cells, n))
+            hv = tuple(int(v) for v in rng.integers(0, cfg.v_max + 1, n))
+            lanes = tuple(int(x) for x in rng.integers(0, 2, n))
+            grid = crossing_conflict(cfg, RSS, 0, ev, hx, hv, lanes)
+            ego = VehicleObs("ego", 0.0, ev * cfg.speed_unit, 0, cfg.nudge, 5.0, 1.8)
+            humans = tuple(
+                VehicleObs(f"h{i}", x * cfg.cell, v * cfg.speed_unit, lane, 3.5 * lane, 5.0, 1.8)
+                for i, (x, v, lane) in enumerate(zip(hx, hv, lanes, strict=True))
+            )
+            layer = lane_change_conflict(Observation(0.0, ego, humans, ()), 3.5, RSS)
+            agree += grid == (layer is not None)
+            conflicts += grid
+    assert agree == 800
+    assert 100 < conflicts < 700

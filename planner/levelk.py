@@ -83,99 +83,43 @@ def _solve(
     ``tol``). Returns Q of shape (n, n_own).
     """
     n_own, n_opp, n = reward.shape
-    exp_r = np.einsum("aon,on->an", reward, weights)  # expected reward
-    exp_r = np.ascontiguousarray(exp_r.T)  # (n, n_own), as the sweep reads it
-    first, count, cw, cn = _compress(cont, weights, nxt)
+    exp_r = np.ascontiguousarray(np.einsum("aon,on->an", reward, weights))  # expected reward
+    wc = np.ascontiguousarray(cont * weights[None])  # discount times opponent probability
+    nxt = np.ascontiguousarray(nxt)
     v = np.zeros(n, dtype=np.float32) if start is None else start.astype(np.float32)
     new_v = np.empty(n, dtype=np.float32)
-    q = np.empty((n, n_own), dtype=np.float32)
+    q = np.empty((n_own, n), dtype=np.float32)
     for it in range(max_iter):
-        delta = float(_sweep(exp_r, first, count, cw, cn, cont, weights, nxt, v, q, new_v))
+        delta = float(_sweep(exp_r, wc, nxt, v, q, new_v))
         v, new_v = new_v, v
         if delta < tol:
             log.debug("value iteration: %d sweeps", it + 1)
             break
     else:
         raise RuntimeError(f"value iteration did not reach tol={tol} in {max_iter} iterations")
-    return q
+    return np.ascontiguousarray(q.T)
 
 
 @njit(cache=True, parallel=True)
-def _compress(cont, weights, nxt):
-    """The terms of nonzero weight ``cont[a, o, s] * weights[o, s]`` (float32, as numpy
-    multiplies them) of each state and own action, in (s, a, o) order: ``start``
-    (int64[n + 1]: where each state's terms begin), ``count`` (uint8[n, n_own]: the
-    entry's terms; fewer than n_opp where some term has zero weight), their weights and
-    next states. Against a greedy opponent most entries have one term of n_opp or none
-    (the game ends), so a sweep reads a fraction of the dense tables."""
-    n_own, n_opp, n = cont.shape
-    count = np.zeros((n, n_own), np.uint8)
-    per = np.zeros(n, np.int64)
-    for s in prange(n):
-        t = 0
-        for a in range(n_own):
-            c = 0
-            for o in range(n_opp):
-                if cont[a, o, s] * weights[o, s] != 0:
-                    c += 1
-            count[s, a] = c
-            t += c
-        per[s] = t
-    start = np.empty(n + 1, np.int64)
-    total = 0
-    for s in range(n):
-        start[s] = total
-        total += per[s]
-    start[n] = total
-    cw = np.empty(total, np.float32)
-    cn = np.empty(total, np.int32)
-    for s in prange(n):
-        p = start[s]
-        for a in range(n_own):
-            for o in range(n_opp):
-                w = cont[a, o, s] * weights[o, s]
-                if w != 0:
-                    cw[p] = w
-                    cn[p] = nxt[a, o, s]
-                    p += 1
-    return start, count, cw, cn
-
-
-@njit(cache=True, parallel=True)
-def _sweep(exp_r, start, count, cw, cn, cont, weights, nxt, v, q, new_v):
-    """One synchronous Bellman sweep in float32: ``q[s, a] = exp_r[s, a] + sum_o
-    w[a, o, s] * v[nxt[a, o, s]]`` with ``w = cont * weights`` (discount times the
-    opponent's probability), the terms added in o order (as the numpy loop before it
-    did), so the tables are the same bit for bit; ``new_v = max_a q`` (a NaN wins, as
-    numpy's max); returns max |new_v - v|. A zero-weight term (the opponent's greedy
-    level-k policy never takes o there, or the game ends) adds a signed zero, which
-    changes the sum only if it is -0.0 (+0.0 plus either zero is +0.0, and nonzero terms
-    that cancel give +0.0): the sum runs over the entry's nonzero terms (``_compress``),
-    and only where it is -0.0 and the entry has zero-weight terms is it summed again
-    over all of them, as the dense loop did.
+def _sweep(exp_r, wc, nxt, v, q, new_v):
+    """One synchronous Bellman sweep in float32: ``q[a] = exp_r[a] + sum_o wc[a, o] *
+    v[nxt[a, o]]``, the terms added in o order (as the numpy loop before it did), so the
+    tables are the same bit for bit; ``new_v = max_a q`` (a NaN wins, as numpy's max);
+    returns max |new_v - v|. A zero-weight term (the opponent's greedy level-k policy
+    never takes o there, or the game ends) adds a signed zero, which changes the sum
+    only if it is a zero itself, so it is skipped (no look-up of v) unless it is.
     States are split over the cores: each state's sums keep their order, so the result
     does not depend on the number of threads."""
-    n_own, n_opp, n = cont.shape
+    n_own, n_opp, n = wc.shape
     for s in prange(n):
         best = np.float32(0.0)
-        p = start[s]
         for a in range(n_own):
-            c = count[s, a]
-            gap = c < n_opp
-            qs = exp_r[s, a]
-            dense = gap and qs == 0 and math.copysign(1.0, qs) < 0
-            for k in range(c):
-                qs += cw[p + k] * v[cn[p + k]]
-                if gap and qs == 0 and math.copysign(1.0, qs) < 0:
-                    dense = True
-            p += c
-            if dense:
-                qs = exp_r[s, a]
-                for o in range(n_opp):
-                    w = cont[a, o, s] * weights[o, s]
-                    if w != 0 or qs == 0:
-                        qs += w * v[nxt[a, o, s]]
-            q[s, a] = qs
+            qs = exp_r[a, s]
+            for o in range(n_opp):
+                w = wc[a, o, s]
+                if w != 0 or qs == 0:
+                    qs += w * v[nxt[a, o, s]]
+            q[a, s] = qs
             if a == 0 or qs > best or math.isnan(qs):
                 best = qs
         new_v[s] = best

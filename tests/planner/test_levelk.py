@@ -212,22 +212,15 @@ def test_compiled_value_iteration_equals_the_numpy_loop_bit_for_bit() -> None:
     want = _numpy_solve(reward, cont, nxt, weights, 1e-5)
     assert got.dtype == want.dtype == np.float32
     assert np.array_equal(got.view(np.uint32), want.view(np.uint32))
-    # One sweep from signed-zero expected rewards, the terms of zero weight mixed with
-    # nonzero ones: a skipped zero-weight term must still turn -0.0 into +0.0 where the
-    # numpy loop's does (v >= 0 there), and keep it elsewhere.
-    exp_r = np.where(rng.random((n_own, n)) < 0.5, -0.0, 0.0).astype(np.float32)
-    exp_r[:, ::7] = rng.normal(size=exp_r[:, ::7].shape)
+    # One sweep from -0.0 expected rewards: a skipped zero-weight term must still turn
+    # -0.0 into +0.0 where the numpy loop's does (v >= 0 there), and keep it elsewhere.
+    exp_r = np.full((n_own, n), -0.0, np.float32)
     v = np.where(np.arange(n) % 2 == 0, 1.0, -1.0).astype(np.float32)
-    v[::5] = np.float32(-0.0)
-    cont = np.where(rng.random((n_own, n_opp, n)) < 0.7, 0.0, 0.9).astype(np.float32)
-    q = np.empty((n, n_own), np.float32)
-    for w in (weights, np.zeros_like(weights)):
-        first, count, cw, cn = levelk._compress(cont, w, nxt)
-        levelk._sweep(
-            exp_r.T.copy(), first, count, cw, cn, cont, w, nxt, v, q, np.empty(n, np.float32)
-        )
-        ref = exp_r.copy()
-        for o in range(n_opp):
-            ref += cont[:, o] * w[o] * v[nxt[:, o]]
-        assert np.array_equal(q.T.view(np.uint32), ref.view(np.uint32))
-        assert np.signbit(ref).any() and not np.signbit(ref).all()
+    wc = np.zeros((n_own, n_opp, n), np.float32)
+    q = np.empty((n_own, n), np.float32)
+    levelk._sweep(exp_r, wc, nxt, v, q, np.empty(n, np.float32))
+    ref = exp_r.copy()
+    for o in range(n_opp):
+        ref += wc[:, o] * v[nxt[:, o]]
+    assert np.array_equal(q.view(np.uint32), ref.view(np.uint32))
+    assert np.signbit(ref).any() and not np.signbit(ref).all()

@@ -12,12 +12,19 @@ scenarios:
   - sumo_scenarios/six_vehicles.sumocfg
   - sumo_scenarios/dense_stream.sumocfg
   - sumo_scenarios/two_vehicles.sumocfg
+  - sumo_scenarios/one_vehicle.sumocfg
+  - sumo_scenarios/narrow_bend.sumocfg
+  - sumo_scenarios/platoon_beside.sumocfg
+  - sumo_scenarios/three_lane_left.sumocfg
+  - sumo_scenarios/junction_route.sumocfg
 planners:
   - qlk
   - {name: qlk, label: qlk-rss, kwargs: {rss_abort: true}}
   - {name: qlk, label: qlk-rss-pairleaf, kwargs: {rss_abort: true, pair_leaf: true}}
 budget: {rollouts: 86000, equivalent_seconds: 1.0}
 budgeted_planners: [qlk, qlk-rss, qlk-rss-pairleaf]
+# The last five scenarios were added after the first six had run (their rows: qlk and
+# qlk-rss only, --planners qlk,qlk-rss).
 seeds: {first: 1000, count: 6}
 yielding: even-seeds
 max_time: 60.0

@@ -33,7 +33,7 @@ from functools import cached_property
 from typing import Any, NamedTuple
 
 from planner.fields import check_fields
-from planner.rss import SafetyConfig, crossing_conflict
+from planner.rss import SafetyConfig, rss_gap
 
 
 class EgoAction(IntEnum):
@@ -442,6 +442,45 @@ def overlap_in(r0: float, r1: float, t0: float, t1: float, lo: float, hi: float)
     return a < hi and b > lo
 
 
+def crossing_conflict(
+    cfg: GridConfig,
+    rss: SafetyConfig,
+    ego_x: int,
+    ego_v: int,
+    hx: Sequence[int],
+    hv: Sequence[int],
+    hlane: Sequence[int],
+) -> bool:
+    """The grid's ``qlk_cosim.sim.safety.lane_change_conflict``: some target-lane human
+    (lane 1) of the state (positions in cells in the frame of ``ego_x``, speeds in speed
+    steps) is closer than its RSS gap plus ``rss.margin``, or alongside. The arithmetic
+    order is the compiled engine's (``mcts_compiled._rss_conflict``)."""
+    u = cfg.speed_unit
+    c = cfg.cell
+    car = cfg.car_cells
+    ve = ego_v * u
+    for x, v, lane in zip(hx, hv, hlane, strict=True):
+        if lane != 1:
+            continue
+        rel = x - ego_x
+        vh = v * u
+        ahead = (rel - car) * c
+        behind = (-car - rel) * c
+        if ahead >= 0:
+            need = rss_gap(ve, vh, rss.ego_reaction, 0.0, rss.ego_brake, rss.lead_brake_max)
+            gap = ahead
+        elif behind >= 0:
+            need = rss_gap(
+                vh, ve, rss.human_reaction, rss.human_accel, rss.human_brake, rss.ego_brake
+            )
+            gap = behind
+        else:
+            return True  # alongside
+        if gap < need + rss.margin:
+            return True
+    return False
+
+
 def step_raw(
     cfg: GridConfig,
     ego_x: int,
@@ -466,7 +505,7 @@ def step_raw(
     With ``rss`` (the safety layer's parameters), a lane change that would start or go
     on past the nudge while the ego's body is still in its own lane is aborted toward the
     nudge (as INDICATE) where a target-lane human is closer than its RSS gap at the
-    step's start (:func:`planner.rss.crossing_conflict`), as the layer aborts it in SUMO.
+    step's start (:func:`crossing_conflict`), as the layer aborts it in SUMO.
     """
     L = cfg.contact_cells
     vmax = cfg.v_max

@@ -1,25 +1,20 @@
-"""The RSS safe gaps of the co-simulation's safety layer, and the grid's prediction of it.
+"""The RSS safe gaps of the co-simulation's safety layer, shared with the search.
 
 ``SafetyConfig`` and ``rss_gap`` are the safety layer's (``qlk_cosim.sim.safety``, which
 documents the rules); they live here so that the search can predict the layer: with
 ``MctsConfig.rss_abort`` a grid lane change that starts while a target-lane human is
 closer than its RSS gap is aborted to the nudge, as the layer aborts it in SUMO
-(:func:`crossing_conflict`, used by ``planner.grid.step_raw`` and the compiled engine).
-Without it the grid lets the ego cut in just ahead of a human 13 m/s faster, where the
+(``planner.grid.crossing_conflict``, used by ``planner.grid.step_raw`` and the compiled
+engine). Without it the grid lets the ego cut in just ahead of a human 13 m/s faster, where the
 layer holds it at the nudge, so the search never sees a reason to match the stream's
 speed (issue 33, onramp_100).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from planner.fields import check_fields
-
-if TYPE_CHECKING:
-    from planner.grid import GridConfig
 
 
 @dataclass(frozen=True)
@@ -69,42 +64,3 @@ def rss_gap(
     stop_rear = v * v / (2 * b_rear)
     d = v_rear * rho + 0.5 * accel * rho * rho + stop_rear - v_front * v_front / (2 * b_front)
     return max(d, 0.0)
-
-
-def crossing_conflict(
-    cfg: GridConfig,
-    rss: SafetyConfig,
-    ego_x: int,
-    ego_v: int,
-    hx: Sequence[int],
-    hv: Sequence[int],
-    hlane: Sequence[int],
-) -> bool:
-    """The grid's ``qlk_cosim.sim.safety.lane_change_conflict``: some target-lane human
-    (lane 1) of the state (positions in cells in the frame of ``ego_x``, speeds in speed
-    steps) is closer than its RSS gap plus ``rss.margin``, or alongside. The arithmetic
-    order is the compiled engine's (``mcts_compiled._rss_conflict``)."""
-    u = cfg.speed_unit
-    c = cfg.cell
-    car = cfg.car_cells
-    ve = ego_v * u
-    for x, v, lane in zip(hx, hv, hlane, strict=True):
-        if lane != 1:
-            continue
-        rel = x - ego_x
-        vh = v * u
-        ahead = (rel - car) * c
-        behind = (-car - rel) * c
-        if ahead >= 0:
-            need = rss_gap(ve, vh, rss.ego_reaction, 0.0, rss.ego_brake, rss.lead_brake_max)
-            gap = ahead
-        elif behind >= 0:
-            need = rss_gap(
-                vh, ve, rss.human_reaction, rss.human_accel, rss.human_brake, rss.ego_brake
-            )
-            gap = behind
-        else:
-            return True  # alongside
-        if gap < need + rss.margin:
-            return True
-    return False

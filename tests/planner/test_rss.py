@@ -1,11 +1,11 @@
-"""The grid's prediction of the safety layer's lane-change abort (planner.rss)."""
+"""The grid's prediction of the safety layer's lane-change abort (grid.crossing_conflict)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from planner.grid import EgoAction, GridConfig, step_raw
-from planner.rss import SafetyConfig, crossing_conflict
+from planner.grid import EgoAction, GridConfig, crossing_conflict, step_raw
+from planner.rss import SafetyConfig
 from qlk_cosim.sim.mapping import Observation, VehicleObs
 from qlk_cosim.sim.safety import lane_change_conflict
 

@@ -589,11 +589,11 @@ class MCTS:
                 q = n.action_values
                 ret = max(q[b] for b in range(_N_EGO) if na[b])
 
-    def _pair_value(self, node: _Node) -> float:
-        """The lowest over the opponents of the ego's pair-game value at ``node``
-        (``MctsConfig.pair_leaf``); +inf without opponents."""
-        worst = math.inf
+    def _opponent_views(self, node: _Node) -> list[tuple[list[np.ndarray], list[float]]]:
+        """Per opponent at ``node``: the ego's Q rows against each level at their pair
+        state, and the k-marginal of its belief (planner.voi's inputs)."""
         idx = self.space.index
+        out = []
         for i, b in zip(self._opp, node.beliefs, strict=True):
             s = idx(
                 node.ego_lat,
@@ -602,27 +602,23 @@ class MCTS:
                 node.human_v[i],
                 node.obstacle_d,
             )
-            v = voi.mixed_value([q[s] for q in self._ego_q], voi.k_marginal(b, self._groups))
-            if v < worst:
-                worst = v
+            out.append(([q[s] for q in self._ego_q], voi.k_marginal(b, self._groups)))
+        return out
+
+    def _pair_value(self, node: _Node) -> float:
+        """The lowest over the opponents of the ego's pair-game value at ``node``
+        (``MctsConfig.pair_leaf``); +inf without opponents."""
+        worst = math.inf
+        for qs, pk in self._opponent_views(node):
+            worst = min(worst, voi.mixed_value(qs, pk))
         return worst
 
     def _node_weight(self, node: _Node) -> float:
         """The information weight at ``node``: its opponents' largest VPI (planner.voi)
         in units of one period's cost, capped at 1."""
         best = 0.0
-        idx = self.space.index
-        for i, b in zip(self._opp, node.beliefs, strict=True):
-            s = idx(
-                node.ego_lat,
-                node.ego_v,
-                node.human_x[i] - node.ego_x,
-                node.human_v[i],
-                node.obstacle_d,
-            )
-            v = voi.vpi([q[s] for q in self._ego_q], voi.k_marginal(b, self._groups))
-            if v > best:
-                best = v
+        for qs, pk in self._opponent_views(node):
+            best = max(best, voi.vpi(qs, pk))
         return voi.weight_of(best, self.grid.ego_step_reward)
 
     def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:

@@ -79,13 +79,12 @@ _BATCH_SECONDS = 0.001
     IP_NREL,
     IP_ND,
     IP_NJOINT,
-    IP_LEAF,
     IP_MAXB,
     IP_NODE_VPI,
     IP_PAIR_LEAF,
     IP_RSS,
     IP_SIZE,
-) = range(25)
+) = range(24)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -128,7 +127,7 @@ _Model = namedtuple(
         "lat_next",  # int64[lat, ego action, v]: grid.lateral_target
         "lat_reach",  # float64[v]: grid.lat_reach
         "moved",  # int64[v]: cells per period at speed step v (= v)
-        "leaf",  # float64[lat, v]: the leaf value
+        "leaf",  # float64[lat, v]: the leaf value (0 without MctsConfig.leaf_value)
         "lat_lookup",  # int64[lat]: PairSpace.lat_lookup
         "ego_dv",  # int64[5]
         "human_dv",  # int64[3]
@@ -187,7 +186,7 @@ def _rss_gap(v_rear, v_front, rho, accel, b_rear, b_front):
 
 @njit(cache=True)
 def _rss_conflict(m, ex, ev, hx, hv):
-    """planner.rss.crossing_conflict (the same arithmetic in the same order)."""
+    """planner.grid.crossing_conflict (the same arithmetic in the same order)."""
     fp = m.fp
     u = fp[FP_SPEED_UNIT]
     c = fp[FP_CELL]
@@ -334,19 +333,24 @@ def _policy_rows(m, index, rows):
 
 
 @njit(cache=True)
+def _opp_index(m, t, node, j):
+    """The pair-state index of opponent ``j`` with the ego at ``node``."""
+    i = m.opp[j]
+    ints = t.ints
+    return _pair_index(
+        m,
+        ints[node, C_ELAT],
+        ints[node, C_EV],
+        t.hx[node, i] - ints[node, C_EX],
+        t.hv[node, i],
+        ints[node, C_D],
+    )
+
+
+@njit(cache=True)
 def _node_rows(m, t, node, j, rows):
     """The policy rows of opponent ``j`` at ``node``."""
-    i = m.opp[j]
-    ex = t.ints[node, C_EX]
-    idx = _pair_index(
-        m,
-        t.ints[node, C_ELAT],
-        t.ints[node, C_EV],
-        t.hx[node, i] - ex,
-        t.hv[node, i],
-        t.ints[node, C_D],
-    )
-    _policy_rows(m, idx, rows)
+    _policy_rows(m, _opp_index(m, t, node, j), rows)
 
 
 @njit(cache=True)
@@ -424,43 +428,44 @@ def _init_node(t, node, r, term, coll):
 
 
 @njit(cache=True)
+def _k_marginal(m, t, node, j, acc):
+    """planner.voi.k_marginal of opponent ``j``'s belief at ``node`` into ``acc``."""
+    acc[:] = 0.0
+    for th in range(m.ip[IP_NTHETA]):
+        acc[m.theta_group[th]] += t.bel[node, j, th]
+
+
+@njit(cache=True)
+def _mixed_value(m, idx, acc):
+    """planner.voi.mixed_value: max_a sum_k acc[k] Q_{k+1}(idx, a)."""
+    mixed = -math.inf
+    for a in range(m.qe.shape[2]):
+        x = 0.0
+        for k in range(m.ip[IP_NGROUPS]):
+            x += acc[k] * np.float64(m.qe[k, idx, a])
+        if x > mixed:
+            mixed = x
+    return mixed
+
+
+@njit(cache=True)
 def _node_weight(m, t, node, acc):
     """MCTS._node_weight: the largest VPI of the opponents at ``node`` (planner.voi.vpi,
     the same arithmetic in the same order) over one period's cost, capped at 1."""
-    n_groups = m.ip[IP_NGROUPS]
     n_a = m.qe.shape[2]
-    ints = t.ints
-    ex = ints[node, C_EX]
     best = 0.0
     for j in range(m.ip[IP_NOPP]):
-        i = m.opp[j]
-        idx = _pair_index(
-            m,
-            ints[node, C_ELAT],
-            ints[node, C_EV],
-            t.hx[node, i] - ex,
-            t.hv[node, i],
-            ints[node, C_D],
-        )
-        acc[:] = 0.0
-        for th in range(m.ip[IP_NTHETA]):
-            acc[m.theta_group[th]] += t.bel[node, j, th]
+        idx = _opp_index(m, t, node, j)
+        _k_marginal(m, t, node, j, acc)
         informed = 0.0
-        for k in range(n_groups):
+        for k in range(m.ip[IP_NGROUPS]):
             top = -math.inf
             for a in range(n_a):
                 qv = np.float64(m.qe[k, idx, a])
                 if qv > top:
                     top = qv
             informed += acc[k] * top
-        mixed = -math.inf
-        for a in range(n_a):
-            x = 0.0
-            for k in range(n_groups):
-                x += acc[k] * np.float64(m.qe[k, idx, a])
-            if x > mixed:
-                mixed = x
-        v = max(informed - mixed, 0.0)
+        v = max(informed - _mixed_value(m, idx, acc), 0.0)
         if v > best:
             best = v
     step = abs(m.fp[FP_STEP_R])
@@ -471,31 +476,10 @@ def _node_weight(m, t, node, acc):
 def _pair_leaf(m, t, node, acc):
     """MCTS._pair_value: the lowest over the opponents of max_a sum_k p(k) Q_{k+1}(s, a)
     at ``node`` (planner.voi.mixed_value, the same arithmetic in the same order)."""
-    n_groups = m.ip[IP_NGROUPS]
-    n_a = m.qe.shape[2]
-    ints = t.ints
-    ex = ints[node, C_EX]
     worst = math.inf
     for j in range(m.ip[IP_NOPP]):
-        i = m.opp[j]
-        idx = _pair_index(
-            m,
-            ints[node, C_ELAT],
-            ints[node, C_EV],
-            t.hx[node, i] - ex,
-            t.hv[node, i],
-            ints[node, C_D],
-        )
-        acc[:] = 0.0
-        for th in range(m.ip[IP_NTHETA]):
-            acc[m.theta_group[th]] += t.bel[node, j, th]
-        mixed = -math.inf
-        for a in range(n_a):
-            x = 0.0
-            for k in range(n_groups):
-                x += acc[k] * np.float64(m.qe[k, idx, a])
-            if x > mixed:
-                mixed = x
+        _k_marginal(m, t, node, j, acc)
+        mixed = _mixed_value(m, _opp_index(m, t, node, j), acc)
         if mixed < worst:
             worst = mixed
     return worst
@@ -1065,7 +1049,6 @@ class CompiledMCTS:
         ip[IP_NREL] = self.space.n_rel
         ip[IP_ND] = self.space.n_d
         ip[IP_NJOINT] = 3**n_opp
-        ip[IP_LEAF] = cfg.leaf_value
         ip[IP_MAXB] = BACKUPS.index(cfg.backup)  # 0: mean, 1: every node, 2: depth 1
         ip[IP_NODE_VPI] = cfg.node_vpi
         ip[IP_PAIR_LEAF] = cfg.pair_leaf

@@ -41,14 +41,7 @@ def vpi(qs, pk) -> float:
     informed = 0.0
     for p, q in zip(pk, qs, strict=True):
         informed += p * max(float(x) for x in q)
-    mixed = -math.inf
-    for a in range(len(qs[0])):
-        x = 0.0
-        for p, q in zip(pk, qs, strict=True):
-            x += p * float(q[a])
-        if x > mixed:
-            mixed = x
-    return max(informed - mixed, 0.0)
+    return max(informed - mixed_value(qs, pk), 0.0)
 
 
 def mixed_value(qs, pk) -> float:

@@ -450,11 +450,15 @@ def crossing_conflict(
     hx: Sequence[int],
     hv: Sequence[int],
     hlane: Sequence[int],
+    min_closing: float = -math.inf,
 ) -> bool:
     """The grid's ``qlk_cosim.sim.safety.lane_change_conflict``: some target-lane human
     (lane 1) of the state (positions in cells in the frame of ``ego_x``, speeds in speed
-    steps) is closer than its RSS gap plus ``rss.margin``, or alongside. The arithmetic
-    order is the compiled engine's (``mcts_compiled._rss_conflict``)."""
+    steps) is closer than its RSS gap plus ``rss.margin``, or alongside. With
+    ``min_closing`` (m/s) only humans that close in on the ego at least that fast count
+    (a human behind faster than the ego by ``min_closing``, or one ahead slower by it);
+    alongside counts always. The arithmetic order is the compiled engine's
+    (``mcts_compiled._rss_conflict``)."""
     u = cfg.speed_unit
     c = cfg.cell
     car = cfg.car_cells
@@ -467,9 +471,13 @@ def crossing_conflict(
         ahead = (rel - car) * c
         behind = (-car - rel) * c
         if ahead >= 0:
+            if ve - vh < min_closing:
+                continue
             need = rss_gap(ve, vh, rss.ego_reaction, 0.0, rss.ego_brake, rss.lead_brake_max)
             gap = ahead
         elif behind >= 0:
+            if vh - ve < min_closing:
+                continue
             need = rss_gap(
                 vh, ve, rss.human_reaction, rss.human_accel, rss.human_brake, rss.ego_brake
             )
@@ -493,6 +501,7 @@ def step_raw(
     ego_action: int,
     human_actions: Sequence[int],
     rss: SafetyConfig | None = None,
+    rss_min_closing: float = -math.inf,
 ) -> tuple[int, int, int, int, tuple[int, ...], tuple[int, ...], float, bool, bool, bool]:
     """Advance the grid one decision period (tuple form, for the search hot path).
 
@@ -505,7 +514,8 @@ def step_raw(
     With ``rss`` (the safety layer's parameters), a lane change that would start or go
     on past the nudge while the ego's body is still in its own lane is aborted toward the
     nudge (as INDICATE) where a target-lane human is closer than its RSS gap at the
-    step's start (:func:`crossing_conflict`), as the layer aborts it in SUMO.
+    step's start (:func:`crossing_conflict`, with ``rss_min_closing`` m/s), as the layer
+    aborts it in SUMO.
     """
     L = cfg.contact_cells
     vmax = cfg.v_max
@@ -521,7 +531,7 @@ def step_raw(
         and lat1 > cfg.nudge_units
         and lat1 > ego_lat
         and ego_lat * cfg.lat_unit < cfg.y_leave_ego
-        and crossing_conflict(cfg, rss, ego_x, ego_v, hx, hv, hlane)
+        and crossing_conflict(cfg, rss, ego_x, ego_v, hx, hv, hlane, rss_min_closing)
     ):
         lat1 = lateral_target(cfg, ego_lat, EgoAction.INDICATE, v1)
     rate = lateral_rate(cfg, ego_lat, lat1, v1)

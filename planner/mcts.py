@@ -129,6 +129,11 @@ class MctsConfig:
     # speed. False: the grid's contact test alone (a cut-in a human cannot brake for is
     # planned, and the layer holds the ego at the nudge).
     rss_abort: bool = False
+    # With ``rss_abort``: only target-lane humans that close in on the ego at least this
+    # fast (m/s: a human behind faster than the ego by it, one ahead slower by it) make
+    # the grid abort a crossing; slower closings are left to the contact test and the
+    # gap filter, as without ``rss_abort``. None: every human within its RSS gap.
+    rss_min_closing: float | None = None
 
     def __post_init__(self) -> None:
         check_fields(
@@ -293,6 +298,9 @@ class MCTS:
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
         self._max_backup = BACKUPS.index(self.cfg.backup)
         self._rss = SafetyConfig() if self.cfg.rss_abort else None
+        self._rss_closing = (
+            -math.inf if self.cfg.rss_min_closing is None else self.cfg.rss_min_closing
+        )
         tables = policies.tables
         self._ego_q = tuple(tables.ego[k + 1] for k in range(1, tables.k_max + 1))
         g, step = self.cfg.gamma, grid.ego_step_reward
@@ -482,6 +490,7 @@ class MCTS:
                 a,
                 tuple(acts),
                 self._rss,
+                self._rss_closing,
             )
             if out[7]:
                 total += p
@@ -637,6 +646,7 @@ class MCTS:
             a,
             acts,
             self._rss,
+            self._rss_closing,
         )
         floor = self.cfg.likelihood_floor
         gate = self.gate

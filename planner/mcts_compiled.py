@@ -111,8 +111,9 @@ _BATCH_SECONDS = 0.001
     FP_RSS_HUMAN_ACCEL,
     FP_RSS_HUMAN_BRAKE,
     FP_RSS_MARGIN,
+    FP_RSS_MIN_CLOSING,
     FP_SIZE,
-) = range(25)
+) = range(26)
 # Integer columns of a node (``_Tree.ints``).
 C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
 # Search state (``_Tree.state``): nodes in use, current uniform block and index, root.
@@ -200,11 +201,15 @@ def _rss_conflict(m, ex, ev, hx, hv):
         ahead = (rel - car) * c
         behind = (-car - rel) * c
         if ahead >= 0:
+            if ve - vh < fp[FP_RSS_MIN_CLOSING]:
+                continue
             need = _rss_gap(
                 ve, vh, fp[FP_RSS_EGO_REACTION], 0.0, fp[FP_RSS_EGO_BRAKE], fp[FP_RSS_LEAD_BRAKE]
             )
             gap = ahead
         elif behind >= 0:
+            if vh - ve < fp[FP_RSS_MIN_CLOSING]:
+                continue
             need = _rss_gap(
                 vh,
                 ve,
@@ -1079,6 +1084,7 @@ class CompiledMCTS:
         fp[FP_RSS_HUMAN_ACCEL] = rss.human_accel
         fp[FP_RSS_HUMAN_BRAKE] = rss.human_brake
         fp[FP_RSS_MARGIN] = rss.margin
+        fp[FP_RSS_MIN_CLOSING] = -np.inf if cfg.rss_min_closing is None else cfg.rss_min_closing
         return _Model(
             ip,
             fp,

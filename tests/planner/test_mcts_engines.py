@@ -59,6 +59,7 @@ CONFIGS = {
     "leaf valued against the opponents": MctsConfig(pair_leaf=True),
     "pair leaf alone, no bound": MctsConfig(pair_leaf=True, leaf_value=False, phi=3.0),
     "lane changes aborted where the RSS gap is short": MctsConfig(rss_abort=True),
+    "aborted only for humans closing in at 2 m/s": MctsConfig(rss_abort=True, rss_min_closing=2.0),
 }
 GATE = Gate("overlap", True, False)
 

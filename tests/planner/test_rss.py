@@ -51,6 +51,21 @@ def test_the_same_lane_change_goes_once_the_ego_nearly_matches_the_stream() -> N
     assert _lane_change(FAST, 6, -12, 7, RSS) >= FAST.merge_units
 
 
+def test_a_slowly_closing_human_is_left_to_the_contact_test_under_a_closing_threshold() -> None:
+    # The ego at 9 m/s, a human at 12 m/s 13 m behind: inside its RSS gap (13.8 m),
+    # closing in at 3 m/s. With a 6 m/s threshold it does not abort.
+    assert _lane_change(FAST, 3, -6, 4, RSS) == FAST.nudge_units
+    out = step_raw(
+        FAST, 0, 3, FAST.nudge_units, 40, (-6,), (4,), (1,), EgoAction.LANE_CHANGE, (2,), RSS, 6.0
+    )
+    assert out[2] >= FAST.merge_units
+    # The much faster human of the first test still aborts it.
+    out = step_raw(
+        FAST, 0, 3, FAST.nudge_units, 40, (-10,), (7,), (1,), EgoAction.LANE_CHANGE, (2,), RSS, 6.0
+    )
+    assert out[2] == FAST.nudge_units
+
+
 def test_a_crossing_under_way_turns_back_toward_the_nudge_when_the_gap_closes() -> None:
     cfg = GridConfig()
     lat = 3  # 1.5 m: past the nudge, the body still in its own lane

@@ -134,6 +134,9 @@ class MctsConfig:
     # the grid abort a crossing; slower closings are left to the contact test and the
     # gap filter, as without ``rss_abort``. None: every human within its RSS gap.
     rss_min_closing: float | None = None
+    # The RSS parameters the grid predicts the safety layer with (``rss_abort``): the
+    # layer's own for the planner's episodes (the option ``rss_human_brake`` sets both).
+    rss: SafetyConfig = SafetyConfig()
 
     def __post_init__(self) -> None:
         check_fields(
@@ -297,7 +300,7 @@ class MCTS:
         self._phi = self.cfg.phi  # the information-gain weight of the current search
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
         self._max_backup = BACKUPS.index(self.cfg.backup)
-        self._rss = SafetyConfig() if self.cfg.rss_abort else None
+        self._rss = self.cfg.rss if self.cfg.rss_abort else None
         self._rss_closing = (
             -math.inf if self.cfg.rss_min_closing is None else self.cfg.rss_min_closing
         )

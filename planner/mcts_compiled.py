@@ -46,7 +46,6 @@ from planner.levelk import QTables
 from planner.mcts import BACKUPS, MCTS, Budget, MctsConfig, SearchResult, constrained_choice
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
-from planner.rss import SafetyConfig
 
 _N_EGO = len(EGO_ACTIONS)
 _INDICATE = int(EgoAction.INDICATE)
@@ -1076,7 +1075,7 @@ class CompiledMCTS:
         fp[FP_CAR_LENGTH] = grid.car_cells
         fp[FP_SPEED_UNIT] = grid.speed_unit
         fp[FP_CELL] = grid.cell
-        rss = SafetyConfig()
+        rss = cfg.rss
         fp[FP_RSS_EGO_REACTION] = rss.ego_reaction
         fp[FP_RSS_EGO_BRAKE] = rss.ego_brake
         fp[FP_RSS_LEAD_BRAKE] = rss.lead_brake_max

@@ -271,7 +271,13 @@ class Episode:
         if self.handover is None and not controls_ego(planner):
             raise TypeError(f"{type(planner).__name__}: controls_ego is False but it has no setup")
         self.drives_ego = self.handover is None
-        self.guard_cfg = self.cfg.safety if self.drives_ego and safety_on(planner) else None
+        #: The layer's parameters: the planner's own (its option rss_human_brake), else
+        #: the episode's; None where the layer is off.
+        self.guard_cfg = (
+            getattr(planner, "safety_config", None) or self.cfg.safety
+            if self.drives_ego and safety_on(planner) and self.cfg.safety is not None
+            else None
+        )
         self.tally = _Tally()
         self.guard = _Guard()
         self.targets = control.Targets()

@@ -16,7 +16,11 @@ false switches off the controller's safety layer for its episodes
 = 0) and, for the ql-k planners, the search's chance constraint (``MctsConfig.delta``
 = None): the planner as it was before issue 9, for an ablation column. The same planners
 take ``collision_margin`` (m, default the grid's 1 m): the grid's margin alone, with the
-layer and the chance constraint left as they are, to measure what each part costs.
+layer and the chance constraint left as they are, to measure what each part costs. And
+``rss_human_brake`` (m/s^2, default the layer's 4): the braking the layer counts on from a
+human behind the ego's lane change (``SafetyConfig.human_brake``), for the layer of the
+planner's episodes and, for the ql-k planners, the grid's prediction of it
+(``MctsConfig.rss``, with ``rss_abort``).
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from planner.decision import Decision, DecisionInfo
 from planner.grid import EgoAction, GridConfig, GridState, speed_action
+from planner.rss import SafetyConfig
 from qlk_cosim.sim.road import Corridor
 
 __all__ = [
@@ -333,12 +338,30 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
         raise KeyError(f"planner: unknown name {name!r} (known: {', '.join(planner_names())})")
     safety = kw.pop("safety", True)
     grid = _safety_grid(name, grid or GridConfig(), safety, kw.pop("collision_margin", None))
+    rss = _safety_layer(name, safety, kw.pop("rss_human_brake", None))
     if not safety and name in QLK_PLANNERS:
         kw["delta"] = None
+    if rss is not None and name in QLK_PLANNERS:
+        kw["rss"] = rss
     planner = factories[name](seed=seed, grid=grid, **kw)
     if not safety:
         planner.safety = False  # type: ignore[attr-defined]
+    if rss is not None:
+        planner.safety_config = rss  # type: ignore[attr-defined]
     return planner
+
+
+def _safety_layer(name: str, safety: bool, human_brake: float | None) -> SafetyConfig | None:
+    """The safety layer's parameters that ``rss_human_brake`` (m/s^2: the braking the layer
+    counts on from a human behind the ego's lane change) gives planner ``name``; None for
+    the default layer. ValueError for a planner without the layer or with ``safety`` false."""
+    if human_brake is None:
+        return None
+    if name not in SAFETY_PLANNERS:
+        raise ValueError(f"planner {name}: option rss_human_brake is not available")
+    if not safety:
+        raise ValueError(f"planner {name}: rss_human_brake with safety false (no layer)")
+    return SafetyConfig(human_brake=float(human_brake))
 
 
 def _safety_grid(name: str, grid: GridConfig, safety: bool, margin: float | None) -> GridConfig:
@@ -402,6 +425,7 @@ def planner_options(name: str) -> dict[str, Any]:
     if name in SAFETY_PLANNERS:
         out["safety"] = bool
         out["collision_margin"] = float
+        out["rss_human_brake"] = float
     return out
 
 
@@ -444,7 +468,12 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             _safety_grid(name, GridConfig(), kw.get("safety", True), kw["collision_margin"])
         except ValueError as exc:
             raise PlannerOptionError("collision_margin", str(exc)) from exc
-    kw = {k: v for k, v in kw.items() if k not in ("safety", "collision_margin")}
+    if "rss_human_brake" in kw:
+        try:
+            _safety_layer(name, kw.get("safety", True), kw["rss_human_brake"])
+        except ValueError as exc:
+            raise PlannerOptionError("rss_human_brake", str(exc)) from exc
+    kw = {k: v for k, v in kw.items() if k not in ("safety", "collision_margin", "rss_human_brake")}
     try:
         if name in QLK_PLANNERS:
             _qlk_config(None, kw)

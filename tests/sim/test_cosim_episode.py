@@ -117,3 +117,15 @@ def test_trace_carries_actions_rollouts_and_beliefs() -> None:
     assert rows[0]["action"] == "ACCEL" and rows[0]["rollouts"] == 1
     assert any("belief_h0_k1" in row for row in rows)
     assert r.episode.mean_rollouts == 1.0
+
+
+def test_a_planners_rss_human_brake_is_the_safety_layer_of_its_episode() -> None:
+    # Counting on a human behind to brake at only 0.5 m/s^2 makes the layer's gaps long:
+    # the same script, seed and humans are held back where the default layer lets it go.
+    path = SCENARIOS / "two_vehicles.sumocfg"
+    base = run(path, make_planner("scripted", 0), "scripted", 0).episode
+    soft = run(path, make_planner("scripted", 0, rss_human_brake=0.5), "scripted", 0).episode
+    assert (base.outcome, soft.outcome) == ("merge", "merge")
+    assert soft.interventions > base.interventions
+    assert soft.time_to_merge is not None and base.time_to_merge is not None
+    assert soft.time_to_merge > base.time_to_merge

@@ -154,6 +154,23 @@ def test_collision_margin_alone_changes_the_grid_margin_and_nothing_else_of_safe
         make_planner("sumo-lc", 0, collision_margin=0.5)
 
 
+def test_rss_human_brake_sets_the_layer_and_the_grids_prediction_of_it() -> None:
+    p = make_planner("qlk", 0, rss_human_brake=5.0, rss_abort=True, budget=Budget(rollouts=10))
+    assert isinstance(p, QlkPlanner)
+    assert p.config.mcts.rss == SafetyConfig(human_brake=5.0)
+    assert getattr(p, "safety_config") == SafetyConfig(human_brake=5.0)
+    assert BeliefRecorder(p).safety_config == SafetyConfig(human_brake=5.0)
+    assert make_planner("qlk", 0, budget=Budget(rollouts=10)).config.mcts.rss == SafetyConfig()
+    q = make_planner("cv-mpc", 0, rss_human_brake=3.0)
+    assert getattr(q, "safety_config") == SafetyConfig(human_brake=3.0)
+    check_planner_kwargs("qlk", {"rss_human_brake": 5.0})
+    for bad in ({"rss_human_brake": 0.0}, {"rss_human_brake": 5.0, "safety": False}):
+        with pytest.raises(PlannerOptionError, match="rss_human_brake"):
+            check_planner_kwargs("qlk", bad)
+    with pytest.raises(ValueError, match="rss_human_brake"):
+        make_planner("sumo-lc", 0, rss_human_brake=5.0)
+
+
 def test_bad_safety_config_names_the_field() -> None:
     with pytest.raises(ValueError, match="human_brake"):
         SafetyConfig(human_brake=0.0)

@@ -489,6 +489,48 @@ def crossing_conflict(
     return False
 
 
+def forecast_leaf(
+    cfg: GridConfig,
+    rss: SafetyConfig,
+    ego_x: int,
+    ego_v: int,
+    ego_lat: int,
+    obstacle_d: int,
+    hx: Sequence[int],
+    hv: Sequence[int],
+    hlane: Sequence[int],
+    min_closing: float,
+    steps: int,
+    bound: float,
+    gamma: float,
+) -> float:
+    """The value of an unmerged leaf whose crossing waits for the first RSS gap of a
+    constant-speed forecast (``MctsConfig.gap_forecast``): every vehicle keeps its speed;
+    at the first step t <= ``steps`` at which :func:`crossing_conflict` finds no
+    target-lane human in the way, t periods' cost and then ``bound`` (the leaf's
+    steps-to-merge value), discounted by ``gamma``; if the ego's lane ends first (the
+    obstacle distance below ``d_fail_cells``), the periods' cost up to the failing one and
+    its failure reward; no gap within ``steps``: ``steps`` periods' cost, then ``bound``.
+    A body already out of its lane (no abort there) gets ``bound``. The arithmetic order
+    is the compiled engine's (``mcts_compiled._forecast_leaf``)."""
+    if ego_lat * cfg.lat_unit >= cfg.y_leave_ego:
+        return bound
+    acc = 0.0
+    g = 1.0
+    t = 0
+    while True:
+        xs = tuple(x + v * t for x, v in zip(hx, hv, strict=True))
+        if t == steps or not crossing_conflict(
+            cfg, rss, ego_x + ego_v * t, ego_v, xs, hv, hlane, min_closing
+        ):
+            return acc + g * bound
+        if obstacle_d - ego_v * (t + 1) < cfg.d_fail_cells:  # the next period fails
+            return acc + g * cfg.ego_fail_reward
+        acc += g * cfg.ego_step_reward
+        g *= gamma
+        t += 1
+
+
 def step_raw(
     cfg: GridConfig,
     ego_x: int,

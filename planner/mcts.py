@@ -45,7 +45,15 @@ from planner import voi
 from planner.budget import Budget
 from planner.fields import check_fields
 from planner.gates import Gate, ego_can_influence, human_can_be_influenced
-from planner.grid import EGO_ACTIONS, EgoAction, GridConfig, GridState, HumanAction, step_raw
+from planner.grid import (
+    EGO_ACTIONS,
+    EgoAction,
+    GridConfig,
+    GridState,
+    HumanAction,
+    forecast_leaf,
+    step_raw,
+)
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
 from planner.rss import SafetyConfig
@@ -137,6 +145,11 @@ class MctsConfig:
     # The RSS parameters the grid predicts the safety layer with (``rss_abort``): the
     # layer's own for the planner's episodes (the option ``rss_human_brake`` sets both).
     rss: SafetyConfig = SafetyConfig()
+    # With ``rss_abort``: an unmerged leaf at depth H is valued as waiting for the first
+    # RSS gap of a constant-speed forecast up to this many periods ahead, or failing where
+    # the ego's lane ends first (planner.grid.forecast_leaf), so the search sees the
+    # stream's tail and the road left; 0: the steps-to-merge bound alone.
+    gap_forecast: int = 0
 
     def __post_init__(self) -> None:
         check_fields(
@@ -151,6 +164,8 @@ class MctsConfig:
                 "lagrangian": self.lagrangian >= 0,
                 "engine": self.engine in ENGINES,
                 "backup": self.backup in BACKUPS,
+                "gap_forecast": self.gap_forecast >= 0
+                and (self.gap_forecast == 0 or self.rss_abort),
             },
         )
 
@@ -582,6 +597,22 @@ class MCTS:
         ret = 0.0
         if depth == horizon and not node.terminal:
             ret = self._leaf[node.ego_lat][node.ego_v]
+            if self._rss is not None and self.cfg.gap_forecast > 0:
+                ret = forecast_leaf(
+                    self.grid,
+                    self._rss,
+                    node.ego_x,
+                    node.ego_v,
+                    node.ego_lat,
+                    node.obstacle_d,
+                    node.human_x,
+                    node.human_v,
+                    self._lanes,
+                    self._rss_closing,
+                    self.cfg.gap_forecast,
+                    ret,
+                    self.cfg.gamma,
+                )
             if self.cfg.pair_leaf:
                 ret = min(ret, self._pair_value(node))
         elif node.collided:  # flag the path for the chance constraint's risk pass

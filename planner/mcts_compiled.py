@@ -82,8 +82,9 @@ _BATCH_SECONDS = 0.001
     IP_NODE_VPI,
     IP_PAIR_LEAF,
     IP_RSS,
+    IP_FORECAST,
     IP_SIZE,
-) = range(24)
+) = range(25)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -187,6 +188,12 @@ def _rss_gap(v_rear, v_front, rho, accel, b_rear, b_front):
 @njit(cache=True)
 def _rss_conflict(m, ex, ev, hx, hv):
     """planner.grid.crossing_conflict (the same arithmetic in the same order)."""
+    return _rss_conflict_at(m, ex, ev, hx, hv, 0)
+
+
+@njit(cache=True)
+def _rss_conflict_at(m, ex, ev, hx, hv, shift):
+    """_rss_conflict with every vehicle moved on ``shift`` periods at its speed."""
     fp = m.fp
     u = fp[FP_SPEED_UNIT]
     c = fp[FP_CELL]
@@ -195,7 +202,7 @@ def _rss_conflict(m, ex, ev, hx, hv):
     for i in range(hx.shape[0]):
         if m.lanes[i] != 1:
             continue
-        rel = hx[i] - ex
+        rel = (hx[i] + m.moved[hv[i]] * shift) - (ex + m.moved[ev] * shift)
         vh = hv[i] * u
         ahead = (rel - car) * c
         behind = (-car - rel) * c
@@ -223,6 +230,27 @@ def _rss_conflict(m, ex, ev, hx, hv):
         if gap < need + fp[FP_RSS_MARGIN]:
             return True
     return False
+
+
+@njit(cache=True)
+def _forecast_leaf(m, ex, ev, elat, d, hx, hv, bound):
+    """planner.grid.forecast_leaf (the same arithmetic in the same order)."""
+    fp = m.fp
+    if elat * fp[FP_LAT_UNIT] >= fp[FP_Y_OUT]:
+        return bound
+    steps = m.ip[IP_FORECAST]
+    gamma = fp[FP_GAMMA]
+    acc = 0.0
+    g = 1.0
+    t = 0
+    while True:
+        if t == steps or not _rss_conflict_at(m, ex, ev, hx, hv, t):
+            return acc + g * bound
+        if d - m.moved[ev] * (t + 1) < fp[FP_D_FAIL]:
+            return acc + g * fp[FP_FAIL_R]
+        acc += g * fp[FP_STEP_R]
+        g *= gamma
+        t += 1
 
 
 @njit(cache=True)
@@ -613,6 +641,17 @@ def _rollout(m, t, path, path_a, oa, acts, rows, acc):
     ret = 0.0
     if depth == horizon and ints[node, C_TERM] == 0:
         ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
+        if ip[IP_RSS] != 0 and ip[IP_FORECAST] > 0:
+            ret = _forecast_leaf(
+                m,
+                ints[node, C_EX],
+                ints[node, C_EV],
+                ints[node, C_ELAT],
+                ints[node, C_D],
+                t.hx[node],
+                t.hv[node],
+                ret,
+            )
         if ip[IP_PAIR_LEAF] != 0:
             ret = min(ret, _pair_leaf(m, t, node, acc))
     elif ints[node, C_COLL] != 0:
@@ -1057,6 +1096,7 @@ class CompiledMCTS:
         ip[IP_NODE_VPI] = cfg.node_vpi
         ip[IP_PAIR_LEAF] = cfg.pair_leaf
         ip[IP_RSS] = cfg.rss_abort
+        ip[IP_FORECAST] = cfg.gap_forecast
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

@@ -53,6 +53,7 @@ from qlk_cosim.sim.planners import (
     Planner,
     controls_ego,
     planner_grid,
+    safety_config_of,
     safety_on,
     sumo_driven,
 )
@@ -274,7 +275,7 @@ class Episode:
         #: The layer's parameters: the planner's own (its option rss_human_brake), else
         #: the episode's; None where the layer is off.
         self.guard_cfg = (
-            getattr(planner, "safety_config", None) or self.cfg.safety
+            safety_config_of(planner) or self.cfg.safety
             if self.drives_ego and safety_on(planner) and self.cfg.safety is not None
             else None
         )

@@ -25,6 +25,8 @@ OPTION_BOUNDS: dict[str, tuple[float, float, str]] = {
     "obs_sigma": (1e-3, 10.0, "m/s"),
     "collision_margin": (0.0, 5.0, "m"),
     "rss_human_brake": (0.5, 10.0, "m/s^2"),
+    "rss_min_closing": (0.0, 60.0, "m/s"),
+    "gap_forecast": (0, 200, "periods"),
     "time_gap": (0.0, 10.0, "s"),
     "standstill_gap": (0.0, 50.0, "m"),
     "after_steps": (0, 8, "steps"),

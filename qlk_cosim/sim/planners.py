@@ -163,6 +163,12 @@ def safety_on(planner: object) -> bool:
     return bool(getattr(planner, "safety", True))
 
 
+def safety_config_of(planner: object) -> SafetyConfig | None:
+    """The safety layer's parameters ``planner`` carries (its option ``rss_human_brake``);
+    None: the episode's own."""
+    return getattr(planner, "safety_config", None)
+
+
 def controls_ego(planner: object) -> bool:
     """Whether the episode loop drives the ego for ``planner`` (``controls_ego``, default True)."""
     return bool(getattr(planner, "controls_ego", True))

@@ -16,9 +16,9 @@ from planner.agent import QlkPlanner
 from planner.grid import GridConfig, GridState
 from planner.levelk import QTables
 from planner.policy import human_policy
-from qlk_cosim.sim.drivers import Driver, QlkDriver
 from planner.rss import SafetyConfig
-from qlk_cosim.sim.planners import Decision, planner_grid, safety_on
+from qlk_cosim.sim.drivers import Driver, QlkDriver
+from qlk_cosim.sim.planners import Decision, planner_grid, safety_config_of, safety_on
 from qlk_cosim.sim.randomize import Draw
 from qlk_cosim.sim.scenario import Scenario
 
@@ -97,7 +97,7 @@ class BeliefRecorder:
     @property
     def safety_config(self) -> SafetyConfig | None:
         """The wrapped planner's safety-layer parameters (None: the episode's)."""
-        return getattr(self.planner, "safety_config", None)
+        return safety_config_of(self.planner)
 
     def act(self, state: GridState) -> Decision:
         now = {h.vid for h in state.humans if h.lane == 1}

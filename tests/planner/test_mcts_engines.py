@@ -60,6 +60,7 @@ CONFIGS = {
     "pair leaf alone, no bound": MctsConfig(pair_leaf=True, leaf_value=False, phi=3.0),
     "lane changes aborted where the RSS gap is short": MctsConfig(rss_abort=True),
     "aborted only for humans closing in at 2 m/s": MctsConfig(rss_abort=True, rss_min_closing=2.0),
+    "leaf waits for the forecast's first RSS gap": MctsConfig(rss_abort=True, gap_forecast=12),
 }
 GATE = Gate("overlap", True, False)
 

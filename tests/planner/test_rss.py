@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from planner.grid import EgoAction, GridConfig, crossing_conflict, step_raw
+from planner.grid import EgoAction, GridConfig, crossing_conflict, forecast_leaf, step_raw
 from planner.rss import SafetyConfig
 from qlk_cosim.sim.mapping import Observation, VehicleObs
 from qlk_cosim.sim.safety import lane_change_conflict
@@ -98,3 +99,39 @@ def test_grid_conflict_agrees_with_the_safety_layer_on_the_same_positions() -> N
             conflicts += grid
     assert agree == 800
     assert 100 < conflicts < 700
+
+
+def _forecast(cfg: GridConfig, ego_v: int, obstacle_d: int, hx, hv, bound: float = -2.0) -> float:
+    lanes = (1,) * len(hx)
+    return forecast_leaf(
+        cfg, RSS, 0, ego_v, cfg.nudge_units, obstacle_d, hx, hv, lanes, -np.inf, 20, bound, 0.9
+    )
+
+
+def test_forecast_leaf_is_the_bound_where_no_target_lane_human_is_in_the_way() -> None:
+    cfg = GridConfig()
+    assert _forecast(cfg, 3, 30, (), ()) == -2.0
+    assert _forecast(cfg, 3, 30, (-30,), (3,)) == -2.0  # far behind at the ego's speed
+
+
+def test_forecast_leaf_waits_for_the_passing_human_then_takes_the_bound() -> None:
+    # A standing ego beside a human 2 m behind at 4 m/s: the leaf is the periods until
+    # the human has passed far enough, then the bound, discounted.
+    cfg = GridConfig()
+    t = next(
+        s for s in range(20) if not crossing_conflict(cfg, RSS, 0, 0, (-2 + 4 * s,), (4,), (1,))
+    )
+    assert t >= 2
+    expect = sum(0.9**s * cfg.ego_step_reward for s in range(t)) + 0.9**t * -2.0
+    assert _forecast(cfg, 0, 60, (-2,), (4,)) == pytest.approx(expect)
+
+
+def test_forecast_leaf_values_driving_beside_a_blocking_stream_to_the_lane_end_as_failure() -> None:
+    # Alongside a stream at its own speed nothing changes until the lane ends: the leaf
+    # fails; standing back while the stream passes does not.
+    cfg = GridConfig()
+    stream = (-9, -2, 5, 12)
+    beside = _forecast(cfg, 4, 30, stream, (4,) * 4)
+    waiting = _forecast(cfg, 0, 30, stream, (4,) * 4)
+    assert beside < cfg.ego_fail_reward * 0.9**8 + 1e-9
+    assert waiting > beside

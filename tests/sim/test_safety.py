@@ -15,6 +15,7 @@ from qlk_cosim.sim.planners import (
     check_planner_kwargs,
     make_planner,
     planner_options,
+    safety_config_of,
     safety_on,
 )
 from qlk_cosim.sim.qlk_humans import BeliefRecorder
@@ -158,11 +159,13 @@ def test_rss_human_brake_sets_the_layer_and_the_grids_prediction_of_it() -> None
     p = make_planner("qlk", 0, rss_human_brake=5.0, rss_abort=True, budget=Budget(rollouts=10))
     assert isinstance(p, QlkPlanner)
     assert p.config.mcts.rss == SafetyConfig(human_brake=5.0)
-    assert getattr(p, "safety_config") == SafetyConfig(human_brake=5.0)
+    assert safety_config_of(p) == SafetyConfig(human_brake=5.0)
     assert BeliefRecorder(p).safety_config == SafetyConfig(human_brake=5.0)
-    assert make_planner("qlk", 0, budget=Budget(rollouts=10)).config.mcts.rss == SafetyConfig()
+    plain = make_planner("qlk", 0, budget=Budget(rollouts=10))
+    assert isinstance(plain, QlkPlanner) and plain.config.mcts.rss == SafetyConfig()
+    assert safety_config_of(plain) is None
     q = make_planner("cv-mpc", 0, rss_human_brake=3.0)
-    assert getattr(q, "safety_config") == SafetyConfig(human_brake=3.0)
+    assert safety_config_of(q) == SafetyConfig(human_brake=3.0)
     check_planner_kwargs("qlk", {"rss_human_brake": 5.0})
     for bad in ({"rss_human_brake": 0.0}, {"rss_human_brake": 5.0, "safety": False}):
         with pytest.raises(PlannerOptionError, match="rss_human_brake"):

@@ -233,8 +233,15 @@ def _rss_conflict_at(m, ex, ev, hx, hv, shift):
 
 
 @njit(cache=True)
-def _forecast_leaf(m, ex, ev, elat, d, hx, hv, bound):
-    """planner.grid.forecast_leaf (the same arithmetic in the same order)."""
+def _forecast_leaf(m, t, node, bound):
+    """planner.grid.forecast_leaf at ``node`` (the same arithmetic in the same order)."""
+    ints = t.ints
+    ex = ints[node, C_EX]
+    ev = ints[node, C_EV]
+    elat = ints[node, C_ELAT]
+    d = ints[node, C_D]
+    hx = t.hx[node]
+    hv = t.hv[node]
     fp = m.fp
     if elat * fp[FP_LAT_UNIT] >= fp[FP_Y_OUT]:
         return bound
@@ -242,15 +249,15 @@ def _forecast_leaf(m, ex, ev, elat, d, hx, hv, bound):
     gamma = fp[FP_GAMMA]
     acc = 0.0
     g = 1.0
-    t = 0
+    k = 0
     while True:
-        if t == steps or not _rss_conflict_at(m, ex, ev, hx, hv, t):
+        if k == steps or not _rss_conflict_at(m, ex, ev, hx, hv, k):
             return acc + g * bound
-        if d - m.moved[ev] * (t + 1) < fp[FP_D_FAIL]:
+        if d - m.moved[ev] * (k + 1) < fp[FP_D_FAIL]:
             return acc + g * fp[FP_FAIL_R]
         acc += g * fp[FP_STEP_R]
         g *= gamma
-        t += 1
+        k += 1
 
 
 @njit(cache=True)
@@ -642,16 +649,7 @@ def _rollout(m, t, path, path_a, oa, acts, rows, acc):
     if depth == horizon and ints[node, C_TERM] == 0:
         ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
         if ip[IP_RSS] != 0 and ip[IP_FORECAST] > 0:
-            ret = _forecast_leaf(
-                m,
-                ints[node, C_EX],
-                ints[node, C_EV],
-                ints[node, C_ELAT],
-                ints[node, C_D],
-                t.hx[node],
-                t.hv[node],
-                ret,
-            )
+            ret = _forecast_leaf(m, t, node, ret)
         if ip[IP_PAIR_LEAF] != 0:
             ret = min(ret, _pair_leaf(m, t, node, acc))
     elif ints[node, C_COLL] != 0:

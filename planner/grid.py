@@ -459,32 +459,73 @@ def crossing_conflict(
     (a human behind faster than the ego by ``min_closing``, or one ahead slower by it);
     alongside counts always. The arithmetic order is the compiled engine's
     (``mcts_compiled._rss_conflict``)."""
-    u = cfg.speed_unit
+    ve = ego_v * cfg.speed_unit
+    for x, v, lane in zip(hx, hv, hlane, strict=True):
+        if lane == 1 and human_conflict(cfg, rss, x - ego_x, ve, v, min_closing):
+            return True
+    return False
+
+
+def human_conflict(
+    cfg: GridConfig, rss: SafetyConfig, rel: int, ve: float, v: int, min_closing: float
+) -> bool:
+    """:func:`crossing_conflict` for one target-lane human ``rel`` cells ahead of the ego
+    (front bumpers) at ``v`` speed steps, the ego at ``ve`` m/s."""
     c = cfg.cell
     car = cfg.car_cells
-    ve = ego_v * u
-    for x, v, lane in zip(hx, hv, hlane, strict=True):
-        if lane != 1:
-            continue
-        rel = x - ego_x
-        vh = v * u
-        ahead = (rel - car) * c
-        behind = (-car - rel) * c
-        if ahead >= 0:
-            if ve - vh < min_closing:
-                continue
-            need = rss_gap(ve, vh, rss.ego_reaction, 0.0, rss.ego_brake, rss.lead_brake_max)
-            gap = ahead
-        elif behind >= 0:
-            if vh - ve < min_closing:
-                continue
-            need = rss_gap(
-                vh, ve, rss.human_reaction, rss.human_accel, rss.human_brake, rss.ego_brake
-            )
-            gap = behind
-        else:
-            return True  # alongside
-        if gap < need + rss.margin:
+    vh = v * cfg.speed_unit
+    ahead = (rel - car) * c
+    behind = (-car - rel) * c
+    if ahead >= 0:
+        if ve - vh < min_closing:
+            return False
+        need = rss_gap(ve, vh, rss.ego_reaction, 0.0, rss.ego_brake, rss.lead_brake_max)
+        gap = ahead
+    elif behind >= 0:
+        if vh - ve < min_closing:
+            return False
+        need = rss_gap(vh, ve, rss.human_reaction, rss.human_accel, rss.human_brake, rss.ego_brake)
+        gap = behind
+    else:
+        return True  # alongside
+    return gap < need + rss.margin
+
+
+def stream_tails(cfg: GridConfig, hx: Sequence[int], hlane: Sequence[int]) -> tuple[int, int, int]:
+    """Where the target-lane stream of a root state (the ego at x = 0) goes on past the
+    window, for :func:`forecast_leaf`: (index of its rearmost human if the stream continues
+    behind the window, else -1; of its frontmost if it continues ahead, else -1; the mean
+    spacing of its humans, cells, 0 if fewer than two). A stream continues past an edge
+    when its last human there is within one spacing of the edge: the traffic beyond the
+    mapped window is taken to be like the traffic in it."""
+    idx = [i for i, lane in enumerate(hlane) if lane == 1]
+    if len(idx) < 2:
+        return -1, -1, 0
+    rear = min(idx, key=lambda i: (hx[i], i))
+    front = max(idx, key=lambda i: (hx[i], -i))
+    h = (hx[front] - hx[rear] + (len(idx) - 1) // 2) // (len(idx) - 1)
+    if h < 1:
+        return -1, -1, 0
+    w = cfg.window_cells
+    return (rear if hx[rear] - h < -w else -1), (front if hx[front] + h > w else -1), h
+
+
+def _tail_conflict(
+    cfg: GridConfig,
+    rss: SafetyConfig,
+    rel0: int,
+    ve: float,
+    v: int,
+    h: int,
+    direction: int,
+    min_closing: float,
+) -> bool:
+    """Whether a human of the stream's continuation (``rel0 + direction * h * j`` cells
+    ahead of the ego for j >= 1, at ``v`` speed steps) is in the way; only the ones nearest
+    the ego can be (the same speed: the conflict grows with nearness)."""
+    j0 = max(1, rel0 // h if direction < 0 else (-rel0) // h)
+    for j in (j0 - 1, j0, j0 + 1):
+        if j >= 1 and human_conflict(cfg, rss, rel0 + direction * h * j, ve, v, min_closing):
             return True
     return False
 
@@ -503,11 +544,13 @@ def forecast_leaf(
     steps: int,
     bound: float,
     gamma: float,
+    tails: tuple[int, int, int] = (-1, -1, 0),
 ) -> float:
     """The value of an unmerged leaf whose crossing waits for the first RSS gap of a
-    constant-speed forecast (``MctsConfig.gap_forecast``): every vehicle keeps its speed;
-    at the first step t <= ``steps`` at which :func:`crossing_conflict` finds no
-    target-lane human in the way, t periods' cost and then ``bound`` (the leaf's
+    constant-speed forecast (``MctsConfig.gap_forecast``): every vehicle keeps its speed,
+    and the stream goes on past the window as :func:`stream_tails` (of the search's root)
+    says; at the first step t <= ``steps`` at which no target-lane human, mapped or of
+    the stream's continuation, is in the way, t periods' cost and then ``bound`` (the leaf's
     steps-to-merge value), discounted by ``gamma``; if the ego's lane ends first (the
     obstacle distance below ``d_fail_cells``), the periods' cost up to the failing one and
     its failure reward; no gap within ``steps``: ``steps`` periods' cost, then ``bound``.
@@ -515,14 +558,19 @@ def forecast_leaf(
     is the compiled engine's (``mcts_compiled._forecast_leaf``)."""
     if ego_lat * cfg.lat_unit >= cfg.y_leave_ego:
         return bound
+    rear, front, h = tails
+    ve = ego_v * cfg.speed_unit
     acc = 0.0
     g = 1.0
     t = 0
     while True:
+        ex = ego_x + ego_v * t
         xs = tuple(x + v * t for x, v in zip(hx, hv, strict=True))
-        if t == steps or not crossing_conflict(
-            cfg, rss, ego_x + ego_v * t, ego_v, xs, hv, hlane, min_closing
-        ):
+        blocked = crossing_conflict(cfg, rss, ex, ego_v, xs, hv, hlane, min_closing)
+        for i, direction in ((rear, -1), (front, 1)):
+            if not blocked and i >= 0:
+                blocked = _tail_conflict(cfg, rss, xs[i] - ex, ve, hv[i], h, direction, min_closing)
+        if t == steps or not blocked:
             return acc + g * bound
         if obstacle_d - ego_v * (t + 1) < cfg.d_fail_cells:  # the next period fails
             return acc + g * cfg.ego_fail_reward

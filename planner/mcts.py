@@ -53,6 +53,7 @@ from planner.grid import (
     HumanAction,
     forecast_leaf,
     step_raw,
+    stream_tails,
 )
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
@@ -308,6 +309,7 @@ class MCTS:
         self._root: _Node | None = None
         self._ids: tuple[str, ...] = ()
         self._lanes: tuple[int, ...] = ()
+        self._tails: tuple[int, int, int] = (-1, -1, 0)  # grid.stream_tails of the root
         self._opp: tuple[int, ...] = ()
         self._pending: _Node | None = None
         self._groups = bl.k_groups(policies.thetas)
@@ -415,6 +417,7 @@ class MCTS:
     def _new_root(self, state: GridState, opponents, beliefs) -> None:
         self._ids = tuple(h.vid for h in state.humans)
         self._lanes = tuple(h.lane for h in state.humans)
+        self._tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
         missing = [v for v in opponents if v not in self._ids]
         if missing:
             raise ValueError(f"opponents {missing} are not humans of the state")
@@ -612,6 +615,7 @@ class MCTS:
                     self.cfg.gap_forecast,
                     ret,
                     self.cfg.gamma,
+                    self._tails,
                 )
             if self.cfg.pair_leaf:
                 ret = min(ret, self._pair_value(node))

@@ -41,6 +41,7 @@ from planner.grid import (
     GridState,
     Human,
     lateral_target,
+    stream_tails,
 )
 from planner.levelk import QTables
 from planner.mcts import BACKUPS, MCTS, Budget, MctsConfig, SearchResult, constrained_choice
@@ -83,8 +84,11 @@ _BATCH_SECONDS = 0.001
     IP_PAIR_LEAF,
     IP_RSS,
     IP_FORECAST,
+    IP_TAIL_REAR,
+    IP_TAIL_FRONT,
+    IP_TAIL_H,
     IP_SIZE,
-) = range(25)
+) = range(28)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -194,40 +198,56 @@ def _rss_conflict(m, ex, ev, hx, hv):
 @njit(cache=True)
 def _rss_conflict_at(m, ex, ev, hx, hv, shift):
     """_rss_conflict with every vehicle moved on ``shift`` periods at its speed."""
-    fp = m.fp
-    u = fp[FP_SPEED_UNIT]
+    ve = ev * m.fp[FP_SPEED_UNIT]
+    ex1 = ex + m.moved[ev] * shift
+    for i in range(hx.shape[0]):
+        if m.lanes[i] == 1 and _human_conflict(
+            m.fp, (hx[i] + m.moved[hv[i]] * shift) - ex1, ve, hv[i]
+        ):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _human_conflict(fp, rel, ve, v):
+    """planner.grid.human_conflict (the same arithmetic in the same order)."""
     c = fp[FP_CELL]
     car = fp[FP_CAR_LENGTH]
-    ve = ev * u
-    for i in range(hx.shape[0]):
-        if m.lanes[i] != 1:
-            continue
-        rel = (hx[i] + m.moved[hv[i]] * shift) - (ex + m.moved[ev] * shift)
-        vh = hv[i] * u
-        ahead = (rel - car) * c
-        behind = (-car - rel) * c
-        if ahead >= 0:
-            if ve - vh < fp[FP_RSS_MIN_CLOSING]:
-                continue
-            need = _rss_gap(
-                ve, vh, fp[FP_RSS_EGO_REACTION], 0.0, fp[FP_RSS_EGO_BRAKE], fp[FP_RSS_LEAD_BRAKE]
-            )
-            gap = ahead
-        elif behind >= 0:
-            if vh - ve < fp[FP_RSS_MIN_CLOSING]:
-                continue
-            need = _rss_gap(
-                vh,
-                ve,
-                fp[FP_RSS_HUMAN_REACTION],
-                fp[FP_RSS_HUMAN_ACCEL],
-                fp[FP_RSS_HUMAN_BRAKE],
-                fp[FP_RSS_EGO_BRAKE],
-            )
-            gap = behind
-        else:
-            return True
-        if gap < need + fp[FP_RSS_MARGIN]:
+    vh = v * fp[FP_SPEED_UNIT]
+    ahead = (rel - car) * c
+    behind = (-car - rel) * c
+    if ahead >= 0:
+        if ve - vh < fp[FP_RSS_MIN_CLOSING]:
+            return False
+        need = _rss_gap(
+            ve, vh, fp[FP_RSS_EGO_REACTION], 0.0, fp[FP_RSS_EGO_BRAKE], fp[FP_RSS_LEAD_BRAKE]
+        )
+        gap = ahead
+    elif behind >= 0:
+        if vh - ve < fp[FP_RSS_MIN_CLOSING]:
+            return False
+        need = _rss_gap(
+            vh,
+            ve,
+            fp[FP_RSS_HUMAN_REACTION],
+            fp[FP_RSS_HUMAN_ACCEL],
+            fp[FP_RSS_HUMAN_BRAKE],
+            fp[FP_RSS_EGO_BRAKE],
+        )
+        gap = behind
+    else:
+        return True
+    return gap < need + fp[FP_RSS_MARGIN]
+
+
+@njit(cache=True)
+def _tail_conflict(fp, rel0, ve, v, h, direction):
+    """planner.grid._tail_conflict."""
+    j0 = rel0 // h if direction < 0 else (-rel0) // h
+    if j0 < 1:
+        j0 = 1
+    for j in range(j0 - 1, j0 + 2):
+        if j >= 1 and _human_conflict(fp, rel0 + direction * h * j, ve, v):
             return True
     return False
 
@@ -247,11 +267,23 @@ def _forecast_leaf(m, t, node, bound):
         return bound
     steps = m.ip[IP_FORECAST]
     gamma = fp[FP_GAMMA]
+    rear = m.ip[IP_TAIL_REAR]
+    front = m.ip[IP_TAIL_FRONT]
+    h = m.ip[IP_TAIL_H]
+    ve = ev * fp[FP_SPEED_UNIT]
     acc = 0.0
     g = 1.0
     k = 0
     while True:
-        if k == steps or not _rss_conflict_at(m, ex, ev, hx, hv, k):
+        blocked = _rss_conflict_at(m, ex, ev, hx, hv, k)
+        ex1 = ex + m.moved[ev] * k
+        if not blocked and rear >= 0:
+            rel0 = (hx[rear] + m.moved[hv[rear]] * k) - ex1
+            blocked = _tail_conflict(fp, rel0, ve, hv[rear], h, -1)
+        if not blocked and front >= 0:
+            rel0 = (hx[front] + m.moved[hv[front]] * k) - ex1
+            blocked = _tail_conflict(fp, rel0, ve, hv[front], h, 1)
+        if k == steps or not blocked:
             return acc + g * bound
         if d - m.moved[ev] * (k + 1) < fp[FP_D_FAIL]:
             return acc + g * fp[FP_FAIL_R]
@@ -1154,6 +1186,10 @@ class CompiledMCTS:
         self._opp = tuple(ids.index(v) for v in opponents)
         n_h, n_opp, n_theta = len(ids), len(opponents), len(self.policies.thetas)
         self._model = self._model_for(n_h, n_opp)
+        tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
+        self._model.ip[IP_TAIL_REAR], self._model.ip[IP_TAIL_FRONT], self._model.ip[IP_TAIL_H] = (
+            tails
+        )
         t = self._tree
         if t is None or t.hx.shape[1] != n_h or t.bel.shape[1] != n_opp:
             cap = self.initial_capacity if t is None else t.ints.shape[0]

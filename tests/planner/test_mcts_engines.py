@@ -41,6 +41,9 @@ STATES = {
     "two, ego-lane leader": GridState(
         4, 0, 60, (Human("a", -5, 4), Human("b", 6, 3), Human("l", 12, 2, lane=0))
     ),
+    "a stream past both window edges": GridState(
+        1, 1, 30, tuple(Human(f"s{i}", x, 4) for i, x in enumerate((-17, -8, 2, 11, 19)))
+    ),
 }
 #: Beliefs over the 6 hypotheses (k = 1, 2 times lambda = 1, 3, 5): uniform, mostly
 #: level 1, mostly level 2.

@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.grid import EgoAction, GridConfig, crossing_conflict, forecast_leaf, step_raw
+from planner.grid import (
+    EgoAction,
+    GridConfig,
+    crossing_conflict,
+    forecast_leaf,
+    step_raw,
+    stream_tails,
+)
 from planner.rss import SafetyConfig
 from qlk_cosim.sim.mapping import Observation, VehicleObs
 from qlk_cosim.sim.safety import lane_change_conflict
@@ -135,3 +142,28 @@ def test_forecast_leaf_values_driving_beside_a_blocking_stream_to_the_lane_end_a
     waiting = _forecast(cfg, 0, 30, stream, (4,) * 4)
     assert beside < cfg.ego_fail_reward * 0.9**8 + 1e-9
     assert waiting > beside
+
+
+def test_a_stream_that_fills_the_window_goes_on_past_its_edges() -> None:
+    cfg = GridConfig()  # a window of 20 cells each way
+    stream = (-17, -8, 2, 11, 19)
+    assert stream_tails(cfg, stream, (1,) * 5) == (0, 4, 9)
+    assert stream_tails(cfg, (-5, 4), (1, 1)) == (-1, -1, 9)  # both ends well inside
+    assert stream_tails(cfg, (-17,), (1,)) == (-1, -1, 0)  # one human: no spacing
+
+
+def test_forecast_leaf_with_the_stream_going_on_behind_never_finds_a_gap() -> None:
+    # A standing ego beside the window's humans: without the continuation the last of
+    # them passes and the gap comes; with it the stream keeps coming.
+    cfg = GridConfig()
+    stream = (-17, -8, 2, 11, 19)
+    lanes = (1,) * 5
+    speeds = (4,) * 5
+    tails = stream_tails(cfg, stream, lanes)
+    args = (cfg, RSS, 0, 0, cfg.nudge_units, 60, stream, speeds, lanes, -np.inf, 12, -2.0, 0.9)
+    seen = forecast_leaf(*args)
+    going_on = forecast_leaf(*args, tails)
+    assert seen > sum(0.9**s * cfg.ego_step_reward for s in range(12))
+    assert going_on == pytest.approx(
+        sum(0.9**s * cfg.ego_step_reward for s in range(12)) - 2.0 * 0.9**12
+    )

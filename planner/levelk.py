@@ -83,12 +83,14 @@ def _solve(
     ``tol``). Returns Q of shape (n, n_own).
     """
     n_own, n_opp, n = reward.shape
-    exp_r = np.ascontiguousarray(np.einsum("aon,on->an", reward, weights))  # expected reward
-    wc = np.ascontiguousarray(cont * weights[None])  # discount times opponent probability
-    nxt = np.ascontiguousarray(nxt)
+    # Expected reward and discount times opponent probability, computed as before, then
+    # laid out state-major so that a state's terms are adjacent in memory for the sweep.
+    exp_r = np.ascontiguousarray(np.einsum("aon,on->an", reward, weights).T)
+    wc = np.ascontiguousarray((cont * weights[None]).transpose(2, 0, 1))
+    nxt = np.ascontiguousarray(nxt.transpose(2, 0, 1))
     v = np.zeros(n, dtype=np.float32) if start is None else start.astype(np.float32)
     new_v = np.empty(n, dtype=np.float32)
-    q = np.empty((n_own, n), dtype=np.float32)
+    q = np.empty((n, n_own), dtype=np.float32)
     for it in range(max_iter):
         delta = float(_sweep(exp_r, wc, nxt, v, q, new_v))
         v, new_v = new_v, v
@@ -97,29 +99,30 @@ def _solve(
             break
     else:
         raise RuntimeError(f"value iteration did not reach tol={tol} in {max_iter} iterations")
-    return np.ascontiguousarray(q.T)
+    return q
 
 
 @njit(cache=True, parallel=True)
 def _sweep(exp_r, wc, nxt, v, q, new_v):
-    """One synchronous Bellman sweep in float32: ``q[a] = exp_r[a] + sum_o wc[a, o] *
-    v[nxt[a, o]]``, the terms added in o order (as the numpy loop before it did), so the
-    tables are the same bit for bit; ``new_v = max_a q`` (a NaN wins, as numpy's max);
-    returns max |new_v - v|. A zero-weight term (the opponent's greedy level-k policy
-    never takes o there, or the game ends) adds a signed zero, which changes the sum
-    only if it is a zero itself, so it is skipped (no look-up of v) unless it is.
-    States are split over the cores: each state's sums keep their order, so the result
-    does not depend on the number of threads."""
-    n_own, n_opp, n = wc.shape
+    """One synchronous Bellman sweep in float32 on state-major arrays (``exp_r[s, a]``,
+    ``wc[s, a, o]``, ``nxt[s, a, o]``, ``q[s, a]``): ``q[s, a] = exp_r[s, a] + sum_o
+    wc[s, a, o] * v[nxt[s, a, o]]``, the terms added in o order (as the numpy loop before
+    it did), so the tables are the same bit for bit; ``new_v = max_a q`` (a NaN wins, as
+    numpy's max); returns max |new_v - v|. A zero-weight term (the opponent's greedy
+    level-k policy never takes o there, or the game ends) adds a signed zero, which
+    changes the sum only if it is a zero itself, so it is skipped (no look-up of v)
+    unless it is. States are split over the cores: each state's sums keep their order,
+    so the result does not depend on the number of threads."""
+    n, n_own, n_opp = wc.shape
     for s in prange(n):
         best = np.float32(0.0)
         for a in range(n_own):
-            qs = exp_r[a, s]
+            qs = exp_r[s, a]
             for o in range(n_opp):
-                w = wc[a, o, s]
+                w = wc[s, a, o]
                 if w != 0 or qs == 0:
-                    qs += w * v[nxt[a, o, s]]
-            q[a, s] = qs
+                    qs += w * v[nxt[s, a, o]]
+            q[s, a] = qs
             if a == 0 or qs > best or math.isnan(qs):
                 best = qs
         new_v[s] = best

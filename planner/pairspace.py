@@ -9,6 +9,8 @@ Everything here is vectorised with numpy over the whole space.
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -257,28 +259,35 @@ def build_transitions(
     hc = np.empty((n_e, n_h, n), dtype=np.float32)
     free = free_human_values(cfg)
     lat_idx = np.asarray(space.lat_lookup)
-    for a_e in range(n_e):
-        for a_h in range(n_h):
-            o = pair_step(
-                space,
-                comp,
-                EgoAction.KEEP if ego_static else a_e,
-                HumanAction.KEEP if human_static else a_h,
-                ego_static,
-                human_static,
-            )
-            li1 = lat_idx[o["lat1"]]
-            d1 = np.clip(o["d1"], 0, cfg.d_max)
-            nxt[a_e, a_h] = space.flat(li1, o["ve1"], o["rel1"], o["absent1"], o["hv1"], d1)
-            # Ego's game ends at a collision, a failure, or once merged.
-            ego_end = o["collision"] | o["failed"] | o["merged1"] | o["merged0"]
-            er[a_e, a_h] = o["ego_r"] - ego_margin_cost(cfg, o, human_static)
-            ec[a_e, a_h] = np.where(ego_end, 0.0, cfg.gamma)
-            # Human's game ends at a collision, or where the ego fails (it will not cut
-            # in any more): then the human drives freely.
-            hum_end = o["collision"] | o["failed"]
-            tail = np.where(o["failed"] & ~o["collision"], cfg.gamma * free[o["hv1"]], 0.0)
-            hr[a_e, a_h] = o["human_r"] + tail
-            hc[a_e, a_h] = np.where(hum_end, 0.0, cfg.gamma)
+
+    def fill(a_e: int, a_h: int) -> None:
+        o = pair_step(
+            space,
+            comp,
+            EgoAction.KEEP if ego_static else a_e,
+            HumanAction.KEEP if human_static else a_h,
+            ego_static,
+            human_static,
+        )
+        li1 = lat_idx[o["lat1"]]
+        d1 = np.clip(o["d1"], 0, cfg.d_max)
+        nxt[a_e, a_h] = space.flat(li1, o["ve1"], o["rel1"], o["absent1"], o["hv1"], d1)
+        # Ego's game ends at a collision, a failure, or once merged.
+        ego_end = o["collision"] | o["failed"] | o["merged1"] | o["merged0"]
+        er[a_e, a_h] = o["ego_r"] - ego_margin_cost(cfg, o, human_static)
+        ec[a_e, a_h] = np.where(ego_end, 0.0, cfg.gamma)
+        # Human's game ends at a collision, or where the ego fails (it will not cut
+        # in any more): then the human drives freely.
+        hum_end = o["collision"] | o["failed"]
+        tail = np.where(o["failed"] & ~o["collision"], cfg.gamma * free[o["hv1"]], 0.0)
+        hr[a_e, a_h] = o["human_r"] + tail
+        hc[a_e, a_h] = np.where(hum_end, 0.0, cfg.gamma)
+
+    # Each joint action fills its own slices; numpy releases the GIL in its array loops,
+    # so threads share the cores (the same tables whatever the order).
+    pairs = [(a_e, a_h) for a_e in range(n_e) for a_h in range(n_h)]
+    with ThreadPoolExecutor(max_workers=min(len(pairs), os.cpu_count() or 1)) as pool:
+        for done in [pool.submit(fill, a_e, a_h) for a_e, a_h in pairs]:
+            done.result()
     merged = comp["lat"] >= cfg.merge_units
     return Transitions(nxt, er, hr, ec, hc, merged)

@@ -217,8 +217,16 @@ def test_compiled_value_iteration_equals_the_numpy_loop_bit_for_bit() -> None:
     exp_r = np.full((n_own, n), -0.0, np.float32)
     v = np.where(np.arange(n) % 2 == 0, 1.0, -1.0).astype(np.float32)
     wc = np.zeros((n_own, n_opp, n), np.float32)
-    q = np.empty((n_own, n), np.float32)
-    levelk._sweep(exp_r, wc, nxt, v, q, np.empty(n, np.float32))
+    q_sm = np.empty((n, n_own), np.float32)
+    levelk._sweep(
+        np.ascontiguousarray(exp_r.T),
+        np.ascontiguousarray(wc.transpose(2, 0, 1)),
+        np.ascontiguousarray(nxt.transpose(2, 0, 1)),
+        v,
+        q_sm,
+        np.empty(n, np.float32),
+    )
+    q = q_sm.T
     ref = exp_r.copy()
     for o in range(n_opp):
         ref += wc[:, o] * v[nxt[:, o]]

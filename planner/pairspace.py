@@ -287,7 +287,13 @@ def build_transitions(
     # so threads share the cores (the same tables whatever the order).
     pairs = [(a_e, a_h) for a_e in range(n_e) for a_h in range(n_h)]
     with ThreadPoolExecutor(max_workers=min(len(pairs), os.cpu_count() or 1)) as pool:
-        for done in [pool.submit(fill, a_e, a_h) for a_e, a_h in pairs]:
-            done.result()
+        futures = [pool.submit(fill, a_e, a_h) for a_e, a_h in pairs]
+        try:
+            for done in futures:
+                done.result()
+        except BaseException:  # Ctrl-C or a failed fill: no more joint actions started
+            for f in futures:
+                f.cancel()
+            raise
     merged = comp["lat"] >= cfg.merge_units
     return Transitions(nxt, er, hr, ec, hc, merged)

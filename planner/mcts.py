@@ -165,10 +165,11 @@ class MctsConfig:
                 "lagrangian": self.lagrangian >= 0,
                 "engine": self.engine in ENGINES,
                 "backup": self.backup in BACKUPS,
-                "gap_forecast": self.gap_forecast >= 0
-                and (self.gap_forecast == 0 or self.rss_abort),
+                "gap_forecast": self.gap_forecast >= 0,
             },
         )
+        if self.gap_forecast > 0 and not self.rss_abort:
+            raise ValueError("MctsConfig: gap_forecast needs rss_abort (it forecasts the RSS gap)")
 
 
 @dataclass(frozen=True)

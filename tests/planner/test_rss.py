@@ -13,6 +13,7 @@ from planner.grid import (
     step_raw,
     stream_tails,
 )
+from planner.mcts import MctsConfig
 from planner.rss import SafetyConfig
 from qlk_cosim.sim.mapping import Observation, VehicleObs
 from qlk_cosim.sim.safety import lane_change_conflict
@@ -167,3 +168,9 @@ def test_forecast_leaf_with_the_stream_going_on_behind_never_finds_a_gap() -> No
     assert going_on == pytest.approx(
         sum(0.9**s * cfg.ego_step_reward for s in range(12)) - 2.0 * 0.9**12
     )
+
+
+def test_a_gap_forecast_without_the_rss_abort_is_refused_naming_both() -> None:
+    with pytest.raises(ValueError, match="gap_forecast needs rss_abort"):
+        MctsConfig(gap_forecast=5)
+    assert MctsConfig(gap_forecast=5, rss_abort=True).gap_forecast == 5

@@ -77,7 +77,8 @@ def _solve(
 ) -> np.ndarray:
     """Value iteration for one agent against a fixed opponent policy.
 
-    reward/cont/nxt have shape (n_own, n_opp, n); weights (n_opp, n) is the opponent
+    reward/cont have shape (n_own, n_opp, n), ``nxt`` (n, n_own, n_opp) (state-major, as
+    the sweep reads it: :func:`_ego_view`, :func:`_human_view`); weights (n_opp, n) is the opponent
     policy; ``start`` the first guess of the values (zeros if None: a warm start from a
     neighbouring level's Q converges in fewer sweeps to the same fixed point, within
     ``tol``). Returns Q of shape (n, n_own).
@@ -87,7 +88,6 @@ def _solve(
     # laid out state-major so that a state's terms are adjacent in memory for the sweep.
     exp_r = np.ascontiguousarray(np.einsum("aon,on->an", reward, weights).T)
     wc = np.ascontiguousarray((cont * weights[None]).transpose(2, 0, 1))
-    nxt = np.ascontiguousarray(nxt.transpose(2, 0, 1))
     v = np.zeros(n, dtype=np.float32) if start is None else start.astype(np.float32)
     new_v = np.empty(n, dtype=np.float32)
     q = np.empty((n, n_own), dtype=np.float32)
@@ -135,15 +135,17 @@ def _sweep(exp_r, wc, nxt, v, q, new_v):
 
 
 def _ego_view(t: Transitions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    return t.ego_reward, t.ego_cont, t.next_index
+    """The ego's (reward, cont, next state) for :func:`_solve`, the next states laid out
+    state-major once for all its solves."""
+    return t.ego_reward, t.ego_cont, np.ascontiguousarray(t.next_index.transpose(2, 0, 1))
 
 
 def _human_view(t: Transitions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    # Swap to (human action, ego action, n).
+    # Swap to (human action, ego action, n); the next states to (n, human, ego).
     return (
         t.human_reward.transpose(1, 0, 2),
         t.human_cont.transpose(1, 0, 2),
-        t.next_index.transpose(1, 0, 2),
+        np.ascontiguousarray(t.next_index.transpose(2, 1, 0)),
     )
 
 
@@ -173,14 +175,15 @@ def build_tables(
     q_h = [_solve(*_human_view(t_static_e), one, tol, max_iter)]
     del t_static_e
     full = build_transitions(space)
+    ego_full, human_full = _ego_view(full), _human_view(full)
     for k in range(1, k_max + 1):
         pe = ego_policy(q_e[k - 1], full.merged)
         # Warm starts: the level below's values (level 0 for level 1).
-        q_h.append(_solve(*_human_view(full), pe, tol, max_iter, q_h[k - 1].max(axis=1)))
+        q_h.append(_solve(*human_full, pe, tol, max_iter, q_h[k - 1].max(axis=1)))
         ph = np.ascontiguousarray(greedy_policy(q_h[k - 1]).T)
-        q_e.append(_solve(*_ego_view(full), ph, tol, max_iter, q_e[k - 1].max(axis=1)))
+        q_e.append(_solve(*ego_full, ph, tol, max_iter, q_e[k - 1].max(axis=1)))
     ph = np.ascontiguousarray(greedy_policy(q_h[k_max]).T)
-    q_e.append(_solve(*_ego_view(full), ph, tol, max_iter, q_e[k_max].max(axis=1)))
+    q_e.append(_solve(*ego_full, ph, tol, max_iter, q_e[k_max].max(axis=1)))
     return QTables(cfg, k_max, space, tuple(q_h), tuple(q_e), time.perf_counter() - t0)
 
 

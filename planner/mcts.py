@@ -418,7 +418,8 @@ class MCTS:
     def _new_root(self, state: GridState, opponents, beliefs) -> None:
         self._ids = tuple(h.vid for h in state.humans)
         self._lanes = tuple(h.lane for h in state.humans)
-        self._tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
+        if self.cfg.gap_forecast > 0:
+            self._tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
         missing = [v for v in opponents if v not in self._ids]
         if missing:
             raise ValueError(f"opponents {missing} are not humans of the state")
@@ -500,20 +501,7 @@ class MCTS:
                 continue
             for i, o in zip(self._opp, oa, strict=True):
                 acts[i] = o
-            out = step_raw(
-                self.grid,
-                node.ego_x,
-                node.ego_v,
-                node.ego_lat,
-                node.obstacle_d,
-                node.human_x,
-                node.human_v,
-                self._lanes,
-                a,
-                tuple(acts),
-                self._rss,
-                self._rss_closing,
-            )
+            out = self._step(node, a, acts)
             if out[7]:
                 total += p
         return total
@@ -669,11 +657,12 @@ class MCTS:
             best = max(best, voi.vpi(qs, pk))
         return voi.weight_of(best, self.grid.ego_step_reward)
 
-    def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:
-        acts = [_KEEP] * len(node.human_x)
-        for i, ai in zip(self._opp, oa, strict=True):
-            acts[i] = ai
-        x1, v1, lat1, d1, hx1, hv1, reward, collision, merged, failed = step_raw(
+    def _step(
+        self, node: _Node, a: int, acts: Sequence[int]
+    ) -> tuple[int, int, int, int, tuple[int, ...], tuple[int, ...], float, bool, bool, bool]:
+        """grid.step_raw from ``node`` under ego action ``a`` and human actions ``acts``,
+        with the search's RSS prediction (``rss_abort``)."""
+        return step_raw(
             self.grid,
             node.ego_x,
             node.ego_v,
@@ -687,6 +676,12 @@ class MCTS:
             self._rss,
             self._rss_closing,
         )
+
+    def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:
+        acts = [_KEEP] * len(node.human_x)
+        for i, ai in zip(self._opp, oa, strict=True):
+            acts[i] = ai
+        x1, v1, lat1, d1, hx1, hv1, reward, collision, merged, failed = self._step(node, a, acts)
         floor = self.cfg.likelihood_floor
         gate = self.gate
         if gate is None:

@@ -1186,10 +1186,10 @@ class CompiledMCTS:
         self._opp = tuple(ids.index(v) for v in opponents)
         n_h, n_opp, n_theta = len(ids), len(opponents), len(self.policies.thetas)
         self._model = self._model_for(n_h, n_opp)
-        tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
-        self._model.ip[IP_TAIL_REAR], self._model.ip[IP_TAIL_FRONT], self._model.ip[IP_TAIL_H] = (
-            tails
-        )
+        if self.cfg.gap_forecast > 0:  # the stream past the window, for the forecast leaf
+            tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
+            ip = self._model.ip
+            ip[IP_TAIL_REAR], ip[IP_TAIL_FRONT], ip[IP_TAIL_H] = tails
         t = self._tree
         if t is None or t.hx.shape[1] != n_h or t.bel.shape[1] != n_opp:
             cap = self.initial_capacity if t is None else t.ints.shape[0]

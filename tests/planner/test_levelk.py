@@ -208,7 +208,9 @@ def test_compiled_value_iteration_equals_the_numpy_loop_bit_for_bit() -> None:
     weights = np.zeros((n_opp, n), np.float32)
     weights[rng.integers(0, n_opp, n), np.arange(n)] = 1.0
     weights[:, 400:] = rng.dirichlet(np.ones(n_opp), 100).T.astype(np.float32)
-    got = levelk._solve(reward, cont, nxt, weights, 1e-5, 2000)
+    got = levelk._solve(
+        reward, cont, np.ascontiguousarray(nxt.transpose(2, 0, 1)), weights, 1e-5, 2000
+    )
     want = _numpy_solve(reward, cont, nxt, weights, 1e-5)
     assert got.dtype == want.dtype == np.float32
     assert np.array_equal(got.view(np.uint32), want.view(np.uint32))

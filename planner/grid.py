@@ -310,6 +310,10 @@ class GridState:
     gap_unsafe: a lane change started now would be aborted at once: a target-lane vehicle
     is inside the co-simulation safety layer's gap (set by the episode; the grid's own
     feasibility is ``collision_margin``'s, see ``QlkPlanner``'s root filter).
+    sensed: the target-lane vehicles beyond the window within the sensor's range, as
+    (x cells, v speed steps) pairs (set by ``qlk_cosim.sim.mapping.to_grid``), for the
+    forecast leaf only (``MctsConfig.gap_forecast``): not players of the game. None: not
+    sensed, so the forecast takes the stream to go on past the window (:func:`stream_tails`).
     """
 
     ego_v: int
@@ -317,6 +321,7 @@ class GridState:
     obstacle_d: int
     humans: tuple[Human, ...] = field(default_factory=tuple)
     gap_unsafe: bool = False
+    sensed: tuple[tuple[int, int], ...] | None = None
 
     def human(self, vid: str) -> Human | None:
         for h in self.humans:
@@ -510,6 +515,15 @@ def stream_tails(cfg: GridConfig, hx: Sequence[int], hlane: Sequence[int]) -> tu
     return (rear if hx[rear] - h < -w else -1), (front if hx[front] + h > w else -1), h
 
 
+def sensed_far(state: GridState, root_x: int) -> tuple[tuple[int, int], ...]:
+    """The state's sensed vehicles (``GridState.sensed``) in the frame of a search tree
+    whose root ego is at ``root_x`` cells (0 for a new tree; a reused subtree keeps its
+    old root's frame), for :func:`forecast_leaf`'s ``far``; () when not sensed."""
+    if state.sensed is None:
+        return ()
+    return tuple((x + root_x, v) for x, v in state.sensed)
+
+
 def _tail_conflict(
     cfg: GridConfig,
     rss: SafetyConfig,
@@ -545,12 +559,16 @@ def forecast_leaf(
     bound: float,
     gamma: float,
     tails: tuple[int, int, int] = (-1, -1, 0),
+    far: Sequence[tuple[int, int]] = (),
+    far_shift: int = 0,
 ) -> float:
     """The value of an unmerged leaf whose crossing waits for the first RSS gap of a
     constant-speed forecast (``MctsConfig.gap_forecast``): every vehicle keeps its speed,
     and the stream goes on past the window as :func:`stream_tails` (of the search's root)
     says; at the first step t <= ``steps`` at which no target-lane human, mapped or of
-    the stream's continuation, is in the way, t periods' cost and then ``bound`` (the leaf's
+    the stream's continuation or sensed beyond the window (``far``: (x, v) pairs in the
+    frame of ``ego_x`` at ``far_shift`` periods before the leaf, each at its speed), is in
+    the way, t periods' cost and then ``bound`` (the leaf's
     steps-to-merge value), discounted by ``gamma``; if the ego's lane ends first (the
     obstacle distance below ``d_fail_cells``), the periods' cost up to the failing one and
     its failure reward; no gap within ``steps``: ``steps`` periods' cost, then ``bound``.
@@ -570,6 +588,11 @@ def forecast_leaf(
         for i, direction in ((rear, -1), (front, 1)):
             if not blocked and i >= 0:
                 blocked = _tail_conflict(cfg, rss, xs[i] - ex, ve, hv[i], h, direction, min_closing)
+        for fx, fv in far:
+            if blocked:
+                break
+            rel = (fx + fv * (far_shift + t)) - ex
+            blocked = human_conflict(cfg, rss, rel, ve, fv, min_closing)
         if t == steps or not blocked:
             return acc + g * bound
         if obstacle_d - ego_v * (t + 1) < cfg.d_fail_cells:  # the next period fails

@@ -52,6 +52,7 @@ from planner.grid import (
     GridState,
     HumanAction,
     forecast_leaf,
+    sensed_far,
     step_raw,
     stream_tails,
 )
@@ -311,6 +312,7 @@ class MCTS:
         self._ids: tuple[str, ...] = ()
         self._lanes: tuple[int, ...] = ()
         self._tails: tuple[int, int, int] = (-1, -1, 0)  # grid.stream_tails of the root
+        self._far: tuple[tuple[int, int], ...] = ()  # the state's sensed, in the tree's frame
         self._opp: tuple[int, ...] = ()
         self._pending: _Node | None = None
         self._groups = bl.k_groups(policies.thetas)
@@ -352,6 +354,7 @@ class MCTS:
             self._new_root(state, opponents, beliefs)
         root = self._root
         assert root is not None  # set by _new_root or kept by _try_reuse
+        self._far = sensed_far(state, root.ego_x)
         if reused:
             root.beliefs = tuple(beliefs[v] for v in opponents)
             root.entropies = self._entropies(root.beliefs)
@@ -418,8 +421,10 @@ class MCTS:
     def _new_root(self, state: GridState, opponents, beliefs) -> None:
         self._ids = tuple(h.vid for h in state.humans)
         self._lanes = tuple(h.lane for h in state.humans)
-        if self.cfg.gap_forecast > 0:
+        if self.cfg.gap_forecast > 0 and state.sensed is None:
             self._tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
+        else:  # the sensed vehicles replace the stream's continuation
+            self._tails = (-1, -1, 0)
         missing = [v for v in opponents if v not in self._ids]
         if missing:
             raise ValueError(f"opponents {missing} are not humans of the state")
@@ -605,6 +610,8 @@ class MCTS:
                     ret,
                     self.cfg.gamma,
                     self._tails,
+                    self._far,
+                    horizon,
                 )
             if self.cfg.pair_leaf:
                 ret = min(ret, self._pair_value(node))

@@ -41,6 +41,7 @@ from planner.grid import (
     GridState,
     Human,
     lateral_target,
+    sensed_far,
     stream_tails,
 )
 from planner.levelk import QTables
@@ -142,6 +143,8 @@ _Model = namedtuple(
         "theta_group",  # int64[n_theta]: index of each hypothesis's level
         "lanes",  # int64[n_humans]
         "opp",  # int64[n_opp]: indices of the opponents among the humans
+        "far_x",  # int64[n_far]: grid.sensed_far's positions (cells, the tree's frame)
+        "far_v",  # int64[n_far]: their speeds (speed steps)
     ],
 )
 #: The tree: a node pool, per-node statistics and the random stream (mutated in place).
@@ -283,6 +286,12 @@ def _forecast_leaf(m, t, node, bound):
         if not blocked and front >= 0:
             rel0 = (hx[front] + m.moved[hv[front]] * k) - ex1
             blocked = _tail_conflict(fp, rel0, ve, hv[front], h, 1)
+        for j in range(m.far_x.shape[0]):
+            if blocked:
+                break
+            fv = m.far_v[j]
+            rel = (m.far_x[j] + m.moved[fv] * (m.ip[IP_H] + k)) - ex1
+            blocked = _human_conflict(fp, rel, ve, fv)
         if k == steps or not blocked:
             return acc + g * bound
         if d - m.moved[ev] * (k + 1) < fp[FP_D_FAIL]:
@@ -1026,6 +1035,12 @@ class CompiledMCTS:
         assert m is not None  # set by _new_root
         m.fp[FP_PHI] = self.cfg.phi * info_weight
         root = int(t.state[S_ROOT])
+        if self.cfg.gap_forecast > 0 and (state.sensed is not None or m.far_x.shape[0]):
+            far = sensed_far(state, int(t.ints[root, C_EX]))
+            m = self._model = m._replace(
+                far_x=np.array([x for x, _ in far], np.int64),
+                far_v=np.array([v for _, v in far], np.int64),
+            )
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]
         root_entropies(m, t, root)
@@ -1170,6 +1185,8 @@ class CompiledMCTS:
             self._theta_group,
             np.asarray(self._lanes, np.int64),
             np.asarray(self._opp, np.int64),
+            np.zeros(0, np.int64),
+            np.zeros(0, np.int64),
         )
 
     def _new_root(self, state: GridState, opponents, beliefs) -> None:
@@ -1186,9 +1203,10 @@ class CompiledMCTS:
         self._opp = tuple(ids.index(v) for v in opponents)
         n_h, n_opp, n_theta = len(ids), len(opponents), len(self.policies.thetas)
         self._model = self._model_for(n_h, n_opp)
-        if self.cfg.gap_forecast > 0:  # the stream past the window, for the forecast leaf
+        ip = self._model.ip
+        ip[IP_TAIL_REAR], ip[IP_TAIL_FRONT], ip[IP_TAIL_H] = (-1, -1, 0)
+        if self.cfg.gap_forecast > 0 and state.sensed is None:  # the stream past the window
             tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
-            ip = self._model.ip
             ip[IP_TAIL_REAR], ip[IP_TAIL_FRONT], ip[IP_TAIL_H] = tails
         t = self._tree
         if t is None or t.hx.shape[1] != n_h or t.bel.shape[1] != n_opp:

@@ -110,26 +110,37 @@ def obstacle_distance(obs: Observation) -> float | None:
     return min(ds) if ds else None
 
 
-def to_grid(obs: Observation, cfg: GridConfig) -> GridState:
+#: How far (m, ahead and behind the ego's front bumper) the ego senses the target lane's
+#: vehicles beyond the grid's window (``GridState.sensed``): about a radar's range.
+SENSOR_RANGE = 100.0
+
+
+def to_grid(obs: Observation, cfg: GridConfig, sensor_range: float = SENSOR_RANGE) -> GridState:
     """The planner's grid state for an observation (rounded to cells and speed steps,
     speeds clipped to the grid's); each human also carries its measured speed (in speed
-    steps, unrounded) for the observation model."""
+    steps, unrounded) for the observation model. Target-lane humans beyond the window
+    within ``sensor_range`` (m) are the state's ``sensed`` vehicles."""
     ego = obs.ego
     lat_max = cfg.lat_target_units
     ego_lat = int(np.clip(round(ego.lat / cfg.lat_unit), 0, lat_max))
     d = obstacle_distance(obs)
     obstacle_d = cfg.d_max if d is None else max(0, int(round(d / cfg.cell)))
     humans = []
+    sensed = []
     for h in obs.humans:
         x = int(round((h.s - ego.s) / cfg.cell))
-        if abs(x) > cfg.window_cells or h.lane not in (0, 1):
+        if h.lane not in (0, 1):
             continue
         speed = cfg.steps(h.speed)
         v = int(np.clip(round(speed), 0, cfg.v_max))
-        humans.append(Human(vid=h.vid, x=x, v=v, lane=h.lane, speed=float(speed)))
+        if abs(x) <= cfg.window_cells:
+            humans.append(Human(vid=h.vid, x=x, v=v, lane=h.lane, speed=float(speed)))
+        elif h.lane == 1 and abs(h.s - ego.s) <= sensor_range:
+            sensed.append((x, v))
     return GridState(
         ego_v=int(np.clip(round(cfg.steps(ego.speed)), 0, cfg.v_max)),
         ego_lat=ego_lat,
         obstacle_d=obstacle_d,
         humans=tuple(humans),
+        sensed=tuple(sorted(sensed)),
     )

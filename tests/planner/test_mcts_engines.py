@@ -44,6 +44,13 @@ STATES = {
     "a stream past both window edges": GridState(
         1, 1, 30, tuple(Human(f"s{i}", x, 4) for i, x in enumerate((-17, -8, 2, 11, 19)))
     ),
+    "a stream whose tail is sensed beyond the window": GridState(
+        0,
+        1,
+        60,
+        tuple(Human(f"s{i}", x, 4) for i, x in enumerate((-17, -10, -3, 4, 11, 18))),
+        sensed=((-38, 4), (-31, 4), (-24, 4), (40, 5)),
+    ),
 }
 #: Beliefs over the 6 hypotheses (k = 1, 2 times lambda = 1, 3, 5): uniform, mostly
 #: level 1, mostly level 2.
@@ -124,11 +131,18 @@ def test_engines_agree_on_the_chance_constraint(tables: QTables) -> None:
     assert any(r > 0 for r in a.risks if not math.isnan(r))
 
 
-def _episode(planner: QlkPlanner, tables: QTables, seed: int, steps: int = 12) -> list:
-    """Decisions of ``planner`` in a grid episode against two ql-k humans (levels 1, 2)."""
+def _episode(
+    planner: QlkPlanner,
+    tables: QTables,
+    seed: int,
+    steps: int = 12,
+    sensed: tuple[tuple[int, int], ...] | None = None,
+) -> list:
+    """Decisions of ``planner`` in a grid episode against two ql-k humans (levels 1, 2),
+    with ``sensed`` vehicles beyond the window driving on at their speeds."""
     rng = np.random.default_rng(seed)
     cfg = tables.cfg
-    state = GridState(2, 0, 50, (Human("a", -7, 3), Human("b", 6, 3)))
+    state = GridState(2, 0, 50, (Human("a", -7, 3), Human("b", 6, 3)), sensed=sensed)
     levels = {"a": 1 + seed % 2, "b": 2 - seed % 2}
     out = []
     for _ in range(steps):
@@ -143,7 +157,9 @@ def _episode(planner: QlkPlanner, tables: QTables, seed: int, steps: int = 12) -
         if o.collision or o.merged or o.failed:
             break
         humans = tuple(Human(h.vid, h.x - o.ego_x, h.v, h.lane) for h in o.humans)
-        state = GridState(o.ego_v, o.ego_lat, o.obstacle_d, humans)
+        if sensed is not None:
+            sensed = tuple((x + v - o.ego_x, v) for x, v in sensed)
+        state = GridState(o.ego_v, o.ego_lat, o.obstacle_d, humans, sensed=sensed)
     return out
 
 
@@ -170,6 +186,27 @@ def test_engines_agree_over_episodes_with_root_reuse(
             assert np.array_equal(a[3], b[3], equal_nan=True)
         reused += sum(r[4] for r in runs[0])
     assert reused >= 3
+
+
+def test_engines_agree_over_episodes_with_sensed_vehicles_and_root_reuse(
+    tables: QTables,
+) -> None:
+    # The forecast leaf with vehicles sensed beyond the window: a reused root keeps its
+    # old frame, so both engines must move the new state's sensed vehicles into it.
+    reused = 0
+    for seed in range(3):
+        runs = []
+        for engine in ("python", "compiled"):
+            mcts = MctsConfig(engine=engine, rss_abort=True, gap_forecast=12)
+            cfg = PlannerConfig(mcts=mcts, budget=Budget(rollouts=700))
+            planner = QlkPlanner(cfg, seed=seed, tables=tables)
+            runs.append(_episode(planner, tables, seed, sensed=((-30, 3), (-24, 3), (26, 2))))
+        assert len(runs[0]) == len(runs[1])
+        for a, b in zip(*runs, strict=True):
+            assert a[0] == b[0] and a[1] == b[1] and a[4] == b[4]
+            assert np.array_equal(a[2], b[2], equal_nan=True)
+        reused += sum(r[4] for r in runs[0])
+    assert reused >= 2
 
 
 def test_engine_option_selects_the_engine(tables: QTables) -> None:

@@ -170,6 +170,28 @@ def test_forecast_leaf_with_the_stream_going_on_behind_never_finds_a_gap() -> No
     )
 
 
+def test_forecast_leaf_waits_for_a_sensed_tail_so_standing_back_beats_driving_on() -> None:
+    # A gapless stream beside the ego whose last car is 40 m back (sensed, beyond the
+    # window): a standing ego merges once it has passed; one driving on at 6 m/s reaches
+    # the lane end first and fails.
+    cfg = GridConfig()
+    stream = (-18, -11, -4, 3, 10, 17)
+    lanes = (1,) * 6
+    speeds = (4,) * 6
+    far = ((-25, 4), (-32, 4), (-40, 4))
+    args = (cfg, RSS, 0, 0, cfg.nudge_units, 60, stream, speeds, lanes, -np.inf, 20, -2.0, 0.9)
+    standing = forecast_leaf(*args, (-1, -1, 0), far, 0)
+    no_gap = sum(0.9**s * cfg.ego_step_reward for s in range(20)) - 2.0 * 0.9**20
+    assert standing > no_gap + 0.5  # the gap behind the last sensed car comes in time
+    longer = far + tuple((-47 - 7 * j, 4) for j in range(6))
+    assert forecast_leaf(*args, (-1, -1, 0), longer, 0) < standing
+    moving = (cfg, RSS, 0, 6, cfg.nudge_units, 60, stream, (6,) * 6, lanes, -np.inf, 20, -2.0, 0.9)
+    assert forecast_leaf(*moving, (-1, -1, 0), ((-25, 6), (-32, 6), (-40, 6)), 0) < standing
+    # far_shift: the same cars, sensed 3 periods before the leaf, are 12 cells on
+    shifted = forecast_leaf(*args, (-1, -1, 0), tuple((x - 12, v) for x, v in far), 3)
+    assert shifted == pytest.approx(standing)
+
+
 def test_a_gap_forecast_without_the_rss_abort_is_refused_naming_both() -> None:
     with pytest.raises(ValueError, match="gap_forecast needs rss_abort"):
         MctsConfig(gap_forecast=5)

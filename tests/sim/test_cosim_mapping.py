@@ -47,7 +47,21 @@ def test_grid_state_rounds_clips_and_windows() -> None:
         ego_lat=1,
         obstacle_d=80,
         humans=(Human("h0", 10, 11, 1, speed=12.7), Human("h1", -20, 0, 1, speed=-0.2)),
+        sensed=((-22, 3), (30, 3)),
     )
+
+
+def test_target_lane_vehicles_beyond_the_window_are_sensed_within_the_range_only() -> None:
+    ego = _veh("ego", 100.0, v=4.6, lane=0)
+    humans = (
+        _veh("far", 10.0, v=4.0),  # 90 m behind: sensed
+        _veh("past", -5.0, v=4.0),  # 105 m behind: out of range
+        _veh("own", 50.0, v=4.0, lane=0),  # the ego's lane beyond the window: not sensed
+    )
+    state = to_grid(_obs(ego, humans), CFG)
+    assert state.humans == ()
+    assert state.sensed == ((-90, 4),)
+    assert to_grid(_obs(ego, humans), CFG, sensor_range=120.0).sensed == ((-105, 4), (-90, 4))
 
 
 def test_ego_mid_lane_change_maps_its_offset_from_the_ego_lane() -> None:

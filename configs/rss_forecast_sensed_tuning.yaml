@@ -1,6 +1,8 @@
 # Tuning (seeds 1000+): the forecast leaf (rss_abort + gap_forecast) with the target
-# lane's vehicles sensed beyond the window (GridState.sensed, 100 m each way), which
-# replace the window's stream taken to go on past its edges (rss_forecast_tails_tuning).
+# lane's vehicles sensed beyond the window (GridState.sensed, 100 m each way); the
+# stream goes on past the sensor's range only where a sensed vehicle reaches its edge
+# (grid.sensed_tails; at fe2ddd4 the range's edge ended every stream, rows in
+# range_end/), instead of the window's stream going on (rss_forecast_tails_tuning).
 # The two streams on 18 seeds, nine more scenarios on 6. Yielding humans on even seeds.
 name: rss_forecast_sensed_tuning
 out: results/tuning/rss_forecast/sensed

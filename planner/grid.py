@@ -314,6 +314,7 @@ class GridState:
     (x cells, v speed steps) pairs (set by ``qlk_cosim.sim.mapping.to_grid``), for the
     forecast leaf only (``MctsConfig.gap_forecast``): not players of the game. None: not
     sensed, so the forecast takes the stream to go on past the window (:func:`stream_tails`).
+    sensed_range: the sensor's range (cells each way; :func:`sensed_tails`).
     """
 
     ego_v: int
@@ -322,6 +323,7 @@ class GridState:
     humans: tuple[Human, ...] = field(default_factory=tuple)
     gap_unsafe: bool = False
     sensed: tuple[tuple[int, int], ...] | None = None
+    sensed_range: int = 0
 
     def human(self, vid: str) -> Human | None:
         for h in self.humans:
@@ -524,6 +526,31 @@ def sensed_far(state: GridState, root_x: int) -> tuple[tuple[int, int], ...]:
     return tuple((x + root_x, v) for x, v in state.sensed)
 
 
+def sensed_tails(cfg: GridConfig, state: GridState) -> tuple[int, int, int]:
+    """:func:`stream_tails` at the sensor's range: where the target-lane stream, the
+    window's humans and the sensed vehicles together, goes on past ``state.sensed_range``:
+    (index in ``state.sensed`` of its rearmost vehicle if the stream continues behind the
+    range, else -1; of its frontmost if it continues ahead, else -1; the mean spacing,
+    cells). Only a sensed vehicle can carry the stream past the range: a stream whose
+    end is in the window ends there (the sensor saw the lane empty beyond it)."""
+    sensed = state.sensed or ()
+    xs = sorted([h.x for h in state.humans if h.lane == 1] + [x for x, _ in sensed])
+    if len(xs) < 2 or not sensed:
+        return -1, -1, 0
+    h = (xs[-1] - xs[0] + (len(xs) - 1) // 2) // (len(xs) - 1)
+    if h < 1:
+        return -1, -1, 0
+    r = state.sensed_range
+    rear = min(range(len(sensed)), key=lambda j: (sensed[j][0], j))
+    front = max(range(len(sensed)), key=lambda j: (sensed[j][0], -j))
+    rx, fx = sensed[rear][0], sensed[front][0]
+    return (
+        rear if rx == xs[0] and rx - h < -r else -1,
+        front if fx == xs[-1] and fx + h > r else -1,
+        h,
+    )
+
+
 def _tail_conflict(
     cfg: GridConfig,
     rss: SafetyConfig,
@@ -561,6 +588,7 @@ def forecast_leaf(
     tails: tuple[int, int, int] = (-1, -1, 0),
     far: Sequence[tuple[int, int]] = (),
     far_shift: int = 0,
+    far_tails: tuple[int, int, int] = (-1, -1, 0),
 ) -> float:
     """The value of an unmerged leaf whose crossing waits for the first RSS gap of a
     constant-speed forecast (``MctsConfig.gap_forecast``): every vehicle keeps its speed,
@@ -568,7 +596,8 @@ def forecast_leaf(
     says; at the first step t <= ``steps`` at which no target-lane human, mapped or of
     the stream's continuation or sensed beyond the window (``far``: (x, v) pairs in the
     frame of ``ego_x`` at ``far_shift`` periods before the leaf, each at its speed), is in
-    the way, t periods' cost and then ``bound`` (the leaf's
+    the way (and the stream going on past the sensor's range from them, ``far_tails``:
+    :func:`sensed_tails`), t periods' cost and then ``bound`` (the leaf's
     steps-to-merge value), discounted by ``gamma``; if the ego's lane ends first (the
     obstacle distance below ``d_fail_cells``), the periods' cost up to the failing one and
     its failure reward; no gap within ``steps``: ``steps`` periods' cost, then ``bound``.
@@ -593,6 +622,13 @@ def forecast_leaf(
                 break
             rel = (fx + fv * (far_shift + t)) - ex
             blocked = human_conflict(cfg, rss, rel, ve, fv, min_closing)
+        for j, direction in ((far_tails[0], -1), (far_tails[1], 1)):
+            if not blocked and j >= 0:
+                fx, fv = far[j]
+                rel0 = (fx + fv * (far_shift + t)) - ex
+                blocked = _tail_conflict(
+                    cfg, rss, rel0, ve, fv, far_tails[2], direction, min_closing
+                )
         if t == steps or not blocked:
             return acc + g * bound
         if obstacle_d - ego_v * (t + 1) < cfg.d_fail_cells:  # the next period fails

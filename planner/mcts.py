@@ -53,6 +53,7 @@ from planner.grid import (
     HumanAction,
     forecast_leaf,
     sensed_far,
+    sensed_tails,
     step_raw,
     stream_tails,
 )
@@ -313,6 +314,7 @@ class MCTS:
         self._lanes: tuple[int, ...] = ()
         self._tails: tuple[int, int, int] = (-1, -1, 0)  # grid.stream_tails of the root
         self._far: tuple[tuple[int, int], ...] = ()  # the state's sensed, in the tree's frame
+        self._far_tails: tuple[int, int, int] = (-1, -1, 0)  # grid.sensed_tails of the state
         self._opp: tuple[int, ...] = ()
         self._pending: _Node | None = None
         self._groups = bl.k_groups(policies.thetas)
@@ -355,6 +357,7 @@ class MCTS:
         root = self._root
         assert root is not None  # set by _new_root or kept by _try_reuse
         self._far = sensed_far(state, root.ego_x)
+        self._far_tails = sensed_tails(self.grid, state)
         if reused:
             root.beliefs = tuple(beliefs[v] for v in opponents)
             root.entropies = self._entropies(root.beliefs)
@@ -612,6 +615,7 @@ class MCTS:
                     self._tails,
                     self._far,
                     horizon,
+                    self._far_tails,
                 )
             if self.cfg.pair_leaf:
                 ret = min(ret, self._pair_value(node))

@@ -42,6 +42,7 @@ from planner.grid import (
     Human,
     lateral_target,
     sensed_far,
+    sensed_tails,
     stream_tails,
 )
 from planner.levelk import QTables
@@ -88,8 +89,11 @@ _BATCH_SECONDS = 0.001
     IP_TAIL_REAR,
     IP_TAIL_FRONT,
     IP_TAIL_H,
+    IP_FAR_REAR,
+    IP_FAR_FRONT,
+    IP_FAR_H,
     IP_SIZE,
-) = range(28)
+) = range(31)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -292,6 +296,11 @@ def _forecast_leaf(m, t, node, bound):
             fv = m.far_v[j]
             rel = (m.far_x[j] + m.moved[fv] * (m.ip[IP_H] + k)) - ex1
             blocked = _human_conflict(fp, rel, ve, fv)
+        for j, direction in ((m.ip[IP_FAR_REAR], -1), (m.ip[IP_FAR_FRONT], 1)):
+            if not blocked and j >= 0:
+                fv = m.far_v[j]
+                rel0 = (m.far_x[j] + m.moved[fv] * (m.ip[IP_H] + k)) - ex1
+                blocked = _tail_conflict(fp, rel0, ve, fv, m.ip[IP_FAR_H], direction)
         if k == steps or not blocked:
             return acc + g * bound
         if d - m.moved[ev] * (k + 1) < fp[FP_D_FAIL]:
@@ -1037,6 +1046,7 @@ class CompiledMCTS:
         root = int(t.state[S_ROOT])
         if self.cfg.gap_forecast > 0 and (state.sensed is not None or m.far_x.shape[0]):
             far = sensed_far(state, int(t.ints[root, C_EX]))
+            m.ip[IP_FAR_REAR], m.ip[IP_FAR_FRONT], m.ip[IP_FAR_H] = sensed_tails(self.grid, state)
             m = self._model = m._replace(
                 far_x=np.array([x for x, _ in far], np.int64),
                 far_v=np.array([v for _, v in far], np.int64),
@@ -1205,6 +1215,7 @@ class CompiledMCTS:
         self._model = self._model_for(n_h, n_opp)
         ip = self._model.ip
         ip[IP_TAIL_REAR], ip[IP_TAIL_FRONT], ip[IP_TAIL_H] = (-1, -1, 0)
+        ip[IP_FAR_REAR], ip[IP_FAR_FRONT], ip[IP_FAR_H] = (-1, -1, 0)
         if self.cfg.gap_forecast > 0 and state.sensed is None:  # the stream past the window
             tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
             ip[IP_TAIL_REAR], ip[IP_TAIL_FRONT], ip[IP_TAIL_H] = tails

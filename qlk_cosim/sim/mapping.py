@@ -143,4 +143,5 @@ def to_grid(obs: Observation, cfg: GridConfig, sensor_range: float = SENSOR_RANG
         obstacle_d=obstacle_d,
         humans=tuple(humans),
         sensed=tuple(sorted(sensed)),
+        sensed_range=int(sensor_range / cfg.cell),
     )

@@ -50,6 +50,7 @@ STATES = {
         60,
         tuple(Human(f"s{i}", x, 4) for i, x in enumerate((-17, -10, -3, 4, 11, 18))),
         sensed=((-38, 4), (-31, 4), (-24, 4), (40, 5)),
+        sensed_range=40,
     ),
 }
 #: Beliefs over the 6 hypotheses (k = 1, 2 times lambda = 1, 3, 5): uniform, mostly
@@ -142,7 +143,8 @@ def _episode(
     with ``sensed`` vehicles beyond the window driving on at their speeds."""
     rng = np.random.default_rng(seed)
     cfg = tables.cfg
-    state = GridState(2, 0, 50, (Human("a", -7, 3), Human("b", 6, 3)), sensed=sensed)
+    humans = (Human("a", -7, 3), Human("b", 6, 3))
+    state = GridState(2, 0, 50, humans, sensed=sensed, sensed_range=32)
     levels = {"a": 1 + seed % 2, "b": 2 - seed % 2}
     out = []
     for _ in range(steps):
@@ -159,7 +161,7 @@ def _episode(
         humans = tuple(Human(h.vid, h.x - o.ego_x, h.v, h.lane) for h in o.humans)
         if sensed is not None:
             sensed = tuple((x + v - o.ego_x, v) for x, v in sensed)
-        state = GridState(o.ego_v, o.ego_lat, o.obstacle_d, humans, sensed=sensed)
+        state = GridState(o.ego_v, o.ego_lat, o.obstacle_d, humans, sensed=sensed, sensed_range=32)
     return out
 
 

@@ -8,8 +8,11 @@ import pytest
 from planner.grid import (
     EgoAction,
     GridConfig,
+    GridState,
+    Human,
     crossing_conflict,
     forecast_leaf,
+    sensed_tails,
     step_raw,
     stream_tails,
 )
@@ -190,6 +193,24 @@ def test_forecast_leaf_waits_for_a_sensed_tail_so_standing_back_beats_driving_on
     # far_shift: the same cars, sensed 3 periods before the leaf, are 12 cells on
     shifted = forecast_leaf(*args, (-1, -1, 0), tuple((x - 12, v) for x, v in far), 3)
     assert shifted == pytest.approx(standing)
+
+
+def test_a_sensed_stream_goes_on_past_the_range_only_where_it_reaches_its_edge() -> None:
+    cfg = GridConfig()
+    humans = tuple(Human(f"h{i}", x, 4) for i, x in enumerate((-14, -4, 6, 16)))
+    dense = tuple((x, 4) for x in range(-94, -23, 10))  # -94, -84, ..., -24
+    reaching = GridState(0, 0, 60, humans, sensed=dense, sensed_range=100)
+    assert sensed_tails(cfg, reaching) == (0, -1, 10)  # the rearmost sensed: 94 + 10 > 100
+    ending = GridState(0, 0, 60, humans, sensed=((-34, 4), (-24, 4)), sensed_range=100)
+    assert sensed_tails(cfg, ending) == (-1, -1, 10)  # the tail at 34 m: the lane empty behind
+    assert sensed_tails(cfg, GridState(0, 0, 60, humans)) == (-1, -1, 0)  # not sensed
+    # A forecast from the stream that goes on never sees its tail pass; the one that ends does.
+    stream = tuple(h.x for h in humans)
+    args = (cfg, RSS, 0, 0, cfg.nudge_units, 60, stream, (4,) * 4, (1,) * 4, -np.inf, 20, -2.0, 0.9)
+    far = reaching.sensed or ()
+    going_on = forecast_leaf(*args, (-1, -1, 0), far, 0, sensed_tails(cfg, reaching))
+    assert going_on == pytest.approx(sum(0.9**s * -1.0 for s in range(20)) - 2.0 * 0.9**20)
+    assert forecast_leaf(*args, (-1, -1, 0), ending.sensed or (), 0, (-1, -1, 10)) > going_on + 0.5
 
 
 def test_a_gap_forecast_without_the_rss_abort_is_refused_naming_both() -> None:

@@ -48,6 +48,7 @@ def test_grid_state_rounds_clips_and_windows() -> None:
         obstacle_d=80,
         humans=(Human("h0", 10, 11, 1, speed=12.7), Human("h1", -20, 0, 1, speed=-0.2)),
         sensed=((-22, 3), (30, 3)),
+        sensed_range=100,
     )
 
 

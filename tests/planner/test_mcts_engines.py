@@ -143,7 +143,7 @@ def _episode(
     with ``sensed`` vehicles beyond the window driving on at their speeds."""
     rng = np.random.default_rng(seed)
     cfg = tables.cfg
-    humans = (Human("a", -7, 3), Human("b", 6, 3))
+    humans: tuple[Human, ...] = (Human("a", -7, 3), Human("b", 6, 3))
     state = GridState(2, 0, 50, humans, sensed=sensed, sensed_range=32)
     levels = {"a": 1 + seed % 2, "b": 2 - seed % 2}
     out = []

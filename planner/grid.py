@@ -25,6 +25,7 @@ tunnel through another between two grid instants.
 
 from __future__ import annotations
 
+import heapq
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
@@ -57,6 +58,9 @@ class HumanAction(IntEnum):
 
 EGO_ACTIONS: tuple[EgoAction, ...] = tuple(EgoAction)
 HUMAN_ACTIONS: tuple[HumanAction, ...] = tuple(HumanAction)
+#: GridConfig.cells_to_merge where the ego cannot merge.
+UNREACHABLE = 1 << 30
+
 #: Speed change (m/s per step) of each human action index (the ego's: GridConfig.ego_dv).
 HUMAN_DV: tuple[int, ...] = (1, -1, 0)
 
@@ -251,6 +255,45 @@ class GridConfig:
             if len(frontier) == len(reached):
                 break
         return tuple(tuple(b if b >= 0 else 99 for b in row) for row in best)
+
+    @cached_property
+    def cells_to_merge(self) -> tuple[tuple[int, ...], ...]:
+        """Fewest cells the ego must drive on in its lane before the step that merges it,
+        from (lateral offset units, speed steps) (``[lat][v]``; ``UNREACHABLE`` if it
+        cannot): the road an unmerged ego needs between it and the fail line ``d_fail``
+        before the obstacle (a standing ego must speed up, and so move on, before it can
+        move sideways). The ego's own dynamics only; the cost of a step is its speed after
+        it, in cells (:func:`step_raw`'s move), 0 for the merging step."""
+        target = self.lat_target_units
+        n_v = self.v_max + 1
+        best = [[UNREACHABLE] * n_v for _ in range(target + 1)]
+        for lat in range(target + 1):
+            for v in range(n_v):
+                if lat >= self.merge_units:
+                    best[lat][v] = 0
+        # Dijkstra backward is awkward (the step's cost is its end speed); forward from
+        # each state instead: the state space is tiny (lat units x speed steps).
+        for lat0 in range(self.merge_units):
+            for v0 in range(n_v):
+                dist = {(lat0, v0): 0}
+                heap: list[tuple[int, int, int]] = [(0, lat0, v0)]
+                found = UNREACHABLE
+                while heap:
+                    c, lat, v = heapq.heappop(heap)
+                    if c > dist.get((lat, v), UNREACHABLE) or c >= found:
+                        continue
+                    for a in EgoAction:
+                        v1 = min(max(v + self.ego_dv[a], 0), self.v_max)
+                        lat1 = lateral_target(self, lat, a, v1)
+                        if lat1 >= self.merge_units:
+                            found = min(found, c)
+                            continue
+                        c1 = c + v1
+                        if c1 < dist.get((lat1, v1), UNREACHABLE):
+                            dist[(lat1, v1)] = c1
+                            heapq.heappush(heap, (c1, lat1, v1))
+                best[lat0][v0] = found
+        return tuple(tuple(row) for row in best)
 
     @property
     def lat_step_units(self) -> int:
@@ -599,13 +642,16 @@ def forecast_leaf(
     the way (and the stream going on past the sensor's range from them, ``far_tails``:
     :func:`sensed_tails`), t periods' cost and then ``bound`` (the leaf's
     steps-to-merge value), discounted by ``gamma``; if the ego's lane ends first (the
-    obstacle distance below ``d_fail_cells``), the periods' cost up to the failing one and
-    its failure reward; no gap within ``steps``: ``steps`` periods' cost, then ``bound``.
+    road left before the fail line ``d_fail`` shorter than the ego needs to merge,
+    ``GridConfig.cells_to_merge``: a standing ego 2 m before the line never merges), the
+    periods' cost up to then and the failure reward; no gap within ``steps``: ``steps``
+    periods' cost, then ``bound``.
     A body already out of its lane (no abort there) gets ``bound``. The arithmetic order
     is the compiled engine's (``mcts_compiled._forecast_leaf``)."""
     if ego_lat * cfg.lat_unit >= cfg.y_leave_ego:
         return bound
     rear, front, h = tails
+    room = cfg.cells_to_merge[ego_lat][ego_v]
     ve = ego_v * cfg.speed_unit
     acc = 0.0
     g = 1.0
@@ -629,6 +675,8 @@ def forecast_leaf(
                 blocked = _tail_conflict(
                     cfg, rss, rel0, ve, fv, far_tails[2], direction, min_closing
                 )
+        if obstacle_d - ego_v * t - cfg.d_fail_cells < room:
+            return acc + g * cfg.ego_fail_reward  # no road left to merge on before the line
         if t == steps or not blocked:
             return acc + g * bound
         if obstacle_d - ego_v * (t + 1) < cfg.d_fail_cells:  # the next period fails

@@ -149,6 +149,7 @@ _Model = namedtuple(
         "opp",  # int64[n_opp]: indices of the opponents among the humans
         "far_x",  # int64[n_far]: grid.sensed_far's positions (cells, the tree's frame)
         "far_v",  # int64[n_far]: their speeds (speed steps)
+        "room",  # int64[lat, v]: grid.cells_to_merge
     ],
 )
 #: The tree: a node pool, per-node statistics and the random stream (mutated in place).
@@ -277,11 +278,14 @@ def _forecast_leaf(m, t, node, bound):
     rear = m.ip[IP_TAIL_REAR]
     front = m.ip[IP_TAIL_FRONT]
     h = m.ip[IP_TAIL_H]
+    room = m.room[elat, ev]
     ve = ev * fp[FP_SPEED_UNIT]
     acc = 0.0
     g = 1.0
     k = 0
     while True:
+        if d - m.moved[ev] * k - fp[FP_D_FAIL] < room:
+            return acc + g * fp[FP_FAIL_R]
         blocked = _rss_conflict_at(m, ex, ev, hx, hv, k)
         ex1 = ex + m.moved[ev] * k
         if not blocked and rear >= 0:
@@ -990,6 +994,7 @@ class CompiledMCTS:
             dtype=np.int64,
         )
         g, step_reward = cfg.gamma, grid.ego_step_reward
+        self._room = np.array(grid.cells_to_merge, np.int64)
         self._leaf = np.array(
             [
                 [
@@ -1197,6 +1202,7 @@ class CompiledMCTS:
             np.asarray(self._opp, np.int64),
             np.zeros(0, np.int64),
             np.zeros(0, np.int64),
+            self._room,
         )
 
     def _new_root(self, state: GridState, opponents, beliefs) -> None:

@@ -14,7 +14,8 @@ Every planner the episode drives takes the option ``safety`` (default true, issu
 false switches off the controller's safety layer for its episodes
 (``qlk_cosim.sim.safety``), the grid's collision margin (``GridConfig.collision_margin``
 = 0) and, for the ql-k planners, the search's chance constraint (``MctsConfig.delta``
-= None): the planner as it was before issue 9, for an ablation column. The same planners
+= None) and the grid's prediction of the layer (``MctsConfig.rss_abort``, ``gap_forecast``
+off unless given): the planner as it was before issue 9, for an ablation column. The same planners
 take ``collision_margin`` (m, default the grid's 1 m): the grid's margin alone, with the
 layer and the chance constraint left as they are, to measure what each part costs. And
 ``rss_human_brake`` (m/s^2, default the layer's 4): the braking the layer counts on from a
@@ -347,6 +348,9 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
     rss = _safety_layer(name, safety, kw.pop("rss_human_brake", None))
     if not safety and name in QLK_PLANNERS:
         kw["delta"] = None
+        # no layer to predict: the grid's lane change goes as its contact test lets it
+        kw.setdefault("rss_abort", False)
+        kw.setdefault("gap_forecast", 0)
     if rss is not None and name in QLK_PLANNERS:
         kw["rss"] = rss
     planner = factories[name](seed=seed, grid=grid, **kw)

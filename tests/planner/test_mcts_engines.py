@@ -52,6 +52,9 @@ STATES = {
         sensed=((-38, 4), (-31, 4), (-24, 4), (40, 5)),
         sensed_range=40,
     ),
+    "standing too near the lane's end to merge": GridState(
+        0, 1, 14, tuple(Human(f"s{i}", x, 4) for i, x in enumerate((-12, -4, 4)))
+    ),
 }
 #: Beliefs over the 6 hypotheses (k = 1, 2 times lambda = 1, 3, 5): uniform, mostly
 #: level 1, mostly level 2.

@@ -213,6 +213,25 @@ def test_a_sensed_stream_goes_on_past_the_range_only_where_it_reaches_its_edge()
     assert forecast_leaf(*args, (-1, -1, 0), ending.sensed or (), 0, (-1, -1, 10)) > going_on + 0.5
 
 
+def test_cells_to_merge_is_the_road_a_standing_ego_needs_and_zero_once_merged() -> None:
+    cfg = GridConfig()
+    room = cfg.cells_to_merge
+    # from rest at the nudge: speed up (3 cells), steer at 3 m/s (3), merge speeding up
+    assert room[cfg.nudge_units][0] == 6
+    assert room[cfg.merge_units] == (0,) * (cfg.v_max + 1)
+    assert all(r > 0 for r in room[0])  # from the lane's centre a step never merges
+
+
+def test_forecast_leaf_fails_a_standing_ego_with_too_little_road_left_to_merge() -> None:
+    # The stream has passed (an empty lane): 16 m before the obstacle the ego still
+    # merges (6 cells past the 10 m line); 14 m before it, it never can.
+    cfg = GridConfig()
+    assert _forecast(cfg, 0, 16, (), ()) == -2.0
+    assert _forecast(cfg, 0, 14, (), ()) == cfg.ego_fail_reward
+    # waiting for a passing human with the road running out: fails when the room does
+    assert _forecast(cfg, 2, 30, (-2,), (4,)) < _forecast(cfg, 0, 30, (-2,), (4,))
+
+
 def test_a_gap_forecast_without_the_rss_abort_is_refused_naming_both() -> None:
     with pytest.raises(ValueError, match="gap_forecast needs rss_abort"):
         MctsConfig(gap_forecast=5)

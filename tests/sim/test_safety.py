@@ -129,6 +129,7 @@ def test_safety_false_is_an_option_of_the_planners_the_episode_drives() -> None:
     assert isinstance(p, QlkPlanner)
     assert safety_on(p) is False and BeliefRecorder(p).safety is False  # Table I's wrapper too
     assert p.config.mcts.delta is None and p.config.grid.collision_margin == 0.0
+    assert not p.config.mcts.rss_abort and p.config.mcts.gap_forecast == 0  # no layer to predict
     q = make_planner("cv-mpc", 0, safety=False)
     assert isinstance(q, ConservativeMpcPlanner)
     assert safety_on(q) is False and q.config.grid.collision_margin == 0.0

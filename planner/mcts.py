@@ -138,8 +138,10 @@ class MctsConfig:
     # target-lane human is closer than its RSS gap is aborted toward the nudge
     # (planner.rss, grid.step_raw), so a merge into a faster stream must first match its
     # speed. False: the grid's contact test alone (a cut-in a human cannot brake for is
-    # planned, and the layer holds the ego at the nudge).
-    rss_abort: bool = False
+    # planned, and the layer holds the ego at the nudge). On by default with
+    # ``gap_forecast`` (chosen on tuning seeds, results/tuning/rss_forecast/sensed/); off
+    # for a planner with ``safety`` false (no layer to predict).
+    rss_abort: bool = True
     # With ``rss_abort``: only target-lane humans that close in on the ego at least this
     # fast (m/s: a human behind faster than the ego by it, one ahead slower by it) make
     # the grid abort a crossing; slower closings are left to the contact test and the
@@ -151,8 +153,12 @@ class MctsConfig:
     # With ``rss_abort``: an unmerged leaf at depth H is valued as waiting for the first
     # RSS gap of a constant-speed forecast up to this many periods ahead, or failing where
     # the ego's lane ends first (planner.grid.forecast_leaf), so the search sees the
-    # stream's tail and the road left; 0: the steps-to-merge bound alone.
-    gap_forecast: int = 0
+    # stream's tail (the target lane's vehicles sensed beyond the window, GridState.
+    # sensed) and the road left; 0: the steps-to-merge bound alone. Alone (the window's
+    # humans only) it did not stop the dense stream's timeouts; with the sensed vehicles
+    # and the road a merge needs (GridConfig.cells_to_merge) it did (results/tuning/
+    # rss_forecast/).
+    gap_forecast: int = 20
 
     def __post_init__(self) -> None:
         check_fields(

@@ -234,5 +234,5 @@ def test_forecast_leaf_fails_a_standing_ego_with_too_little_road_left_to_merge()
 
 def test_a_gap_forecast_without_the_rss_abort_is_refused_naming_both() -> None:
     with pytest.raises(ValueError, match="gap_forecast needs rss_abort"):
-        MctsConfig(gap_forecast=5)
+        MctsConfig(gap_forecast=5, rss_abort=False)
     assert MctsConfig(gap_forecast=5, rss_abort=True).gap_forecast == 5

@@ -21,9 +21,15 @@ CONTESTED = GridState(4, 1, 14, (Human("a", -8, 4), Human("b", 7, 3)))
 
 
 def _act(
-    tables: QTables, state: GridState, delta: float | None, rollouts: int = 8600, seed: int = 0
+    tables: QTables,
+    state: GridState,
+    delta: float | None,
+    rollouts: int = 8600,
+    seed: int = 0,
+    **mcts: object,
 ):
-    cfg = PlannerConfig(mcts=MctsConfig(delta=delta), budget=Budget(rollouts=rollouts))
+    m = MctsConfig(delta=delta, **mcts)  # type: ignore[arg-type]
+    cfg = PlannerConfig(mcts=m, budget=Budget(rollouts=rollouts))
     return QlkPlanner(cfg, seed=seed, tables=tables).act(state)
 
 
@@ -79,9 +85,20 @@ def test_the_constraint_turns_a_risky_merge_into_a_wait(tables: QTables) -> None
 
 
 def test_a_lane_change_into_a_human_alongside_is_certain_to_collide(tables: QTables) -> None:
-    d = _act(tables, GridState(3, 1, 60, (Human("a", 0, 3),)), 0.01, rollouts=3000)
+    # The grid's contact test alone (no prediction of the safety layer's abort).
+    beside = GridState(3, 1, 60, (Human("a", 0, 3),))
+    d = _act(tables, beside, 0.01, rollouts=3000, rss_abort=False, gap_forecast=0)
     assert d.info.risks[EgoAction.LANE_CHANGE] == 1.0
     assert d.action != EgoAction.LANE_CHANGE
+
+
+def test_with_the_layer_predicted_a_lane_change_into_a_human_alongside_is_aborted(
+    tables: QTables,
+) -> None:
+    # The default grid aborts a crossing the safety layer would abort (a human alongside):
+    # the ego goes back to the nudge instead of colliding, so the risk is 0, not 1.
+    d = _act(tables, GridState(3, 1, 60, (Human("a", 0, 3),)), 0.01, rollouts=3000)
+    assert d.info.risks[EgoAction.LANE_CHANGE] == 0.0
 
 
 def test_an_action_is_at_least_as_risky_as_its_next_step(tables: QTables) -> None:

@@ -26,9 +26,9 @@ START = StudyStart(human_x=(-14, -8), human_v=(3, 5), ego_v=(2, 4), obstacle_d=6
 
 
 def _study(tables: QTables, phi: float, trials: int = 20):
-    cfg = PlannerConfig(
-        mcts=MctsConfig(phi=phi), budget=Budget(rollouts=500), observe_all=True, voi="off"
-    )
+    # The grid world has no safety layer for the planner to predict (rss_abort off).
+    mcts = MctsConfig(phi=phi, rss_abort=False, gap_forecast=0)
+    cfg = PlannerConfig(mcts=mcts, budget=Budget(rollouts=500), observe_all=True, voi="off")
     return belief_study(QlkPlanner(cfg, tables=tables), trials, seed=1, start=START)
 
 

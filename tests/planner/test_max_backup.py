@@ -15,8 +15,9 @@ from planner.mcts import MctsConfig
 STREAM = GridState(0, 0, 100, (Human("a", 13, 5), Human("b", 2, 5), Human("c", -9, 5)))
 
 
-def _act(tables: QTables, backup: str, state: GridState = STREAM):
-    cfg = PlannerConfig(mcts=MctsConfig(backup=backup), budget=Budget(rollouts=20_000), voi="off")
+def _act(tables: QTables, backup: str, state: GridState = STREAM, **mcts: object):
+    m = MctsConfig(backup=backup, **mcts)  # type: ignore[arg-type]
+    cfg = PlannerConfig(mcts=m, budget=Budget(rollouts=20_000), voi="off")
     return QlkPlanner(cfg, seed=1, tables=tables).act(state)
 
 
@@ -36,9 +37,10 @@ def test_the_max_backup_at_the_roots_children_alone_starts_it_too(tables: QTable
 
 
 def test_the_max_backup_still_refuses_a_collision(tables: QTables) -> None:
-    # Nudged beside a human: the lane change collides whatever follows it.
+    # Nudged beside a human: the lane change collides whatever follows it (the grid's
+    # contact test alone; with the layer's abort predicted it is aborted instead).
     beside = GridState(3, 1, 60, (Human("a", 0, 3),))
-    d = _act(tables, "max", beside)
+    d = _act(tables, "max", beside, rss_abort=False, gap_forecast=0)
     assert d.action != EgoAction.LANE_CHANGE
     assert d.info.values[EgoAction.LANE_CHANGE] < -10
 

@@ -20,6 +20,10 @@ from planner.outcome import Outcome
 from planner.policy import PolicyTable
 from qlk_cosim.experiments.grid_loop import TrueHuman, run_closed_loop
 
+#: The grid's contact test alone: no prediction of the safety layer's abort and the plain
+#: steps-to-merge leaf, for the tests that re-derive the tree's steps with grid.step_raw.
+CONTACT: dict = {"rss_abort": False, "gap_forecast": 0}
+
 
 def _planner(tables: QTables, rollouts=2000, seconds=None, phi=10.0, seed=0, engine="compiled"):
     mcts = MctsConfig(phi=phi, engine=engine)
@@ -167,7 +171,7 @@ def test_information_gain_reward_is_the_mean_drop_of_the_k_marginal_entropy(
 ) -> None:
     pt = PolicyTable(tables, (1.0, 3.0, 5.0))
     phi = 5.0
-    tree = MCTS(tables.cfg, pt, MctsConfig(phi=phi), np.random.default_rng(0))
+    tree = MCTS(tables.cfg, pt, MctsConfig(phi=phi, **CONTACT), np.random.default_rng(0))
     state = GridState(2, 1, 40, (Human("a", -6, 3), Human("b", -12, 4)))
     opp = ("a", "b")
     beliefs = {v: bl.uniform(len(pt.thetas)) for v in opp}
@@ -207,7 +211,7 @@ def test_information_gain_ignores_lambda_and_is_bounded_by_phi_per_rollout(table
     # Along every root-to-leaf path the discounted information bonus is at most phi.
     pt = PolicyTable(tables, (1.0, 3.0, 5.0))
     phi = 10.0
-    tree = MCTS(tables.cfg, pt, MctsConfig(phi=phi), np.random.default_rng(1))
+    tree = MCTS(tables.cfg, pt, MctsConfig(phi=phi, **CONTACT), np.random.default_rng(1))
     state = GridState(2, 1, 40, (Human("a", -8, 3),))
     tree.search(state, ("a",), {"a": bl.uniform(6)}, Budget(rollouts=2000))
     cfg = tables.cfg
@@ -257,7 +261,7 @@ def test_standing_nudged_ego_starts_moving_only_with_the_leaf_value(
     # a standing ego may wait forever (a 15 s timeout in SUMO); the leaf value makes
     # speeding up clearly best.
     cfg = PlannerConfig(
-        mcts=MctsConfig(phi=0.0, leaf_value=leaf_value), budget=Budget(rollouts=4000)
+        mcts=MctsConfig(phi=0.0, leaf_value=leaf_value, **CONTACT), budget=Budget(rollouts=4000)
     )
     state = GridState(0, 1, 96, (Human("h", -12, 0),))
     d = QlkPlanner(cfg, seed=0, tables=tables).act(state)

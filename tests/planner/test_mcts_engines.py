@@ -126,9 +126,10 @@ def test_engines_build_the_same_tree_with_a_scaled_information_bonus(
 def test_engines_agree_on_the_chance_constraint(tables: QTables) -> None:
     # A human right beside a nudged ego: the lane change is risky; the constraint binds
     # when the best-valued action is over delta (a large lagrangian-free search).
+    # (The grid's contact test alone: with the layer's abort predicted nothing collides.)
     s = GridState(4, 1, 40, (Human("a", -2, 4), Human("b", 9, 3)))
     opp = select_opponents(s)
-    py, cc = _pair(tables, MctsConfig(delta=0.0), 5, GATE)
+    py, cc = _pair(tables, MctsConfig(delta=0.0, rss_abort=False, gap_forecast=0), 5, GATE)
     a = py.search(s, opp, {v: bl.uniform(6) for v in opp}, Budget(rollouts=3000))
     b = cc.search(s, opp, {v: bl.uniform(6) for v in opp}, Budget(rollouts=3000))
     _same(a, b)

@@ -141,9 +141,15 @@ def test_the_planner_is_told_when_the_layer_would_abort_a_lane_change(tmp_path: 
     assert not any(s.gap_unsafe for s in off.states)  # no layer, no flag
 
 
+#: A ql-k planner whose grid does not predict the safety layer (its contact test alone).
+CONTACT = {"rss_abort": False, "gap_forecast": 0}
+
+
 def test_with_the_gap_filter_the_layer_has_no_lane_change_to_abort() -> None:
-    # narrow_bend, its lead beside the ego at the start: without the filter the planner
-    # asks for lane changes into gaps the layer's check refuses (aborts); with it it signals.
+    # narrow_bend, its lead beside the ego at the start: without the filter a planner
+    # whose grid does not predict the layer's abort (rss_abort off, the default before
+    # 186f634) asks for lane changes into gaps the layer's check refuses (aborts); with it
+    # it signals. The default grid, predicting the abort, asks for none even unfiltered.
     # Without it, exactly two of its decisions (the ego standing, the lead 4-13 m ahead in
     # the target lane: trace rows at 2.3-3.2 s and 4.3-5.2 s) are lane changes the layer
     # aborts; each abort holds for the decision's 10 steps and counts once (20 steps carry
@@ -153,9 +159,13 @@ def test_with_the_gap_filter_the_layer_has_no_lane_change_to_abort() -> None:
     for mode in ("off", "signal"):
         grid = grid_config_for(sc)
         budget = Budget(rollouts=2000)
-        planner = make_planner("qlk", 1001, grid=grid, budget=budget, gap_filter=mode, voi="off")
+        planner = make_planner(
+            "qlk", 1001, grid=grid, budget=budget, gap_filter=mode, voi="off", **CONTACT
+        )
         r = run(sc, planner, "qlk", 1001, EpisodeConfig(yielding=True, trace=True))
         rows[mode], traces[mode] = r.episode, r.trace_rows()
+    planner = make_planner("qlk", 1001, grid=grid, budget=budget, gap_filter="off", voi="off")
+    predicted = run(sc, planner, "qlk", 1001, EpisodeConfig(yielding=True)).episode
     aborted: list[int] = []  # per trace row carrying "abort": the decision it belongs to
     decision = 0
     for row in traces["off"]:
@@ -166,3 +176,4 @@ def test_with_the_gap_filter_the_layer_has_no_lane_change_to_abort() -> None:
     assert rows["off"].aborts == 2  # once per abort, not once per step of one
     assert rows["signal"].aborts == 0
     assert rows["signal"].outcome == "merge" and not rows["signal"].collision
+    assert predicted.aborts == 0 and predicted.outcome == "merge"

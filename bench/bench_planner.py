@@ -39,14 +39,24 @@ TWO_OPPONENTS = (
 )
 
 
+#: The grid's contact test alone: no prediction of the safety layer, no forecast leaf
+#: (the default before 186f634), to show what the default's leaf costs.
+CONTACT = {"rss_abort": False, "gap_forecast": 0}
+
+
 def rollouts_per_second(
-    tables, states, rollouts: int, repeats: int = 3, engine: str = "compiled", **options: Any
+    tables,
+    states,
+    rollouts: int,
+    repeats: int = 3,
+    engine: str = "compiled",
+    mcts: dict[str, Any] | None = None,
+    **options: Any,
 ) -> list[float]:
     """Best-of-``repeats`` rollouts/s from a fresh tree in each state with search engine
-    ``engine``; ``options``: PlannerConfig fields."""
-    cfg = PlannerConfig(
-        grid=tables.cfg, mcts=MctsConfig(engine=engine), budget=Budget(rollouts=rollouts), **options
-    )
+    ``engine``; ``mcts``: MctsConfig fields; ``options``: PlannerConfig fields."""
+    m = MctsConfig(engine=engine, **(mcts or {}))
+    cfg = PlannerConfig(grid=tables.cfg, mcts=m, budget=Budget(rollouts=rollouts), **options)
     out = []
     for s in states:
         best = 0.0
@@ -153,6 +163,7 @@ def road_grids(rollouts: int = 20000, protocol_rollouts: int = 86000) -> list[st
             GridState(v, 1, g.d_max // 2, (Human("a", -4, v), Human("b", 8, v))),
         )
         rates = rollouts_per_second(tables, two, rollouts)
+        contact = rollouts_per_second(tables, two, rollouts, mcts=CONTACT)
         cfg = PlannerConfig(grid=g, budget=Budget(rollouts=protocol_rollouts))
         p = QlkPlanner(cfg, seed=0, tables=tables)
         t0 = time.perf_counter()
@@ -162,7 +173,8 @@ def road_grids(rollouts: int = 20000, protocol_rollouts: int = 86000) -> list[st
             f"{g.speed_unit:g} m/s steps, {g.cell:g} m cells, top {g.mps(g.v_max):g} m/s, "
             f"window ±{g.half_window:g} m, {PairSpace.build(g).size:,} pair states, "
             f"largest table {table_bytes(g) / 2**20:.0f} MB, value iteration {built:.1f} s "
-            f"(0: cached), {min(rates):,.0f} rollouts/s (2 opponents, min of 2 states), "
+            f"(0: cached), {min(rates):,.0f} rollouts/s (2 opponents, min of 2 states; "
+            f"contact grid {min(contact):,.0f}), "
             f"decision at {protocol_rollouts:,} rollouts {decision * 1000:.0f} ms: "
             f"{', '.join(names)}"
         )
@@ -195,13 +207,19 @@ def main(argv=None) -> int:
     for name, states in (("1 opponent", ONE_OPPONENT), ("2 opponents", TWO_OPPONENTS)):
         # side by side: both engines on each state, interleaved; then the in-tree belief
         # gate off (compiled engine)
-        rates: dict[str, list[float]] = {"python": [], "compiled": [], "gate off": []}
+        rates: dict[str, list[float]] = {
+            "python": [],
+            "compiled": [],
+            "gate off": [],
+            "contact": [],
+        }
         for s in states:
             for engine in ("python", "compiled"):
                 rates[engine] += rollouts_per_second(tables, (s,), args.rollouts, engine=engine)
             rates["gate off"] += rollouts_per_second(
                 tables, (s,), args.rollouts, gate_in_tree=False
             )
+            rates["contact"] += rollouts_per_second(tables, (s,), args.rollouts, mcts=CONTACT)
         print(f"rollouts/s, H=4, {name}:")
         print("  " + _rates("python engine  ", rates["python"]))
         print("  " + _rates("compiled engine", rates["compiled"]))
@@ -211,6 +229,14 @@ def main(argv=None) -> int:
             f"(per state: {', '.join(f'{r:.1f}x' for r in ratio)})"
         )
         print("  " + _rates("compiled, in-tree gate off", rates["gate off"]))
+        print(
+            "  " + _rates("compiled, contact grid (no layer, no forecast leaf)", rates["contact"])
+        )
+        cost = [c / d for c, d in zip(rates["contact"], rates["compiled"], strict=True)]
+        print(
+            f"  contact grid / default: min {min(cost):.2f}x "
+            f"(per state: {', '.join(f'{r:.2f}x' for r in cost)})"
+        )
     print("every committed road's grid (compiled engine):")
     for line in road_grids(args.rollouts):
         print("  " + line)

@@ -150,6 +150,7 @@ _Model = namedtuple(
         "far_x",  # int64[n_far]: grid.sensed_far's positions (cells, the tree's frame)
         "far_v",  # int64[n_far]: their speeds (speed steps)
         "room",  # int64[lat, v]: grid.cells_to_merge
+        "need",  # float64[2, v, v]: the RSS gaps (m) of grid.human_conflict, ego at v0, human at v1
     ],
 )
 #: The tree: a node pool, per-node statistics and the random stream (mutated in place).
@@ -198,6 +199,52 @@ def _rss_gap(v_rear, v_front, rho, accel, b_rear, b_front):
 
 
 @njit(cache=True)
+def _need_table(fp, n_v):
+    """The RSS gaps grid.human_conflict needs, per (ego speed step, human speed step): [0] the
+    ego's behind a human ahead of it, [1] a human's behind the ego (m); the same
+    arithmetic, done once per model instead of once per check."""
+    out = np.empty((2, n_v, n_v), np.float64)
+    su = fp[FP_SPEED_UNIT]
+    for ev in range(n_v):
+        ve = ev * su
+        for v in range(n_v):
+            vh = v * su
+            out[0, ev, v] = _rss_gap(
+                ve, vh, fp[FP_RSS_EGO_REACTION], 0.0, fp[FP_RSS_EGO_BRAKE], fp[FP_RSS_LEAD_BRAKE]
+            )
+            out[1, ev, v] = _rss_gap(
+                vh,
+                ve,
+                fp[FP_RSS_HUMAN_REACTION],
+                fp[FP_RSS_HUMAN_ACCEL],
+                fp[FP_RSS_HUMAN_BRAKE],
+                fp[FP_RSS_EGO_BRAKE],
+            )
+    return out
+
+
+@njit(cache=True)
+def _conflict(m, rel, ev, v):
+    """planner.grid.human_conflict (the same arithmetic in the same order), its RSS gaps
+    looked up in ``m.need``."""
+    fp = m.fp
+    c = fp[FP_CELL]
+    car = fp[FP_CAR_LENGTH]
+    su = fp[FP_SPEED_UNIT]
+    ahead = (rel - car) * c
+    behind = (-car - rel) * c
+    if ahead >= 0:
+        if ev * su - v * su < fp[FP_RSS_MIN_CLOSING]:
+            return False
+        return ahead < m.need[0, ev, v] + fp[FP_RSS_MARGIN]
+    elif behind >= 0:
+        if v * su - ev * su < fp[FP_RSS_MIN_CLOSING]:
+            return False
+        return behind < m.need[1, ev, v] + fp[FP_RSS_MARGIN]
+    return True
+
+
+@njit(cache=True)
 def _rss_conflict(m, ex, ev, hx, hv):
     """planner.grid.crossing_conflict (the same arithmetic in the same order)."""
     return _rss_conflict_at(m, ex, ev, hx, hv, 0)
@@ -206,56 +253,21 @@ def _rss_conflict(m, ex, ev, hx, hv):
 @njit(cache=True)
 def _rss_conflict_at(m, ex, ev, hx, hv, shift):
     """_rss_conflict with every vehicle moved on ``shift`` periods at its speed."""
-    ve = ev * m.fp[FP_SPEED_UNIT]
     ex1 = ex + m.moved[ev] * shift
     for i in range(hx.shape[0]):
-        if m.lanes[i] == 1 and _human_conflict(
-            m.fp, (hx[i] + m.moved[hv[i]] * shift) - ex1, ve, hv[i]
-        ):
+        if m.lanes[i] == 1 and _conflict(m, (hx[i] + m.moved[hv[i]] * shift) - ex1, ev, hv[i]):
             return True
     return False
 
 
 @njit(cache=True)
-def _human_conflict(fp, rel, ve, v):
-    """planner.grid.human_conflict (the same arithmetic in the same order)."""
-    c = fp[FP_CELL]
-    car = fp[FP_CAR_LENGTH]
-    vh = v * fp[FP_SPEED_UNIT]
-    ahead = (rel - car) * c
-    behind = (-car - rel) * c
-    if ahead >= 0:
-        if ve - vh < fp[FP_RSS_MIN_CLOSING]:
-            return False
-        need = _rss_gap(
-            ve, vh, fp[FP_RSS_EGO_REACTION], 0.0, fp[FP_RSS_EGO_BRAKE], fp[FP_RSS_LEAD_BRAKE]
-        )
-        gap = ahead
-    elif behind >= 0:
-        if vh - ve < fp[FP_RSS_MIN_CLOSING]:
-            return False
-        need = _rss_gap(
-            vh,
-            ve,
-            fp[FP_RSS_HUMAN_REACTION],
-            fp[FP_RSS_HUMAN_ACCEL],
-            fp[FP_RSS_HUMAN_BRAKE],
-            fp[FP_RSS_EGO_BRAKE],
-        )
-        gap = behind
-    else:
-        return True
-    return gap < need + fp[FP_RSS_MARGIN]
-
-
-@njit(cache=True)
-def _tail_conflict(fp, rel0, ve, v, h, direction):
+def _tail_conflict(m, rel0, ev, v, h, direction):
     """planner.grid._tail_conflict."""
     j0 = rel0 // h if direction < 0 else (-rel0) // h
     if j0 < 1:
         j0 = 1
     for j in range(j0 - 1, j0 + 2):
-        if j >= 1 and _human_conflict(fp, rel0 + direction * h * j, ve, v):
+        if j >= 1 and _conflict(m, rel0 + direction * h * j, ev, v):
             return True
     return False
 
@@ -279,7 +291,6 @@ def _forecast_leaf(m, t, node, bound):
     front = m.ip[IP_TAIL_FRONT]
     h = m.ip[IP_TAIL_H]
     room = m.room[elat, ev]
-    ve = ev * fp[FP_SPEED_UNIT]
     acc = 0.0
     g = 1.0
     k = 0
@@ -290,21 +301,21 @@ def _forecast_leaf(m, t, node, bound):
         ex1 = ex + m.moved[ev] * k
         if not blocked and rear >= 0:
             rel0 = (hx[rear] + m.moved[hv[rear]] * k) - ex1
-            blocked = _tail_conflict(fp, rel0, ve, hv[rear], h, -1)
+            blocked = _tail_conflict(m, rel0, ev, hv[rear], h, -1)
         if not blocked and front >= 0:
             rel0 = (hx[front] + m.moved[hv[front]] * k) - ex1
-            blocked = _tail_conflict(fp, rel0, ve, hv[front], h, 1)
+            blocked = _tail_conflict(m, rel0, ev, hv[front], h, 1)
         for j in range(m.far_x.shape[0]):
             if blocked:
                 break
             fv = m.far_v[j]
             rel = (m.far_x[j] + m.moved[fv] * (m.ip[IP_H] + k)) - ex1
-            blocked = _human_conflict(fp, rel, ve, fv)
+            blocked = _conflict(m, rel, ev, fv)
         for j, direction in ((m.ip[IP_FAR_REAR], -1), (m.ip[IP_FAR_FRONT], 1)):
             if not blocked and j >= 0:
                 fv = m.far_v[j]
                 rel0 = (m.far_x[j] + m.moved[fv] * (m.ip[IP_H] + k)) - ex1
-                blocked = _tail_conflict(fp, rel0, ve, fv, m.ip[IP_FAR_H], direction)
+                blocked = _tail_conflict(m, rel0, ev, fv, m.ip[IP_FAR_H], direction)
         if k == steps or not blocked:
             return acc + g * bound
         if d - m.moved[ev] * (k + 1) < fp[FP_D_FAIL]:
@@ -1203,6 +1214,7 @@ class CompiledMCTS:
             np.zeros(0, np.int64),
             np.zeros(0, np.int64),
             self._room,
+            _need_table(fp, grid.v_max + 1),
         )
 
     def _new_root(self, state: GridState, opponents, beliefs) -> None:

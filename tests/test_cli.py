@@ -169,6 +169,10 @@ def test_a_bad_lock_wait_exits_2_naming_the_variable(monkeypatch, capsys) -> Non
     assert f"${LOCK_WAIT_ENV}: must be a number" in capsys.readouterr().err
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_while_run_loads_exits_130_with_one_line(tmp_path) -> None:
     """SIGINT while the run waits for the Q tables (another process holds their lock)."""
     scenario = SCENARIOS / "one_vehicle.sumocfg"
@@ -177,7 +181,12 @@ def test_ctrl_c_while_run_loads_exits_130_with_one_line(tmp_path) -> None:
     cmd = [sys.executable, "-m", "qlk_cosim.cli", "run", "--scenario", str(scenario)]
     cmd += ["--planner", "qlk", "--csv", str(tmp_path / "r.csv")]
     with lock_held(path):
-        run = subprocess.Popen(cmd, env=env, cwd=ROOT, stderr=subprocess.PIPE)
+        # SIGINT at its default in the child: a suite started in the background (a
+        # non-interactive shell's `&`) ignores it, the child would inherit that, and
+        # Python raises KeyboardInterrupt only where SIGINT was not ignored at its start.
+        run = subprocess.Popen(
+            cmd, env=env, cwd=ROOT, stderr=subprocess.PIPE, preexec_fn=_default_sigint
+        )
         try:
             assert run.stderr is not None
             said = read_until(run.stderr, "waiting for the Q-table cache lock")

@@ -657,6 +657,8 @@ def forecast_leaf(
     g = 1.0
     t = 0
     while True:
+        if obstacle_d - ego_v * t - cfg.d_fail_cells < room:
+            return acc + g * cfg.ego_fail_reward  # no road left to merge on before the line
         ex = ego_x + ego_v * t
         xs = tuple(x + v * t for x, v in zip(hx, hv, strict=True))
         blocked = crossing_conflict(cfg, rss, ex, ego_v, xs, hv, hlane, min_closing)
@@ -675,8 +677,6 @@ def forecast_leaf(
                 blocked = _tail_conflict(
                     cfg, rss, rel0, ve, fv, far_tails[2], direction, min_closing
                 )
-        if obstacle_d - ego_v * t - cfg.d_fail_cells < room:
-            return acc + g * cfg.ego_fail_reward  # no road left to merge on before the line
         if t == steps or not blocked:
             return acc + g * bound
         if obstacle_d - ego_v * (t + 1) < cfg.d_fail_cells:  # the next period fails

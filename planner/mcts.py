@@ -362,8 +362,9 @@ class MCTS:
             self._new_root(state, opponents, beliefs)
         root = self._root
         assert root is not None  # set by _new_root or kept by _try_reuse
-        self._far = sensed_far(state, root.ego_x)
-        self._far_tails = sensed_tails(self.grid, state)
+        if self.cfg.gap_forecast > 0:  # the forecast leaf's view past the window
+            self._far = sensed_far(state, root.ego_x)
+            self._far_tails = sensed_tails(self.grid, state)
         if reused:
             root.beliefs = tuple(beliefs[v] for v in opponents)
             root.entropies = self._entropies(root.beliefs)

@@ -524,21 +524,31 @@ def human_conflict(
     c = cfg.cell
     car = cfg.car_cells
     vh = v * cfg.speed_unit
+    dv = rss.rounding * 0.5 * cfg.speed_unit
     ahead = (rel - car) * c
     behind = (-car - rel) * c
     if ahead >= 0:
         if ve - vh < min_closing:
             return False
-        need = rss_gap(ve, vh, rss.ego_reaction, 0.0, rss.ego_brake, rss.lead_brake_max)
+        need = rss_gap(
+            ve + dv, max(vh - dv, 0.0), rss.ego_reaction, 0.0, rss.ego_brake, rss.lead_brake_max
+        )
         gap = ahead
     elif behind >= 0:
         if vh - ve < min_closing:
             return False
-        need = rss_gap(vh, ve, rss.human_reaction, rss.human_accel, rss.human_brake, rss.ego_brake)
+        need = rss_gap(
+            vh + dv,
+            max(ve - dv, 0.0),
+            rss.human_reaction,
+            rss.human_accel,
+            rss.human_brake,
+            rss.ego_brake,
+        )
         gap = behind
     else:
         return True  # alongside
-    return gap < need + rss.margin
+    return gap < need + (rss.margin + rss.rounding * 0.5 * c)
 
 
 def stream_tails(cfg: GridConfig, hx: Sequence[int], hlane: Sequence[int]) -> tuple[int, int, int]:

@@ -35,7 +35,7 @@ import itertools
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -150,6 +150,13 @@ class MctsConfig:
     # The RSS parameters the grid predicts the safety layer with (``rss_abort``): the
     # layer's own for the planner's episodes (the option ``rss_human_brake`` sets both).
     rss: SafetyConfig = SafetyConfig()
+    # With ``rss_abort``: the grid's allowance for its own rounding in those RSS checks
+    # (SafetyConfig.rounding, which this sets): this fraction of half a cell off every gap
+    # and of half a speed step on every closing speed. A state rounded to 3 m cells and
+    # 3 m/s steps can look a safe gap where the layer measures an unsafe one, and the ego
+    # then kept pace beside a gap the layer never let it take (onramp_100, tuning seeds).
+    # 0: the rounded state as it is.
+    rss_rounding: float = 0.0
     # With ``rss_abort``: an unmerged leaf at depth H is valued as waiting for the first
     # RSS gap of a constant-speed forecast up to this many periods ahead, or failing where
     # the ego's lane ends first (planner.grid.forecast_leaf), so the search sees the
@@ -174,6 +181,7 @@ class MctsConfig:
                 "engine": self.engine in ENGINES,
                 "backup": self.backup in BACKUPS,
                 "gap_forecast": self.gap_forecast >= 0,
+                "rss_rounding": self.rss_rounding >= 0,
             },
         )
         if self.gap_forecast > 0 and not self.rss_abort:
@@ -328,7 +336,9 @@ class MCTS:
         self._phi = self.cfg.phi  # the information-gain weight of the current search
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
         self._max_backup = BACKUPS.index(self.cfg.backup)
-        self._rss = self.cfg.rss if self.cfg.rss_abort else None
+        self._rss = (
+            replace(self.cfg.rss, rounding=self.cfg.rss_rounding) if self.cfg.rss_abort else None
+        )
         self._rss_closing = (
             -math.inf if self.cfg.rss_min_closing is None else self.cfg.rss_min_closing
         )

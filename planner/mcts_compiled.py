@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import time
 from collections import namedtuple
+from dataclasses import replace
 
 import numpy as np
 from numba import njit
@@ -121,8 +122,9 @@ _BATCH_SECONDS = 0.001
     FP_RSS_HUMAN_BRAKE,
     FP_RSS_MARGIN,
     FP_RSS_MIN_CLOSING,
+    FP_RSS_DV,
     FP_SIZE,
-) = range(26)
+) = range(27)
 # Integer columns of a node (``_Tree.ints``).
 C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
 # Search state (``_Tree.state``): nodes in use, current uniform block and index, root.
@@ -205,16 +207,22 @@ def _need_table(fp, n_v):
     arithmetic, done once per model instead of once per check."""
     out = np.empty((2, n_v, n_v), np.float64)
     su = fp[FP_SPEED_UNIT]
+    dv = fp[FP_RSS_DV]
     for ev in range(n_v):
         ve = ev * su
         for v in range(n_v):
             vh = v * su
             out[0, ev, v] = _rss_gap(
-                ve, vh, fp[FP_RSS_EGO_REACTION], 0.0, fp[FP_RSS_EGO_BRAKE], fp[FP_RSS_LEAD_BRAKE]
+                ve + dv,
+                max(vh - dv, 0.0),
+                fp[FP_RSS_EGO_REACTION],
+                0.0,
+                fp[FP_RSS_EGO_BRAKE],
+                fp[FP_RSS_LEAD_BRAKE],
             )
             out[1, ev, v] = _rss_gap(
-                vh,
-                ve,
+                vh + dv,
+                max(ve - dv, 0.0),
                 fp[FP_RSS_HUMAN_REACTION],
                 fp[FP_RSS_HUMAN_ACCEL],
                 fp[FP_RSS_HUMAN_BRAKE],
@@ -1186,14 +1194,15 @@ class CompiledMCTS:
         fp[FP_CAR_LENGTH] = grid.car_cells
         fp[FP_SPEED_UNIT] = grid.speed_unit
         fp[FP_CELL] = grid.cell
-        rss = cfg.rss
+        rss = replace(cfg.rss, rounding=cfg.rss_rounding)
         fp[FP_RSS_EGO_REACTION] = rss.ego_reaction
         fp[FP_RSS_EGO_BRAKE] = rss.ego_brake
         fp[FP_RSS_LEAD_BRAKE] = rss.lead_brake_max
         fp[FP_RSS_HUMAN_REACTION] = rss.human_reaction
         fp[FP_RSS_HUMAN_ACCEL] = rss.human_accel
         fp[FP_RSS_HUMAN_BRAKE] = rss.human_brake
-        fp[FP_RSS_MARGIN] = rss.margin
+        fp[FP_RSS_MARGIN] = rss.margin + rss.rounding * 0.5 * grid.cell
+        fp[FP_RSS_DV] = rss.rounding * 0.5 * grid.speed_unit
         fp[FP_RSS_MIN_CLOSING] = -np.inf if cfg.rss_min_closing is None else cfg.rss_min_closing
         return _Model(
             ip,

@@ -38,6 +38,12 @@ class SafetyConfig:
     human_brake: float = 4.0
     margin: float = 0.3
     hysteresis: float = 0.5
+    # The grid's allowance for its own rounding (planner.grid.human_conflict; set from
+    # MctsConfig.rss_rounding; the
+    # co-simulation's layer measures real gaps and ignores it): this fraction of half a
+    # cell comes off every gap, and of half a speed step goes on every closing speed
+    # (the rear car faster, the front one slower). 0: the grid's rounded state as it is.
+    rounding: float = 0.0
 
     def __post_init__(self) -> None:
         check_fields(
@@ -51,6 +57,7 @@ class SafetyConfig:
                 "human_brake": self.human_brake > 0,
                 "margin": self.margin >= 0,
                 "hysteresis": self.hysteresis >= 0,
+                "rounding": self.rounding >= 0,
             },
         )
 

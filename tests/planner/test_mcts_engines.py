@@ -75,6 +75,7 @@ CONFIGS = {
     "lane changes aborted where the RSS gap is short": MctsConfig(rss_abort=True),
     "aborted only for humans closing in at 2 m/s": MctsConfig(rss_abort=True, rss_min_closing=2.0),
     "leaf waits for the forecast's first RSS gap": MctsConfig(rss_abort=True, gap_forecast=12),
+    "RSS checks allow for the rounding": MctsConfig(rss_rounding=1.0),
 }
 GATE = Gate("overlap", True, False)
 

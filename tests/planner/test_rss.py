@@ -63,6 +63,16 @@ def test_the_same_lane_change_goes_once_the_ego_nearly_matches_the_stream() -> N
     assert _lane_change(FAST, 6, -12, 7, RSS) >= FAST.merge_units
 
 
+def test_rounding_allowance_refuses_a_gap_safe_only_on_the_rounded_state() -> None:
+    # Ego and human both at 7 steps (21 m/s), the human 8 cells behind: 18 m bumper to
+    # bumper against an RSS gap of 17.6 m on the rounded state. Half a cell less gap and
+    # half a step more closing speed (what rounding can hide) make it unsafe.
+    assert not crossing_conflict(FAST, RSS, 0, 7, (-8,), (7,), (1,))
+    assert crossing_conflict(FAST, SafetyConfig(rounding=1.0), 0, 7, (-8,), (7,), (1,))
+    # well clear of the rounding the allowance changes nothing
+    assert not crossing_conflict(FAST, SafetyConfig(rounding=1.0), 0, 7, (-14,), (7,), (1,))
+
+
 def test_a_slowly_closing_human_is_left_to_the_contact_test_under_a_closing_threshold() -> None:
     # The ego at 9 m/s, a human at 12 m/s 13 m behind: inside its RSS gap (13.8 m),
     # closing in at 3 m/s. With a 6 m/s threshold it does not abort.

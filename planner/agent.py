@@ -18,7 +18,14 @@ from planner import belief as bl
 from planner.budget import Budget
 from planner.decision import Decision, DecisionInfo
 from planner.gates import OBSERVE_UNTIL, Gate, ego_can_influence, human_can_be_influenced
-from planner.grid import EgoAction, GridConfig, GridState, Human, target_lane_pairs
+from planner.grid import (
+    EgoAction,
+    GridConfig,
+    GridState,
+    Human,
+    layer_rounded,
+    target_lane_pairs,
+)
 from planner.levelk import QTables, load_or_build
 from planner.mcts import BACKUPS, MctsConfig, SearchResult, constrained_choice
 from planner.mcts_compiled import make_tree
@@ -85,6 +92,13 @@ class PlannerConfig:
     # of 20 dense_stream tuning runs, this in none; results/history/README.md). A planner without
     # the bonus (phi = 0) then also searches with two trees.
     nudge_backup: str | None = "mean"
+    # With MctsConfig.rss_abort: the search's root moves each window human that the
+    # safety layer finds inside its RSS gap (GridState.unsafe, real positions and speeds)
+    # but the rounded state does not up to two cells toward the ego, until the grid
+    # agrees (planner.grid.layer_rounded); beliefs and the gap filter see the state as
+    # mapped. False: the rounded state as it is, which can call safe a gap the layer
+    # refuses (onramp_100 tuning seed 1043: the ego kept pace beside one to the timeout).
+    layer_rounding: bool = False
     # Where the information bonus is paid (planner.voi): "off", everywhere; "choice",
     # only at roots where some opponent's level hypotheses disagree on the ego's best
     # action (from the level-k ego Q tables); "vpi", phi scaled by the root's value of
@@ -355,7 +369,12 @@ class QlkPlanner:
         if self.tree is self._probing_tree and cfg.mcts.phi > 0 and not blocked:
             groups = self._groups
             weight = info_weight(cfg.voi, self.tables, state, opponents, self.beliefs, groups)
-        result = self.tree.search(state, opponents, self.beliefs, cfg.budget, weight)
+        root = state
+        if cfg.layer_rounding and cfg.mcts.rss_abort:
+            rss = replace(cfg.mcts.rss, rounding=cfg.mcts.rss_rounding)
+            closing = -math.inf if cfg.mcts.rss_min_closing is None else cfg.mcts.rss_min_closing
+            root = layer_rounded(cfg.grid, rss, state, closing)
+        result = self.tree.search(root, opponents, self.beliefs, cfg.budget, weight)
         result = gap_filtered(result, state, cfg.grid, cfg.mcts.delta, cfg.gap_filter)
         self._prev = state
         self._prev_action = result.action

@@ -28,7 +28,7 @@ from __future__ import annotations
 import heapq
 import math
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import IntEnum
 from functools import cached_property
 from typing import Any, NamedTuple
@@ -358,6 +358,8 @@ class GridState:
     forecast leaf only (``MctsConfig.gap_forecast``): not players of the game. None: not
     sensed, so the forecast takes the stream to go on past the window (:func:`stream_tails`).
     sensed_range: the sensor's range (cells each way; :func:`sensed_tails`).
+    unsafe: the ids of the target-lane vehicles inside the safety layer's gap, measured
+    on the real positions and speeds (set with ``gap_unsafe``; :func:`layer_rounded`).
     """
 
     ego_v: int
@@ -367,6 +369,7 @@ class GridState:
     gap_unsafe: bool = False
     sensed: tuple[tuple[int, int], ...] | None = None
     sensed_range: int = 0
+    unsafe: tuple[str, ...] = ()
 
     def human(self, vid: str) -> Human | None:
         for h in self.humans:
@@ -549,6 +552,33 @@ def human_conflict(
     else:
         return True  # alongside
     return gap < need + (rss.margin + rss.rounding * 0.5 * c)
+
+
+def layer_rounded(
+    cfg: GridConfig,
+    rss: SafetyConfig,
+    state: GridState,
+    min_closing: float = -math.inf,
+    cells: int = 2,
+) -> GridState:
+    """``state`` with each window human the safety layer finds inside its RSS gap
+    (``state.unsafe``, real positions and speeds) but :func:`human_conflict` does not (the
+    rounded state) moved toward the ego a cell at a time, up to ``cells``, until the grid
+    agrees: the rounded state then never calls safe a gap the layer refuses."""
+    if not state.unsafe:
+        return state
+    ve = state.ego_v * cfg.speed_unit
+    humans = []
+    for h in state.humans:
+        if h.lane == 1 and h.vid in state.unsafe:
+            x = h.x
+            for _ in range(cells):
+                if human_conflict(cfg, rss, x, ve, h.v, min_closing):
+                    break
+                x += 1 if x < 0 else -1
+            h = replace(h, x=x)
+        humans.append(h)
+    return replace(state, humans=tuple(humans))
 
 
 def stream_tails(cfg: GridConfig, hx: Sequence[int], hlane: Sequence[int]) -> tuple[int, int, int]:

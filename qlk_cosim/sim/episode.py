@@ -327,8 +327,8 @@ class Episode:
         if guard.retreat:  # tell the planner: the aborted lane change is not committed
             state = safety.clamp_state(state, grid)
         if self.guard_cfg is not None:  # a lane change the layer would abort at once
-            unsafe = safety.gap_unsafe(self.obs, grid.lane_width, self.guard_cfg)
-            state = replace(state, gap_unsafe=unsafe)
+            unsafe = safety.unsafe_vehicles(self.obs, self.guard_cfg)
+            state = replace(state, gap_unsafe=bool(unsafe), unsafe=unsafe)
         guard.aborted = False
         p0 = time.perf_counter()
         decision = self.planner.act(state)

@@ -83,32 +83,39 @@ def lane_change_conflict(
 ) -> VehicleObs | None:
     """The first target-lane vehicle (lane 1) that is closer to the ego than its RSS gap
     plus ``extra`` m (see the module docstring), or None."""
-    ego = obs.ego
     for h in obs.humans:
-        if h.lane != 1:
-            continue
-        ahead = h.s - h.length - ego.s
-        behind = ego.s - ego.length - h.s
-        if ahead >= 0:
-            need = rss_gap(
-                ego.speed, h.speed, cfg.ego_reaction, 0.0, cfg.ego_brake, cfg.lead_brake_max
-            )
-            gap = ahead
-        elif behind >= 0:
-            need = rss_gap(
-                h.speed,
-                ego.speed,
-                cfg.human_reaction,
-                cfg.human_accel,
-                cfg.human_brake,
-                cfg.ego_brake,
-            )
-            gap = behind
-        else:
-            return h  # alongside
-        if gap < need + cfg.margin + extra:
+        if h.lane == 1 and _too_close(obs.ego, h, cfg, extra):
             return h
     return None
+
+
+def unsafe_vehicles(obs: Observation, cfg: SafetyConfig) -> tuple[str, ...]:
+    """The ids of every target-lane vehicle :func:`lane_change_conflict` would name (closer
+    than its RSS gap plus the margin, or alongside), in the observation's order."""
+    return tuple(h.vid for h in obs.humans if h.lane == 1 and _too_close(obs.ego, h, cfg, 0.0))
+
+
+def _too_close(ego: VehicleObs, h: VehicleObs, cfg: SafetyConfig, extra: float) -> bool:
+    """Whether target-lane vehicle ``h`` is closer to the ego than its RSS gap plus the
+    margin and ``extra`` (m), or alongside it."""
+    ahead = h.s - h.length - ego.s
+    behind = ego.s - ego.length - h.s
+    if ahead >= 0:
+        need = rss_gap(ego.speed, h.speed, cfg.ego_reaction, 0.0, cfg.ego_brake, cfg.lead_brake_max)
+        gap = ahead
+    elif behind >= 0:
+        need = rss_gap(
+            h.speed,
+            ego.speed,
+            cfg.human_reaction,
+            cfg.human_accel,
+            cfg.human_brake,
+            cfg.ego_brake,
+        )
+        gap = behind
+    else:
+        return True  # alongside
+    return gap < need + cfg.margin + extra
 
 
 def gap_unsafe(obs: Observation, lane_width: float, cfg: SafetyConfig) -> bool:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -12,6 +14,7 @@ from planner.grid import (
     Human,
     crossing_conflict,
     forecast_leaf,
+    layer_rounded,
     sensed_tails,
     step_raw,
     stream_tails,
@@ -71,6 +74,19 @@ def test_rounding_allowance_refuses_a_gap_safe_only_on_the_rounded_state() -> No
     assert crossing_conflict(FAST, SafetyConfig(rounding=1.0), 0, 7, (-8,), (7,), (1,))
     # well clear of the rounding the allowance changes nothing
     assert not crossing_conflict(FAST, SafetyConfig(rounding=1.0), 0, 7, (-14,), (7,), (1,))
+
+
+def test_layer_rounding_moves_a_human_the_layer_refuses_until_the_grid_refuses_it_too() -> None:
+    # The gap above: safe on the rounded state, unsafe to the layer (state.unsafe).
+    state = GridState(7, FAST.nudge_units, 30, (Human("r", -8, 7), Human("f", 12, 7)))
+    assert layer_rounded(FAST, RSS, state) == state  # the layer found nothing
+    flagged = replace(state, unsafe=("r",))
+    moved = layer_rounded(FAST, RSS, flagged)
+    assert moved.human("r").x == -7 and moved.human("f").x == 12
+    assert crossing_conflict(FAST, RSS, 0, 7, (-7, 12), (7, 7), (1, 1))
+    # a human the grid already refuses stays where it was mapped
+    near = replace(flagged, humans=(Human("r", -5, 7),))
+    assert layer_rounded(FAST, RSS, near) == near
 
 
 def test_a_slowly_closing_human_is_left_to_the_contact_test_under_a_closing_threshold() -> None:

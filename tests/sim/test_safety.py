@@ -27,6 +27,7 @@ from qlk_cosim.sim.safety import (
     gap_unsafe,
     lane_change_conflict,
     rss_gap,
+    unsafe_vehicles,
 )
 
 GRID = GridConfig()
@@ -112,6 +113,14 @@ def test_the_unsafe_gap_flag_uses_the_plain_margin_not_the_hysteresis() -> None:
     close = _obs(100.0, 3.0, 0.5, _veh("h", 92.0, 5.0, 1))  # 3 m behind
     assert gap_unsafe(close, 3.5, CFG)
     assert "abort" in filter_step(close, 0, 3.5, 0.1, GRID, CFG, False).events
+
+
+def test_unsafe_vehicles_names_every_target_lane_vehicle_inside_its_gap() -> None:
+    obs = _obs(
+        100.0, 3.0, 0.5, _veh("far", 80.0, 5.0, 1), _veh("b", 92.0, 5.0, 1), _veh("e", 92.0, 5.0, 0)
+    )
+    assert unsafe_vehicles(obs, CFG) == ("b",)
+    assert lane_change_conflict(obs, 3.5, CFG).vid == "b"
 
 
 def test_the_planner_sees_an_aborted_lane_change_at_the_nudge() -> None:

@@ -80,3 +80,22 @@ def test_the_planner_does_not_start_a_lane_change_into_a_flagged_gap(tables: QTa
     assert held.action != EgoAction.LANE_CHANGE
     off = replace(cfg, gap_filter="off")
     assert QlkPlanner(off, seed=1, tables=tables).act(flagged).action == EgoAction.LANE_CHANGE
+
+
+def test_with_layer_rounding_the_search_expects_the_abort_the_layer_measured(
+    tables: QTables,
+) -> None:
+    # Ego and human at 5 m/s, the human 8 cells behind: a 3 m gap against its RSS gap of
+    # 2.4 m on the rounded state, but the layer (real positions) found it inside (unsafe).
+    nudge = tables.cfg.nudge_units
+    state = GridState(5, nudge, 60, (Human("r", -8, 5),), gap_unsafe=True, unsafe=("r",))
+    cfg = replace(PlannerConfig(budget=Budget(rollouts=3000)), gap_filter="off")
+    plain = QlkPlanner(cfg, seed=1, tables=tables).act(state)
+    assert plain.action == EgoAction.LANE_CHANGE  # the rounded state: the gap is free
+    rounded = QlkPlanner(replace(cfg, layer_rounding=True), seed=1, tables=tables).act(state)
+    assert rounded.action != EgoAction.LANE_CHANGE
+    # the search there valued the lane change as aborted: about what signalling is worth,
+    # well below the free lane change (-1.3 against -4.1 and -4.1 at this seed)
+    lc, ind = rounded.info.values[EgoAction.LANE_CHANGE], rounded.info.values[EgoAction.INDICATE]
+    assert abs(lc - ind) < 0.5
+    assert lc < plain.info.values[EgoAction.LANE_CHANGE] - 1.0

@@ -82,7 +82,7 @@ def test_layer_rounding_moves_a_human_the_layer_refuses_until_the_grid_refuses_i
     assert layer_rounded(FAST, RSS, state) == state  # the layer found nothing
     flagged = replace(state, unsafe=("r",))
     moved = layer_rounded(FAST, RSS, flagged)
-    assert moved.human("r").x == -7 and moved.human("f").x == 12
+    assert [h.x for h in moved.humans] == [-7, 12]
     assert crossing_conflict(FAST, RSS, 0, 7, (-7, 12), (7, 7), (1, 1))
     # a human the grid already refuses stays where it was mapped
     near = replace(flagged, humans=(Human("r", -5, 7),))

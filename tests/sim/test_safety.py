@@ -120,7 +120,8 @@ def test_unsafe_vehicles_names_every_target_lane_vehicle_inside_its_gap() -> Non
         100.0, 3.0, 0.5, _veh("far", 80.0, 5.0, 1), _veh("b", 92.0, 5.0, 1), _veh("e", 92.0, 5.0, 0)
     )
     assert unsafe_vehicles(obs, CFG) == ("b",)
-    assert lane_change_conflict(obs, 3.5, CFG).vid == "b"
+    first = lane_change_conflict(obs, 3.5, CFG)
+    assert first is not None and first.vid == "b"
 
 
 def test_the_planner_sees_an_aborted_lane_change_at_the_nudge() -> None:

@@ -371,9 +371,7 @@ class QlkPlanner:
             weight = info_weight(cfg.voi, self.tables, state, opponents, self.beliefs, groups)
         root = state
         if cfg.layer_rounding and cfg.mcts.rss_abort:
-            rss = replace(cfg.mcts.rss, rounding=cfg.mcts.rss_rounding)
-            closing = -math.inf if cfg.mcts.rss_min_closing is None else cfg.mcts.rss_min_closing
-            root = layer_rounded(cfg.grid, rss, state, closing)
+            root = layer_rounded(cfg.grid, cfg.mcts.grid_rss, state, cfg.mcts.min_closing)
         result = self.tree.search(root, opponents, self.beliefs, cfg.budget, weight)
         result = gap_filtered(result, state, cfg.grid, cfg.mcts.delta, cfg.gap_filter)
         self._prev = state

@@ -187,6 +187,16 @@ class MctsConfig:
         if self.gap_forecast > 0 and not self.rss_abort:
             raise ValueError("MctsConfig: gap_forecast needs rss_abort (it forecasts the RSS gap)")
 
+    @property
+    def grid_rss(self) -> SafetyConfig:
+        """The RSS parameters the grid's checks use: ``rss`` with ``rss_rounding``."""
+        return replace(self.rss, rounding=self.rss_rounding)
+
+    @property
+    def min_closing(self) -> float:
+        """``rss_min_closing`` as the grid's checks take it (m/s; -inf: every human)."""
+        return -math.inf if self.rss_min_closing is None else self.rss_min_closing
+
 
 @dataclass(frozen=True)
 class SearchResult:
@@ -336,12 +346,8 @@ class MCTS:
         self._phi = self.cfg.phi  # the information-gain weight of the current search
         self._lagrangian = -self.cfg.lagrangian if self.cfg.delta is not None else 0.0
         self._max_backup = BACKUPS.index(self.cfg.backup)
-        self._rss = (
-            replace(self.cfg.rss, rounding=self.cfg.rss_rounding) if self.cfg.rss_abort else None
-        )
-        self._rss_closing = (
-            -math.inf if self.cfg.rss_min_closing is None else self.cfg.rss_min_closing
-        )
+        self._rss = self.cfg.grid_rss if self.cfg.rss_abort else None
+        self._rss_closing = self.cfg.min_closing
         tables = policies.tables
         self._ego_q = tuple(tables.ego[k + 1] for k in range(1, tables.k_max + 1))
         g, step = self.cfg.gamma, grid.ego_step_reward

@@ -27,7 +27,6 @@ from __future__ import annotations
 import math
 import time
 from collections import namedtuple
-from dataclasses import replace
 
 import numpy as np
 from numba import njit
@@ -1194,7 +1193,7 @@ class CompiledMCTS:
         fp[FP_CAR_LENGTH] = grid.car_cells
         fp[FP_SPEED_UNIT] = grid.speed_unit
         fp[FP_CELL] = grid.cell
-        rss = replace(cfg.rss, rounding=cfg.rss_rounding)
+        rss = cfg.grid_rss
         fp[FP_RSS_EGO_REACTION] = rss.ego_reaction
         fp[FP_RSS_EGO_BRAKE] = rss.ego_brake
         fp[FP_RSS_LEAD_BRAKE] = rss.lead_brake_max
@@ -1203,7 +1202,7 @@ class CompiledMCTS:
         fp[FP_RSS_HUMAN_BRAKE] = rss.human_brake
         fp[FP_RSS_MARGIN] = rss.margin + rss.rounding * 0.5 * grid.cell
         fp[FP_RSS_DV] = rss.rounding * 0.5 * grid.speed_unit
-        fp[FP_RSS_MIN_CLOSING] = -np.inf if cfg.rss_min_closing is None else cfg.rss_min_closing
+        fp[FP_RSS_MIN_CLOSING] = cfg.min_closing
         return _Model(
             ip,
             fp,

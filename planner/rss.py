@@ -39,10 +39,10 @@ class SafetyConfig:
     margin: float = 0.3
     hysteresis: float = 0.5
     # The grid's allowance for its own rounding (planner.grid.human_conflict; set from
-    # MctsConfig.rss_rounding; the
-    # co-simulation's layer measures real gaps and ignores it): this fraction of half a
-    # cell comes off every gap, and of half a speed step goes on every closing speed
-    # (the rear car faster, the front one slower). 0: the grid's rounded state as it is.
+    # MctsConfig.rss_rounding; the co-simulation's layer measures real gaps and ignores
+    # it): this fraction of half a cell comes off every gap, and of half a speed step goes
+    # on every closing speed (the rear car faster, the front one slower). 0: the grid's
+    # rounded state as it is.
     rounding: float = 0.0
 
     def __post_init__(self) -> None:

@@ -98,7 +98,9 @@ class PlannerConfig:
     # agrees (planner.grid.layer_rounded); beliefs and the gap filter see the state as
     # mapped. False: the rounded state as it is, which can call safe a gap the layer
     # refuses (onramp_100 tuning seed 1043: the ego kept pace beside one to the timeout).
-    layer_rounding: bool = False
+    # True chosen on tuning seeds 1018-1057 (onramp_100 aggressive humans: 8 -> 2 of 40
+    # timeouts; 53 of 54 runs on nine other scenarios bit-identical).
+    layer_rounding: bool = True
     # Where the information bonus is paid (planner.voi): "off", everywhere; "choice",
     # only at roots where some opponent's level hypotheses disagree on the ego's best
     # action (from the level-k ego Q tables); "vpi", phi scaled by the root's value of

@@ -89,7 +89,7 @@ def test_with_layer_rounding_the_search_expects_the_abort_the_layer_measured(
     # 2.4 m on the rounded state, but the layer (real positions) found it inside (unsafe).
     nudge = tables.cfg.nudge_units
     state = GridState(5, nudge, 60, (Human("r", -8, 5),), gap_unsafe=True, unsafe=("r",))
-    cfg = replace(PlannerConfig(budget=Budget(rollouts=3000)), gap_filter="off")
+    cfg = PlannerConfig(budget=Budget(rollouts=3000), gap_filter="off", layer_rounding=False)
     plain = QlkPlanner(cfg, seed=1, tables=tables).act(state)
     assert plain.action == EgoAction.LANE_CHANGE  # the rounded state: the gap is free
     rounded = QlkPlanner(replace(cfg, layer_rounding=True), seed=1, tables=tables).act(state)

@@ -1,4 +1,5 @@
-# PlannerConfig.layer_rounding (an option, off by default: the search's root moved where
+# PlannerConfig.layer_rounding (an option at d48a4d5, on by default since f64199c, so on
+# the current model this column is the qlk column; kept for the record: the search's root moved where
 # the safety layer refuses a gap the rounded state calls safe; tuned on seeds 1000+,
 # results/tuning/rounding/) as a column on the roads protocol's seeds and settings, on
 # the two roads whose targets it is for: the 100 km/h on-ramp and the lane drop. The qlk

@@ -23,6 +23,7 @@ from planner.grid import (
     GridConfig,
     GridState,
     Human,
+    gap_wait,
     layer_rounded,
     target_lane_pairs,
 )
@@ -131,6 +132,12 @@ class PlannerConfig:
     probe_blocked_below: float = 2.0
     probe_blocked_slowed: bool = False
     probe_blocked_stream: int = 2
+    # With a count of periods, a stream must also leave no gap: the constant-speed
+    # forecast from the state (planner.grid.gap_wait, the forecast leaf's, with the
+    # vehicles sensed past the window) finds none for the ego within this many periods,
+    # so waiting does not open one, where two humans that will pass by (Table II's
+    # two_vehicles) do not block the approach. None: ``probe_blocked_stream`` alone.
+    probe_blocked_wait: int | None = None
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -155,7 +162,7 @@ class PlannerConfig:
                 f"PlannerConfig: invalid field(s) observe_until (got {self.observe_until!r}, "
                 f"want one of {', '.join(OBSERVE_UNTIL)})"
             )
-        for name in ("probe_blocked", "probe_patience"):  # decision counts
+        for name in ("probe_blocked", "probe_patience", "probe_blocked_wait"):  # counts
             n = getattr(self, name)
             if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 0):
                 raise ValueError(
@@ -346,10 +353,21 @@ class QlkPlanner:
         slow = cfg.grid.mps(state.ego_v) < cfg.probe_blocked_below
         self._was_fast = self._was_fast or not slow
         slowed = slow and (self._was_fast or not cfg.probe_blocked_slowed)
-        stream = sum(1 for h in state.humans if h.lane == 1) >= cfg.probe_blocked_stream
-        if state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed and stream:
+        approach = state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed
+        if approach and self._stream(state):
             self._blocked += 1
         return cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked
+
+    def _stream(self, state: GridState) -> bool:
+        """Whether the target lane is a stream for ``probe_blocked``: enough humans
+        (``probe_blocked_stream``) and, with ``probe_blocked_wait``, no gap in the forecast."""
+        cfg = self.config
+        if sum(1 for h in state.humans if h.lane == 1) < cfg.probe_blocked_stream:
+            return False
+        if cfg.probe_blocked_wait is None:
+            return True
+        m = cfg.mcts
+        return gap_wait(cfg.grid, m.grid_rss, state, m.min_closing, cfg.probe_blocked_wait) is None
 
     def act(self, state: GridState) -> Decision:
         """Choose the ego action for ``state`` (see the module docstring)."""

@@ -654,6 +654,66 @@ def _tail_conflict(
     return False
 
 
+def _forecast_blocked(
+    cfg: GridConfig,
+    rss: SafetyConfig,
+    ego_x: int,
+    ego_v: int,
+    hx: Sequence[int],
+    hv: Sequence[int],
+    hlane: Sequence[int],
+    min_closing: float,
+    t: int,
+    tails: tuple[int, int, int],
+    far: Sequence[tuple[int, int]],
+    far_shift: int,
+    far_tails: tuple[int, int, int],
+) -> bool:
+    """Whether, ``t`` periods into :func:`forecast_leaf`'s constant-speed forecast, some
+    target-lane vehicle (mapped, of the stream's continuation, sensed or of the sensed
+    stream's continuation) is in the way of a crossing started then."""
+    rear, front, h = tails
+    ve = ego_v * cfg.speed_unit
+    ex = ego_x + ego_v * t
+    xs = tuple(x + v * t for x, v in zip(hx, hv, strict=True))
+    blocked = crossing_conflict(cfg, rss, ex, ego_v, xs, hv, hlane, min_closing)
+    for i, direction in ((rear, -1), (front, 1)):
+        if not blocked and i >= 0:
+            blocked = _tail_conflict(cfg, rss, xs[i] - ex, ve, hv[i], h, direction, min_closing)
+    for fx, fv in far:
+        if blocked:
+            break
+        rel = (fx + fv * (far_shift + t)) - ex
+        blocked = human_conflict(cfg, rss, rel, ve, fv, min_closing)
+    for j, direction in ((far_tails[0], -1), (far_tails[1], 1)):
+        if not blocked and j >= 0:
+            fx, fv = far[j]
+            rel0 = (fx + fv * (far_shift + t)) - ex
+            blocked = _tail_conflict(cfg, rss, rel0, ve, fv, far_tails[2], direction, min_closing)
+    return blocked
+
+
+def gap_wait(
+    cfg: GridConfig, rss: SafetyConfig, state: GridState, min_closing: float, steps: int
+) -> int | None:
+    """Periods until the first gap of :func:`forecast_leaf`'s constant-speed forecast from
+    ``state`` (the ego keeping its speed; the stream going on past the window as the
+    search's root sees it: the sensed vehicles, else :func:`stream_tails`); None if no
+    target-lane vehicle leaves the ego a gap within ``steps`` periods (a stream)."""
+    hx = tuple(hu.x for hu in state.humans)
+    hv = tuple(hu.v for hu in state.humans)
+    hlane = tuple(hu.lane for hu in state.humans)
+    tails = stream_tails(cfg, hx, hlane) if state.sensed is None else (-1, -1, 0)
+    far = sensed_far(state, 0)
+    far_tails = sensed_tails(cfg, state)
+    for t in range(steps + 1):
+        if not _forecast_blocked(
+            cfg, rss, 0, state.ego_v, hx, hv, hlane, min_closing, t, tails, far, 0, far_tails
+        ):
+            return t
+    return None
+
+
 def forecast_leaf(
     cfg: GridConfig,
     rss: SafetyConfig,
@@ -690,33 +750,16 @@ def forecast_leaf(
     is the compiled engine's (``mcts_compiled._forecast_leaf``)."""
     if ego_lat * cfg.lat_unit >= cfg.y_leave_ego:
         return bound
-    rear, front, h = tails
     room = cfg.cells_to_merge[ego_lat][ego_v]
-    ve = ego_v * cfg.speed_unit
     acc = 0.0
     g = 1.0
     t = 0
     while True:
         if obstacle_d - ego_v * t - cfg.d_fail_cells < room:
             return acc + g * cfg.ego_fail_reward  # no road left to merge on before the line
-        ex = ego_x + ego_v * t
-        xs = tuple(x + v * t for x, v in zip(hx, hv, strict=True))
-        blocked = crossing_conflict(cfg, rss, ex, ego_v, xs, hv, hlane, min_closing)
-        for i, direction in ((rear, -1), (front, 1)):
-            if not blocked and i >= 0:
-                blocked = _tail_conflict(cfg, rss, xs[i] - ex, ve, hv[i], h, direction, min_closing)
-        for fx, fv in far:
-            if blocked:
-                break
-            rel = (fx + fv * (far_shift + t)) - ex
-            blocked = human_conflict(cfg, rss, rel, ve, fv, min_closing)
-        for j, direction in ((far_tails[0], -1), (far_tails[1], 1)):
-            if not blocked and j >= 0:
-                fx, fv = far[j]
-                rel0 = (fx + fv * (far_shift + t)) - ex
-                blocked = _tail_conflict(
-                    cfg, rss, rel0, ve, fv, far_tails[2], direction, min_closing
-                )
+        blocked = _forecast_blocked(
+            cfg, rss, ego_x, ego_v, hx, hv, hlane, min_closing, t, tails, far, far_shift, far_tails
+        )
         if t == steps or not blocked:
             return acc + g * bound
         if obstacle_d - ego_v * (t + 1) < cfg.d_fail_cells:  # the next period fails

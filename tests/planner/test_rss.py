@@ -14,6 +14,7 @@ from planner.grid import (
     Human,
     crossing_conflict,
     forecast_leaf,
+    gap_wait,
     layer_rounded,
     sensed_tails,
     step_raw,
@@ -262,3 +263,25 @@ def test_a_gap_forecast_without_the_rss_abort_is_refused_naming_both() -> None:
     with pytest.raises(ValueError, match="gap_forecast needs rss_abort"):
         MctsConfig(gap_forecast=5, rss_abort=False)
     assert MctsConfig(gap_forecast=5, rss_abort=True).gap_forecast == 5
+
+
+def test_gap_wait_counts_the_periods_until_the_passing_human_leaves_a_gap() -> None:
+    # The root-level form of the forecast leaf's wait: a standing ego, a human 2 m
+    # behind at 4 m/s; the same first period as the crossing check finds.
+    cfg = GridConfig()
+    t = next(
+        s for s in range(20) if not crossing_conflict(cfg, RSS, 0, 0, (-2 + 4 * s,), (4,), (1,))
+    )
+    state = GridState(0, 0, 60, (Human("a", -2, 4),))
+    assert gap_wait(cfg, RSS, state, -np.inf, 20) == t
+    assert gap_wait(cfg, RSS, state, -np.inf, t - 1) is None
+    assert gap_wait(cfg, RSS, GridState(0, 0, 60), -np.inf, 0) == 0  # an empty lane
+
+
+def test_gap_wait_finds_no_gap_in_a_stream_that_goes_on_past_the_window() -> None:
+    cfg = GridConfig()
+    humans = tuple(Human(str(i), x, 4) for i, x in enumerate((-17, -8, 2, 11, 19)))
+    assert gap_wait(cfg, RSS, GridState(0, 0, 60, humans), -np.inf, 30) is None
+    # the same humans with the lane seen empty beyond the window: the last one passes
+    seen = GridState(0, 0, 60, humans, sensed=(), sensed_range=60)
+    assert gap_wait(cfg, RSS, seen, -np.inf, 30) is not None

@@ -130,3 +130,22 @@ def test_an_ego_slowed_after_moving_counts_only_with_probe_blocked_slowed(
     fast = GridState(3, 0, 40, BLOCKED.humans)
     assert _weights(cfg, tables, [BLOCKED, BLOCKED]) == [0.0, 0.0]
     assert _weights(cfg, tables, [fast, BLOCKED]) == [0.0, 1.0]
+
+
+def test_with_probe_blocked_wait_humans_that_will_pass_are_no_stream(tables: QTables) -> None:
+    # Two humans behind a standing ego at its blocked start: a stream by the count of
+    # humans, not by the forecast, where they pass and leave a gap within a few periods.
+    humans = (Human("a", -3, 4), Human("b", -12, 4))
+    passing = GridState(0, 0, 40, humans, gap_unsafe=True, sensed=(), sensed_range=60)
+    budget = Budget(rollouts=200)
+    assert _weights(PlannerConfig(budget=budget), tables, [passing]) == [1.0]
+    by_forecast = PlannerConfig(budget=budget, probe_blocked_wait=8)
+    assert _weights(by_forecast, tables, [passing]) == [0.0]
+    impatient = PlannerConfig(budget=budget, probe_blocked_wait=0)
+    assert _weights(impatient, tables, [passing]) == [1.0]
+
+
+@pytest.mark.parametrize("bad", [-1, 2.5, True])
+def test_probe_blocked_wait_must_be_a_count_of_periods(bad) -> None:
+    with pytest.raises(ValueError, match="probe_blocked_wait"):
+        PlannerConfig(probe_blocked_wait=bad)

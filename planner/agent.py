@@ -137,6 +137,9 @@ class PlannerConfig:
     # vehicles sensed past the window) finds none for the ego within this many periods,
     # so waiting does not open one, where two humans that will pass by (Table II's
     # two_vehicles) do not block the approach. None: ``probe_blocked_stream`` alone.
+    # None kept on seeds 1000-1019 (configs/probe_wait_tuning.yaml,
+    # results/tuning/probe_wait/): 6 gave two_vehicles 1.068 -> 1.050 x qlk-noig, left
+    # six_vehicles at 1.152 and cost platoon_beside 0.924 -> 0.981.
     probe_blocked_wait: int | None = None
 
     def __post_init__(self) -> None:

@@ -141,6 +141,12 @@ class PlannerConfig:
     # results/tuning/probe_wait/): 6 gave two_vehicles 1.068 -> 1.050 x qlk-noig, left
     # six_vehicles at 1.152 and cost platoon_beside 0.924 -> 0.981.
     probe_blocked_wait: int | None = None
+    # True: once flagged, the full bonus pauses while the ego drives its approach (short
+    # of the nudge at ``probe_blocked_below`` m/s or faster: it is not blocked then) and
+    # holds again when it is slow or at the nudge, where the signal is given. False: the
+    # flag holds for the rest of the episode (Table II's starts at rest beside a stream:
+    # the ego, already moving, stops accelerating to signal at the nudge).
+    probe_blocked_pause: bool = False
 
     def __post_init__(self) -> None:
         if not self.obs_sigma > 0:
@@ -351,7 +357,8 @@ class QlkPlanner:
 
     def _blocked_now(self, state: GridState) -> bool:
         """Count ``state`` if it blocks the approach (``PlannerConfig.probe_blocked``);
-        whether the episode has now had more such decisions than that count."""
+        whether the episode has now had more such decisions than that count (and, with
+        ``probe_blocked_pause``, the ego is not driving its approach at speed)."""
         cfg = self.config
         slow = cfg.grid.mps(state.ego_v) < cfg.probe_blocked_below
         self._was_fast = self._was_fast or not slow
@@ -359,7 +366,9 @@ class QlkPlanner:
         approach = state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed
         if approach and self._stream(state):
             self._blocked += 1
-        return cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked
+        flagged = cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked
+        driving = not slow and state.ego_lat < cfg.grid.nudge_units
+        return flagged and not (cfg.probe_blocked_pause and driving)
 
     def _stream(self, state: GridState) -> bool:
         """Whether the target lane is a stream for ``probe_blocked``: enough humans

@@ -145,6 +145,21 @@ def test_with_probe_blocked_wait_humans_that_will_pass_are_no_stream(tables: QTa
     assert _weights(impatient, tables, [passing]) == [1.0]
 
 
+def test_with_probe_blocked_pause_the_bonus_waits_while_the_ego_drives_its_approach(
+    tables: QTables,
+) -> None:
+    budget = Budget(rollouts=200)
+    driving = GridState(3, 0, 40, BLOCKED.humans, gap_unsafe=True)
+    states = [BLOCKED, driving, BLOCKED]
+    assert _weights(PlannerConfig(budget=budget), tables, states) == [1.0, 1.0, 1.0]
+    paused = PlannerConfig(budget=budget, probe_blocked_pause=True)
+    assert _weights(paused, tables, states) == [1.0, 0.0, 1.0]
+    # At the nudge the signal is given: the flag holds there at any speed.
+    at_nudge = GridState(3, PlannerConfig().grid.nudge_units, 40, BLOCKED.humans, gap_unsafe=True)
+    planner = QlkPlanner(paused, seed=4, tables=tables)
+    assert [planner._blocked_now(s) for s in (BLOCKED, driving, at_nudge)] == [True, False, True]
+
+
 @pytest.mark.parametrize("bad", [-1, 2.5, True])
 def test_probe_blocked_wait_must_be_a_count_of_periods(bad) -> None:
     with pytest.raises(ValueError, match="probe_blocked_wait"):

@@ -145,7 +145,9 @@ class PlannerConfig:
     # of the nudge at ``probe_blocked_below`` m/s or faster: it is not blocked then) and
     # holds again when it is slow or at the nudge, where the signal is given. False: the
     # flag holds for the rest of the episode (Table II's starts at rest beside a stream:
-    # the ego, already moving, stops accelerating to signal at the nudge).
+    # the ego, already moving, stops accelerating to signal at the nudge). False kept on
+    # seeds 1000-1019 (configs/probe_pause_tuning.yaml, results/tuning/probe_pause/):
+    # True gave six_vehicles 1.152 -> 1.024 x qlk-noig but platoon_beside 0.924 -> 0.994.
     probe_blocked_pause: bool = False
 
     def __post_init__(self) -> None:

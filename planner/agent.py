@@ -102,6 +102,9 @@ class PlannerConfig:
     # True chosen on tuning seeds 1018-1057 (onramp_100 aggressive humans: 8 -> 2 of 40
     # timeouts; 53 of 54 runs on nine other scenarios bit-identical).
     layer_rounding: bool = True
+    # How many cells ``layer_rounding`` may move a human toward the ego (planner.grid.
+    # layer_rounded), at least 1.
+    layer_rounding_cells: int = 2
     # Where the information bonus is paid (planner.voi): "off", everywhere; "choice",
     # only at roots where some opponent's level hypotheses disagree on the ego's best
     # action (from the level-k ego Q tables); "vpi", phi scaled by the root's value of
@@ -180,6 +183,13 @@ class PlannerConfig:
                     f"PlannerConfig: invalid field(s) {name} (got {n!r}, "
                     "want None or a whole number of decisions >= 0)"
                 )
+
+        n = self.layer_rounding_cells
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ValueError(
+                f"PlannerConfig: invalid field(s) layer_rounding_cells (got {n!r}, "
+                "want a whole number of cells >= 1)"
+            )
 
     @property
     def gate(self) -> Gate | None:
@@ -405,7 +415,9 @@ class QlkPlanner:
             weight = info_weight(cfg.voi, self.tables, state, opponents, self.beliefs, groups)
         root = state
         if cfg.layer_rounding and cfg.mcts.rss_abort:
-            root = layer_rounded(cfg.grid, cfg.mcts.grid_rss, state, cfg.mcts.min_closing)
+            root = layer_rounded(
+                cfg.grid, cfg.mcts.grid_rss, state, cfg.mcts.min_closing, cfg.layer_rounding_cells
+            )
         result = self.tree.search(root, opponents, self.beliefs, cfg.budget, weight)
         result = gap_filtered(result, state, cfg.grid, cfg.mcts.delta, cfg.gap_filter)
         self._prev = state

@@ -99,3 +99,9 @@ def test_with_layer_rounding_the_search_expects_the_abort_the_layer_measured(
     lc, ind = rounded.info.values[EgoAction.LANE_CHANGE], rounded.info.values[EgoAction.INDICATE]
     assert abs(lc - ind) < 0.5
     assert lc < plain.info.values[EgoAction.LANE_CHANGE] - 1.0
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True])
+def test_layer_rounding_cells_must_be_a_count_of_cells(bad) -> None:
+    with pytest.raises(ValueError, match="layer_rounding_cells"):
+        PlannerConfig(layer_rounding_cells=bad)

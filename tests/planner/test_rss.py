@@ -90,6 +90,12 @@ def test_layer_rounding_moves_a_human_the_layer_refuses_until_the_grid_refuses_i
     assert layer_rounded(FAST, RSS, near) == near
 
 
+def test_layer_rounding_moves_a_human_no_further_than_its_cells() -> None:
+    far = GridState(7, FAST.nudge_units, 30, (Human("r", -10, 7),), unsafe=("r",))
+    assert [h.x for h in layer_rounded(FAST, RSS, far).humans] == [-8]  # 2 cells
+    assert [h.x for h in layer_rounded(FAST, RSS, far, cells=4).humans] == [-7]
+
+
 def test_a_slowly_closing_human_is_left_to_the_contact_test_under_a_closing_threshold() -> None:
     # The ego at 9 m/s, a human at 12 m/s 13 m behind: inside its RSS gap (13.8 m),
     # closing in at 3 m/s. With a 6 m/s threshold it does not abort.

@@ -103,7 +103,9 @@ class PlannerConfig:
     # timeouts; 53 of 54 runs on nine other scenarios bit-identical).
     layer_rounding: bool = True
     # How many cells ``layer_rounding`` may move a human toward the ego (planner.grid.
-    # layer_rounded), at least 1.
+    # layer_rounded), at least 1. 2 kept on onramp_100 seeds 1018-1057
+    # (configs/layer_cells_tuning.yaml, results/tuning/layer_cells/): 4 and 6 the same
+    # timeouts, 1.05 x slower.
     layer_rounding_cells: int = 2
     # Where the information bonus is paid (planner.voi): "off", everywhere; "choice",
     # only at roots where some opponent's level hypotheses disagree on the ego's best

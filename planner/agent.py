@@ -377,12 +377,11 @@ class QlkPlanner:
         slow = cfg.grid.mps(state.ego_v) < cfg.probe_blocked_below
         self._was_fast = self._was_fast or not slow
         slowed = slow and (self._was_fast or not cfg.probe_blocked_slowed)
-        approach = state.gap_unsafe and state.ego_lat < cfg.grid.nudge_units and slowed
-        if approach and self._stream(state):
+        short = state.ego_lat < cfg.grid.nudge_units  # on its approach, short of the nudge
+        if state.gap_unsafe and short and slowed and self._stream(state):
             self._blocked += 1
         flagged = cfg.probe_blocked is not None and self._blocked > cfg.probe_blocked
-        driving = not slow and state.ego_lat < cfg.grid.nudge_units
-        return flagged and not (cfg.probe_blocked_pause and driving)
+        return flagged and not (cfg.probe_blocked_pause and short and not slow)
 
     def _stream(self, state: GridState) -> bool:
         """Whether the target lane is a stream for ``probe_blocked``: enough humans

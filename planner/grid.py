@@ -600,6 +600,14 @@ def stream_tails(cfg: GridConfig, hx: Sequence[int], hlane: Sequence[int]) -> tu
     return (rear if hx[rear] - h < -w else -1), (front if hx[front] + h > w else -1), h
 
 
+def root_tails(cfg: GridConfig, state: GridState) -> tuple[int, int, int]:
+    """:func:`stream_tails` of a root state's humans, or none (-1, -1, 0) where the
+    vehicles sensed past the window (``state.sensed``) replace the stream's continuation."""
+    if state.sensed is not None:
+        return -1, -1, 0
+    return stream_tails(cfg, tuple(h.x for h in state.humans), tuple(h.lane for h in state.humans))
+
+
 def sensed_far(state: GridState, root_x: int) -> tuple[tuple[int, int], ...]:
     """The state's sensed vehicles (``GridState.sensed``) in the frame of a search tree
     whose root ego is at ``root_x`` cells (0 for a new tree; a reused subtree keeps its
@@ -703,7 +711,7 @@ def gap_wait(
     hx = tuple(hu.x for hu in state.humans)
     hv = tuple(hu.v for hu in state.humans)
     hlane = tuple(hu.lane for hu in state.humans)
-    tails = stream_tails(cfg, hx, hlane) if state.sensed is None else (-1, -1, 0)
+    tails = root_tails(cfg, state)
     far = sensed_far(state, 0)
     far_tails = sensed_tails(cfg, state)
     for t in range(steps + 1):

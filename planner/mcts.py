@@ -52,10 +52,10 @@ from planner.grid import (
     GridState,
     HumanAction,
     forecast_leaf,
+    root_tails,
     sensed_far,
     sensed_tails,
     step_raw,
-    stream_tails,
 )
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
@@ -447,10 +447,7 @@ class MCTS:
     def _new_root(self, state: GridState, opponents, beliefs) -> None:
         self._ids = tuple(h.vid for h in state.humans)
         self._lanes = tuple(h.lane for h in state.humans)
-        if self.cfg.gap_forecast > 0 and state.sensed is None:
-            self._tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
-        else:  # the sensed vehicles replace the stream's continuation
-            self._tails = (-1, -1, 0)
+        self._tails = root_tails(self.grid, state) if self.cfg.gap_forecast > 0 else (-1, -1, 0)
         missing = [v for v in opponents if v not in self._ids]
         if missing:
             raise ValueError(f"opponents {missing} are not humans of the state")

@@ -41,9 +41,9 @@ from planner.grid import (
     GridState,
     Human,
     lateral_target,
+    root_tails,
     sensed_far,
     sensed_tails,
-    stream_tails,
 )
 from planner.levelk import QTables
 from planner.mcts import BACKUPS, MCTS, Budget, MctsConfig, SearchResult, constrained_choice
@@ -1242,9 +1242,8 @@ class CompiledMCTS:
         ip = self._model.ip
         ip[IP_TAIL_REAR], ip[IP_TAIL_FRONT], ip[IP_TAIL_H] = (-1, -1, 0)
         ip[IP_FAR_REAR], ip[IP_FAR_FRONT], ip[IP_FAR_H] = (-1, -1, 0)
-        if self.cfg.gap_forecast > 0 and state.sensed is None:  # the stream past the window
-            tails = stream_tails(self.grid, tuple(h.x for h in state.humans), self._lanes)
-            ip[IP_TAIL_REAR], ip[IP_TAIL_FRONT], ip[IP_TAIL_H] = tails
+        if self.cfg.gap_forecast > 0:  # the stream past the window
+            ip[IP_TAIL_REAR], ip[IP_TAIL_FRONT], ip[IP_TAIL_H] = root_tails(self.grid, state)
         t = self._tree
         if t is None or t.hx.shape[1] != n_h or t.bel.shape[1] != n_opp:
             cap = self.initial_capacity if t is None else t.ints.shape[0]

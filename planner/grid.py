@@ -662,10 +662,20 @@ def _tail_conflict(
     return False
 
 
+def stream_speed(state: GridState) -> int:
+    """The target-lane stream's speed at a root state (speed steps): the mean of its
+    vehicles' speeds, the mapped humans in the target lane and the sensed ones past the
+    window (``GridState.sensed``), rounded half up; -1 if the lane is empty."""
+    vs = [h.v for h in state.humans if h.lane == 1] + [v for _, v in state.sensed or ()]
+    if not vs:
+        return -1
+    return (2 * sum(vs) + len(vs)) // (2 * len(vs))
+
+
 def _forecast_blocked(
     cfg: GridConfig,
     rss: SafetyConfig,
-    ego_x: int,
+    ex: int,
     ego_v: int,
     hx: Sequence[int],
     hv: Sequence[int],
@@ -677,12 +687,12 @@ def _forecast_blocked(
     far_shift: int,
     far_tails: tuple[int, int, int],
 ) -> bool:
-    """Whether, ``t`` periods into :func:`forecast_leaf`'s constant-speed forecast, some
-    target-lane vehicle (mapped, of the stream's continuation, sensed or of the sensed
-    stream's continuation) is in the way of a crossing started then."""
+    """Whether, ``t`` periods into :func:`forecast_leaf`'s forecast (the ego then at ``ex``
+    cells, ``ego_v`` speed steps; the others at their constant speeds), some target-lane
+    vehicle (mapped, of the stream's continuation, sensed or of the sensed stream's
+    continuation) is in the way of a crossing started then."""
     rear, front, h = tails
     ve = ego_v * cfg.speed_unit
-    ex = ego_x + ego_v * t
     xs = tuple(x + v * t for x, v in zip(hx, hv, strict=True))
     blocked = crossing_conflict(cfg, rss, ex, ego_v, xs, hv, hlane, min_closing)
     for i, direction in ((rear, -1), (front, 1)):
@@ -715,8 +725,9 @@ def gap_wait(
     far = sensed_far(state, 0)
     far_tails = sensed_tails(cfg, state)
     for t in range(steps + 1):
+        ex = state.ego_v * t
         if not _forecast_blocked(
-            cfg, rss, 0, state.ego_v, hx, hv, hlane, min_closing, t, tails, far, 0, far_tails
+            cfg, rss, ex, state.ego_v, hx, hv, hlane, min_closing, t, tails, far, 0, far_tails
         ):
             return t
     return None
@@ -740,37 +751,59 @@ def forecast_leaf(
     far: Sequence[tuple[int, int]] = (),
     far_shift: int = 0,
     far_tails: tuple[int, int, int] = (-1, -1, 0),
+    match_v: int = -1,
 ) -> float:
     """The value of an unmerged leaf whose crossing waits for the first RSS gap of a
-    constant-speed forecast (``MctsConfig.gap_forecast``): every vehicle keeps its speed,
-    and the stream goes on past the window as :func:`stream_tails` (of the search's root)
-    says; at the first step t <= ``steps`` at which no target-lane human, mapped or of
-    the stream's continuation or sensed beyond the window (``far``: (x, v) pairs in the
-    frame of ``ego_x`` at ``far_shift`` periods before the leaf, each at its speed), is in
-    the way (and the stream going on past the sensor's range from them, ``far_tails``:
-    :func:`sensed_tails`), t periods' cost and then ``bound`` (the leaf's
-    steps-to-merge value), discounted by ``gamma``; if the ego's lane ends first (the
-    road left before the fail line ``d_fail`` shorter than the ego needs to merge,
-    ``GridConfig.cells_to_merge``: a standing ego 2 m before the line never merges), the
-    periods' cost up to then and the failure reward; no gap within ``steps``: ``steps``
+    constant-speed forecast (``MctsConfig.gap_forecast``): every vehicle keeps its speed
+    (the ego, with ``match_v`` >= 0, speeds up by its ACCEL step each period toward that
+    many speed steps, the stream's speed, :func:`stream_speed`, never past ``v_max`` and
+    never slowing: ``MctsConfig.forecast_match``), and the stream goes on past the window as
+    :func:`stream_tails` (of the search's root) says; at the first step t <= ``steps`` at
+    which no target-lane human, mapped or of the stream's continuation or sensed beyond the
+    window (``far``: (x, v) pairs in the frame of ``ego_x`` at ``far_shift`` periods before
+    the leaf, each at its speed), is in the way (and the stream going on past the sensor's
+    range from them, ``far_tails``: :func:`sensed_tails`), t periods' cost and then
+    ``bound`` (the leaf's steps-to-merge value), discounted by ``gamma``; if the ego's lane
+    ends first (the road left before the fail line ``d_fail`` shorter than the ego needs to
+    merge, ``GridConfig.cells_to_merge``: a standing ego 2 m before the line never merges),
+    the periods' cost up to then and the failure reward; no gap within ``steps``: ``steps``
     periods' cost, then ``bound``.
     A body already out of its lane (no abort there) gets ``bound``. The arithmetic order
     is the compiled engine's (``mcts_compiled._forecast_leaf``)."""
     if ego_lat * cfg.lat_unit >= cfg.y_leave_ego:
         return bound
-    room = cfg.cells_to_merge[ego_lat][ego_v]
+    rooms = cfg.cells_to_merge[ego_lat]
+    top = min(match_v, cfg.v_max)
+    up = cfg.ego_dv[EgoAction.ACCEL]
     acc = 0.0
     g = 1.0
     t = 0
+    v = ego_v
+    gone = 0  # cells the ego has driven since the leaf
     while True:
-        if obstacle_d - ego_v * t - cfg.d_fail_cells < room:
+        if obstacle_d - gone - cfg.d_fail_cells < rooms[v]:
             return acc + g * cfg.ego_fail_reward  # no road left to merge on before the line
         blocked = _forecast_blocked(
-            cfg, rss, ego_x, ego_v, hx, hv, hlane, min_closing, t, tails, far, far_shift, far_tails
+            cfg,
+            rss,
+            ego_x + gone,
+            v,
+            hx,
+            hv,
+            hlane,
+            min_closing,
+            t,
+            tails,
+            far,
+            far_shift,
+            far_tails,
         )
         if t == steps or not blocked:
             return acc + g * bound
-        if obstacle_d - ego_v * (t + 1) < cfg.d_fail_cells:  # the next period fails
+        if v < top:
+            v = min(v + up, top)
+        gone += v
+        if obstacle_d - gone < cfg.d_fail_cells:  # the next period fails
             return acc + g * cfg.ego_fail_reward
         acc += g * cfg.ego_step_reward
         g *= gamma

@@ -56,6 +56,7 @@ from planner.grid import (
     sensed_far,
     sensed_tails,
     step_raw,
+    stream_speed,
 )
 from planner.pairspace import PairSpace
 from planner.policy import PolicyTable
@@ -166,6 +167,12 @@ class MctsConfig:
     # and the road a merge needs (GridConfig.cells_to_merge) it did (results/tuning/
     # rss_forecast/).
     gap_forecast: int = 20
+    # With ``gap_forecast``: the forecast leaf's ego speeds up toward the target-lane
+    # stream's speed (planner.grid.stream_speed, the root's; one ACCEL step a period, up to
+    # the grid's v_max, never slowing) instead of keeping its speed, so a crossing the
+    # layer would refuse at a speed below the stream's is not valued as a gap (onramp_100:
+    # an ego 6 m/s below a 20 m/s stream). False: the constant-speed forecast.
+    forecast_match: bool = False
 
     def __post_init__(self) -> None:
         check_fields(
@@ -184,6 +191,8 @@ class MctsConfig:
                 "rss_rounding": self.rss_rounding >= 0,
             },
         )
+        if self.forecast_match and self.gap_forecast <= 0:
+            raise ValueError("MctsConfig: forecast_match needs gap_forecast > 0")
         if self.gap_forecast > 0 and not self.rss_abort:
             raise ValueError("MctsConfig: gap_forecast needs rss_abort (it forecasts the RSS gap)")
 
@@ -339,6 +348,7 @@ class MCTS:
         self._tails: tuple[int, int, int] = (-1, -1, 0)  # grid.stream_tails of the root
         self._far: tuple[tuple[int, int], ...] = ()  # the state's sensed, in the tree's frame
         self._far_tails: tuple[int, int, int] = (-1, -1, 0)  # grid.sensed_tails of the state
+        self._match_v = -1  # the forecast leaf's target speed (MctsConfig.forecast_match)
         self._opp: tuple[int, ...] = ()
         self._pending: _Node | None = None
         self._groups = bl.k_groups(policies.thetas)
@@ -381,6 +391,7 @@ class MCTS:
         if self.cfg.gap_forecast > 0:  # the forecast leaf's view past the window
             self._far = sensed_far(state, root.ego_x)
             self._far_tails = sensed_tails(self.grid, state)
+        self._match_v = stream_speed(state) if self.cfg.forecast_match else -1
         if reused:
             root.beliefs = tuple(beliefs[v] for v in opponents)
             root.entropies = self._entropies(root.beliefs)
@@ -636,6 +647,7 @@ class MCTS:
                     self._far,
                     horizon,
                     self._far_tails,
+                    self._match_v,
                 )
             if self.cfg.pair_leaf:
                 ret = min(ret, self._pair_value(node))

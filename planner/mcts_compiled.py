@@ -44,6 +44,7 @@ from planner.grid import (
     root_tails,
     sensed_far,
     sensed_tails,
+    stream_speed,
 )
 from planner.levelk import QTables
 from planner.mcts import BACKUPS, MCTS, Budget, MctsConfig, SearchResult, constrained_choice
@@ -92,8 +93,9 @@ _BATCH_SECONDS = 0.001
     IP_FAR_REAR,
     IP_FAR_FRONT,
     IP_FAR_H,
+    IP_MATCH_V,
     IP_SIZE,
-) = range(31)
+) = range(32)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -260,7 +262,13 @@ def _rss_conflict(m, ex, ev, hx, hv):
 @njit(cache=True)
 def _rss_conflict_at(m, ex, ev, hx, hv, shift):
     """_rss_conflict with every vehicle moved on ``shift`` periods at its speed."""
-    ex1 = ex + m.moved[ev] * shift
+    return _rss_conflict_moved(m, ex + m.moved[ev] * shift, ev, hx, hv, shift)
+
+
+@njit(cache=True)
+def _rss_conflict_moved(m, ex1, ev, hx, hv, shift):
+    """_rss_conflict with the ego at ``ex1`` and every human moved on ``shift`` periods at
+    its speed."""
     for i in range(hx.shape[0]):
         if m.lanes[i] == 1 and _conflict(m, (hx[i] + m.moved[hv[i]] * shift) - ex1, ev, hv[i]):
             return True
@@ -297,15 +305,17 @@ def _forecast_leaf(m, t, node, bound):
     rear = m.ip[IP_TAIL_REAR]
     front = m.ip[IP_TAIL_FRONT]
     h = m.ip[IP_TAIL_H]
-    room = m.room[elat, ev]
+    top = min(m.ip[IP_MATCH_V], m.ip[IP_VMAX])
+    up = m.ego_dv[0]
     acc = 0.0
     g = 1.0
     k = 0
+    gone = 0
     while True:
-        if d - m.moved[ev] * k - fp[FP_D_FAIL] < room:
+        if d - gone - fp[FP_D_FAIL] < m.room[elat, ev]:
             return acc + g * fp[FP_FAIL_R]
-        blocked = _rss_conflict_at(m, ex, ev, hx, hv, k)
-        ex1 = ex + m.moved[ev] * k
+        ex1 = ex + gone
+        blocked = _rss_conflict_moved(m, ex1, ev, hx, hv, k)
         if not blocked and rear >= 0:
             rel0 = (hx[rear] + m.moved[hv[rear]] * k) - ex1
             blocked = _tail_conflict(m, rel0, ev, hv[rear], h, -1)
@@ -325,7 +335,10 @@ def _forecast_leaf(m, t, node, bound):
                 blocked = _tail_conflict(m, rel0, ev, fv, m.ip[IP_FAR_H], direction)
         if k == steps or not blocked:
             return acc + g * bound
-        if d - m.moved[ev] * (k + 1) < fp[FP_D_FAIL]:
+        if ev < top:
+            ev = min(ev + up, top)
+        gone += m.moved[ev]
+        if d - gone < fp[FP_D_FAIL]:
             return acc + g * fp[FP_FAIL_R]
         acc += g * fp[FP_STEP_R]
         g *= gamma
@@ -1074,6 +1087,7 @@ class CompiledMCTS:
                 far_x=np.array([x for x, _ in far], np.int64),
                 far_v=np.array([v for _, v in far], np.int64),
             )
+        m.ip[IP_MATCH_V] = stream_speed(state) if self.cfg.forecast_match else -1
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]
         root_entropies(m, t, root)
@@ -1175,6 +1189,7 @@ class CompiledMCTS:
         ip[IP_PAIR_LEAF] = cfg.pair_leaf
         ip[IP_RSS] = cfg.rss_abort
         ip[IP_FORECAST] = cfg.gap_forecast
+        ip[IP_MATCH_V] = -1  # set per search (MctsConfig.forecast_match)
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

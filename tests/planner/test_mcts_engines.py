@@ -52,6 +52,9 @@ STATES = {
         sensed=((-38, 4), (-31, 4), (-24, 4), (40, 5)),
         sensed_range=40,
     ),
+    "slow beside a faster stream": GridState(
+        1, 1, 60, tuple(Human(f"s{i}", x, 6) for i, x in enumerate((-16, -4, 9)))
+    ),
     "standing too near the lane's end to merge": GridState(
         0, 1, 14, tuple(Human(f"s{i}", x, 4) for i, x in enumerate((-12, -4, 4)))
     ),
@@ -76,6 +79,7 @@ CONFIGS = {
     "aborted only for humans closing in at 2 m/s": MctsConfig(rss_abort=True, rss_min_closing=2.0),
     "leaf waits for the forecast's first RSS gap": MctsConfig(rss_abort=True, gap_forecast=12),
     "RSS checks allow for the rounding": MctsConfig(rss_rounding=1.0),
+    "forecast's ego speeds up to the stream": MctsConfig(gap_forecast=12, forecast_match=True),
 }
 GATE = Gate("overlap", True, False)
 
@@ -195,16 +199,18 @@ def test_engines_agree_over_episodes_with_root_reuse(
     assert reused >= 3
 
 
+@pytest.mark.parametrize("match", [False, True], ids=["keep", "match"])
 def test_engines_agree_over_episodes_with_sensed_vehicles_and_root_reuse(
-    tables: QTables,
+    tables: QTables, match: bool
 ) -> None:
     # The forecast leaf with vehicles sensed beyond the window: a reused root keeps its
-    # old frame, so both engines must move the new state's sensed vehicles into it.
+    # old frame, so both engines must move the new state's sensed vehicles into it (and,
+    # with forecast_match, take the new state's stream speed).
     reused = 0
     for seed in range(3):
         runs = []
         for engine in ("python", "compiled"):
-            mcts = MctsConfig(engine=engine, rss_abort=True, gap_forecast=12)
+            mcts = MctsConfig(engine=engine, rss_abort=True, gap_forecast=12, forecast_match=match)
             cfg = PlannerConfig(mcts=mcts, budget=Budget(rollouts=700))
             planner = QlkPlanner(cfg, seed=seed, tables=tables)
             runs.append(_episode(planner, tables, seed, sensed=((-30, 3), (-24, 3), (26, 2))))

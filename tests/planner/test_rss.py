@@ -18,6 +18,7 @@ from planner.grid import (
     layer_rounded,
     sensed_tails,
     step_raw,
+    stream_speed,
     stream_tails,
 )
 from planner.mcts import MctsConfig
@@ -179,6 +180,49 @@ def test_forecast_leaf_values_driving_beside_a_blocking_stream_to_the_lane_end_a
     waiting = _forecast(cfg, 0, 30, stream, (4,) * 4)
     assert beside < cfg.ego_fail_reward * 0.9**8 + 1e-9
     assert waiting > beside
+
+
+def _first_gap(cfg: GridConfig, xs, vs, hx, hv) -> int:
+    """The first period whose crossing no target-lane human blocks, the ego at ``xs[s]``,
+    ``vs[s]`` and the humans at their constant speeds."""
+    lanes = (1,) * len(hx)
+    return next(
+        s
+        for s in range(len(xs))
+        if not crossing_conflict(
+            cfg, RSS, xs[s], vs[s], tuple(x + v * s for x, v in zip(hx, hv, strict=True)), hv, lanes
+        )
+    )
+
+
+def test_forecast_leaf_with_match_v_speeds_the_ego_up_to_the_stream() -> None:
+    # A slow ego with two faster humans behind it: the constant-speed forecast waits until
+    # both have raced past; the matching one, at their speed, takes the gap ahead of them.
+    cfg = GridConfig()
+    hx, hv = (-20, -10), (6, 6)
+    keep = _first_gap(cfg, [s for s in range(20)], [1] * 20, hx, hv)
+    speeds = [min(1 + s * cfg.ego_accel_step, 6) for s in range(20)]
+    xs = [sum(speeds[1 : s + 1]) for s in range(20)]
+    match = _first_gap(cfg, xs, speeds, hx, hv)
+    assert (keep, match) == (6, 2)
+
+    def expect(t: int) -> float:
+        return sum(0.9**s * cfg.ego_step_reward for s in range(t)) + 0.9**t * -2.0
+
+    lanes = (1, 1)
+    args = (cfg, RSS, 0, 1, cfg.nudge_units, 200, hx, hv, lanes, -np.inf, 20, -2.0, 0.9)
+    assert forecast_leaf(*args) == pytest.approx(expect(keep))
+    assert forecast_leaf(*args, match_v=6) == pytest.approx(expect(match))
+    # never slowing: an ego faster than the stream keeps its speed
+    fast = (cfg, RSS, 0, 7, cfg.nudge_units, 200, hx, hv, lanes, -np.inf, 20, -2.0, 0.9)
+    assert forecast_leaf(*fast, match_v=6) == forecast_leaf(*fast)
+
+
+def test_stream_speed_is_the_rounded_mean_of_the_target_lane_and_the_sensed() -> None:
+    humans = (Human("a", -5, 4), Human("b", 6, 5), Human("l", 10, 1, lane=0))
+    assert stream_speed(GridState(0, 0, 60, humans)) == 5  # 4.5 rounds up
+    assert stream_speed(GridState(0, 0, 60, humans, sensed=((30, 3),), sensed_range=20)) == 4
+    assert stream_speed(GridState(0, 0, 60, humans[2:])) == -1
 
 
 def test_a_stream_that_fills_the_window_goes_on_past_its_edges() -> None:

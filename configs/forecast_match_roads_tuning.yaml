@@ -1,0 +1,22 @@
+# Tuning (seeds 1018+): the forecast leaf's ego speeding up to the target-lane stream
+# (MctsConfig.forecast_match) on the roads where the stream is faster than the ego
+# (issue 33: onramp_100's last timeouts; tuning seed 1051 held 6 m/s below a 20 m/s
+# stream by the constant-speed forecast). The qlk and sumo-lc rows are
+# rss_brake_low_tuning's (f64199c, the same model). Yielding humans on even seeds.
+name: forecast_match_roads_tuning
+out: results/tuning/forecast_match/roads
+runs_file: runs.csv
+scenarios:
+  - sumo_scenarios/onramp_100.sumocfg
+  - sumo_scenarios/lane_drop.sumocfg
+  - sumo_scenarios/onramp_50.sumocfg
+planners:
+  - qlk
+  - {name: qlk, label: qlk-match, kwargs: {forecast_match: true}}
+  - sumo-lc
+budget: {rollouts: 86000, equivalent_seconds: 1.0}
+budgeted_planners: [qlk, qlk-match]
+seeds: {first: 1018, count: 40}
+yielding: even-seeds
+max_time: 60.0
+run_on: 5.0

@@ -13,9 +13,10 @@ scenarios:
 planners:
   - qlk
   - {name: qlk, label: qlk-match, kwargs: {forecast_match: true}}
+  - {name: qlk, label: qlk-either, kwargs: {forecast_match: true, forecast_either: true}}
   - sumo-lc
 budget: {rollouts: 86000, equivalent_seconds: 1.0}
-budgeted_planners: [qlk, qlk-match]
+budgeted_planners: [qlk, qlk-match, qlk-either]
 seeds: {first: 1018, count: 40}
 yielding: even-seeds
 max_time: 60.0

@@ -3,7 +3,8 @@
 # interaction roads (issue 33: on onramp_100 tuning seed 1051 the constant-speed forecast
 # held the ego 6 m/s below a 20 m/s stream, finding gaps the layer then refused). The
 # qlk and qlk-noig rows are probe_pause_tuning's (2938926, the same model). Yielding
-# humans on even seeds.
+# humans on even seeds. qlk-either: the better of the matching and the constant-speed
+# forecasts (MctsConfig.forecast_either), after qlk-match timed out in dense_stream.
 name: forecast_match_tuning
 out: results/tuning/forecast_match
 runs_file: runs.csv
@@ -19,8 +20,10 @@ planners:
   - qlk-noig
   - {name: qlk, label: qlk-match, kwargs: {forecast_match: true}}
   - {name: qlk-noig, label: qlk-noig-match, kwargs: {forecast_match: true}}
+  - {name: qlk, label: qlk-either, kwargs: {forecast_match: true, forecast_either: true}}
+  - {name: qlk-noig, label: qlk-noig-either, kwargs: {forecast_match: true, forecast_either: true}}
 budget: {rollouts: 86000, equivalent_seconds: 1.0}
-budgeted_planners: [qlk, qlk-noig, qlk-match, qlk-noig-match]
+budgeted_planners: [qlk, qlk-noig, qlk-match, qlk-noig-match, qlk-either, qlk-noig-either]
 seeds: {first: 1000, count: 20}
 yielding: even-seeds
 max_time: 60.0

@@ -173,6 +173,10 @@ class MctsConfig:
     # layer would refuse at a speed below the stream's is not valued as a gap (onramp_100:
     # an ego 6 m/s below a 20 m/s stream). False: the constant-speed forecast.
     forecast_match: bool = False
+    # With ``forecast_match``: the leaf is the better of the matching forecast and the
+    # constant-speed one (the ego may still stand back and let a gapless stream pass, as
+    # in dense_stream, where the matching forecast alone timed out on tuning seeds).
+    forecast_either: bool = False
 
     def __post_init__(self) -> None:
         check_fields(
@@ -193,6 +197,8 @@ class MctsConfig:
         )
         if self.forecast_match and self.gap_forecast <= 0:
             raise ValueError("MctsConfig: forecast_match needs gap_forecast > 0")
+        if self.forecast_either and not self.forecast_match:
+            raise ValueError("MctsConfig: forecast_either needs forecast_match")
         if self.gap_forecast > 0 and not self.rss_abort:
             raise ValueError("MctsConfig: gap_forecast needs rss_abort (it forecasts the RSS gap)")
 
@@ -627,9 +633,9 @@ class MCTS:
             depth += 1
         ret = 0.0
         if depth == horizon and not node.terminal:
-            ret = self._leaf[node.ego_lat][node.ego_v]
+            ret = bound = self._leaf[node.ego_lat][node.ego_v]
             if self._rss is not None and self.cfg.gap_forecast > 0:
-                ret = forecast_leaf(
+                args = (
                     self.grid,
                     self._rss,
                     node.ego_x,
@@ -641,14 +647,16 @@ class MCTS:
                     self._lanes,
                     self._rss_closing,
                     self.cfg.gap_forecast,
-                    ret,
+                    bound,
                     self.cfg.gamma,
                     self._tails,
                     self._far,
                     horizon,
                     self._far_tails,
-                    self._match_v,
                 )
+                ret = forecast_leaf(*args, self._match_v)
+                if self.cfg.forecast_either:  # or the constant-speed forecast's, if better
+                    ret = max(ret, forecast_leaf(*args))
             if self.cfg.pair_leaf:
                 ret = min(ret, self._pair_value(node))
         elif node.collided:  # flag the path for the chance constraint's risk pass

@@ -94,8 +94,9 @@ _BATCH_SECONDS = 0.001
     IP_FAR_FRONT,
     IP_FAR_H,
     IP_MATCH_V,
+    IP_MATCH_EITHER,
     IP_SIZE,
-) = range(32)
+) = range(33)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -289,7 +290,18 @@ def _tail_conflict(m, rel0, ev, v, h, direction):
 
 @njit(cache=True)
 def _forecast_leaf(m, t, node, bound):
-    """planner.grid.forecast_leaf at ``node`` (the same arithmetic in the same order)."""
+    """planner.grid.forecast_leaf at ``node`` (the same arithmetic in the same order), with
+    the root's ``IP_MATCH_V``; with ``IP_MATCH_EITHER`` the better of that and the
+    constant-speed forecast (MctsConfig.forecast_either)."""
+    ret = _forecast_leaf_to(m, t, node, bound, m.ip[IP_MATCH_V])
+    if m.ip[IP_MATCH_EITHER] != 0:
+        ret = max(ret, _forecast_leaf_to(m, t, node, bound, -1))
+    return ret
+
+
+@njit(cache=True)
+def _forecast_leaf_to(m, t, node, bound, match_v):
+    """planner.grid.forecast_leaf at ``node`` with ``match_v`` (-1: the ego keeps its speed)."""
     ints = t.ints
     ex = ints[node, C_EX]
     ev = ints[node, C_EV]
@@ -305,7 +317,7 @@ def _forecast_leaf(m, t, node, bound):
     rear = m.ip[IP_TAIL_REAR]
     front = m.ip[IP_TAIL_FRONT]
     h = m.ip[IP_TAIL_H]
-    top = min(m.ip[IP_MATCH_V], m.ip[IP_VMAX])
+    top = min(match_v, m.ip[IP_VMAX])
     up = m.ego_dv[0]
     acc = 0.0
     g = 1.0
@@ -1190,6 +1202,7 @@ class CompiledMCTS:
         ip[IP_RSS] = cfg.rss_abort
         ip[IP_FORECAST] = cfg.gap_forecast
         ip[IP_MATCH_V] = -1  # set per search (MctsConfig.forecast_match)
+        ip[IP_MATCH_EITHER] = cfg.forecast_either
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

@@ -80,6 +80,9 @@ CONFIGS = {
     "leaf waits for the forecast's first RSS gap": MctsConfig(rss_abort=True, gap_forecast=12),
     "RSS checks allow for the rounding": MctsConfig(rss_rounding=1.0),
     "forecast's ego speeds up to the stream": MctsConfig(gap_forecast=12, forecast_match=True),
+    "the better of the matching and the constant-speed forecasts": MctsConfig(
+        gap_forecast=12, forecast_match=True, forecast_either=True
+    ),
 }
 GATE = Gate("overlap", True, False)
 
@@ -199,9 +202,9 @@ def test_engines_agree_over_episodes_with_root_reuse(
     assert reused >= 3
 
 
-@pytest.mark.parametrize("match", [False, True], ids=["keep", "match"])
+@pytest.mark.parametrize("match", [0, 1, 2], ids=["keep", "match", "either"])
 def test_engines_agree_over_episodes_with_sensed_vehicles_and_root_reuse(
-    tables: QTables, match: bool
+    tables: QTables, match: int
 ) -> None:
     # The forecast leaf with vehicles sensed beyond the window: a reused root keeps its
     # old frame, so both engines must move the new state's sensed vehicles into it (and,
@@ -210,7 +213,13 @@ def test_engines_agree_over_episodes_with_sensed_vehicles_and_root_reuse(
     for seed in range(3):
         runs = []
         for engine in ("python", "compiled"):
-            mcts = MctsConfig(engine=engine, rss_abort=True, gap_forecast=12, forecast_match=match)
+            mcts = MctsConfig(
+                engine=engine,
+                rss_abort=True,
+                gap_forecast=12,
+                forecast_match=match > 0,
+                forecast_either=match > 1,
+            )
             cfg = PlannerConfig(mcts=mcts, budget=Budget(rollouts=700))
             planner = QlkPlanner(cfg, seed=seed, tables=tables)
             runs.append(_episode(planner, tables, seed, sensed=((-30, 3), (-24, 3), (26, 2))))

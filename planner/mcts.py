@@ -171,12 +171,15 @@ class MctsConfig:
     # stream's speed (planner.grid.stream_speed, the root's; one ACCEL step a period, up to
     # the grid's v_max, never slowing) instead of keeping its speed, so a crossing the
     # layer would refuse at a speed below the stream's is not valued as a gap (onramp_100:
-    # an ego 6 m/s below a 20 m/s stream). False: the constant-speed forecast.
-    forecast_match: bool = False
+    # an ego 6 m/s below a 20 m/s stream). False: the constant-speed forecast. No effect
+    # without ``gap_forecast``.
+    forecast_match: bool = True
     # With ``forecast_match``: the leaf is the better of the matching forecast and the
     # constant-speed one (the ego may still stand back and let a gapless stream pass, as
-    # in dense_stream, where the matching forecast alone timed out on tuning seeds).
-    forecast_either: bool = False
+    # in dense_stream, where the matching forecast alone timed out on tuning seeds). On by
+    # default with ``forecast_match`` (chosen on tuning seeds, results/tuning/
+    # forecast_match/: onramp_100 2 -> 0 timeouts of 40, 9.52 -> 8.50 s).
+    forecast_either: bool = True
 
     def __post_init__(self) -> None:
         check_fields(
@@ -195,10 +198,6 @@ class MctsConfig:
                 "rss_rounding": self.rss_rounding >= 0,
             },
         )
-        if self.forecast_match and self.gap_forecast <= 0:
-            raise ValueError("MctsConfig: forecast_match needs gap_forecast > 0")
-        if self.forecast_either and not self.forecast_match:
-            raise ValueError("MctsConfig: forecast_either needs forecast_match")
         if self.gap_forecast > 0 and not self.rss_abort:
             raise ValueError("MctsConfig: gap_forecast needs rss_abort (it forecasts the RSS gap)")
 
@@ -397,7 +396,8 @@ class MCTS:
         if self.cfg.gap_forecast > 0:  # the forecast leaf's view past the window
             self._far = sensed_far(state, root.ego_x)
             self._far_tails = sensed_tails(self.grid, state)
-        self._match_v = stream_speed(state) if self.cfg.forecast_match else -1
+        match = self.cfg.forecast_match and self.cfg.gap_forecast > 0
+        self._match_v = stream_speed(state) if match else -1
         if reused:
             root.beliefs = tuple(beliefs[v] for v in opponents)
             root.entropies = self._entropies(root.beliefs)
@@ -655,7 +655,7 @@ class MCTS:
                     self._far_tails,
                 )
                 ret = forecast_leaf(*args, self._match_v)
-                if self.cfg.forecast_either:  # or the constant-speed forecast's, if better
+                if self._match_v >= 0 and self.cfg.forecast_either:  # or keeping its speed
                     ret = max(ret, forecast_leaf(*args))
             if self.cfg.pair_leaf:
                 ret = min(ret, self._pair_value(node))

@@ -294,7 +294,7 @@ def _forecast_leaf(m, t, node, bound):
     the root's ``IP_MATCH_V``; with ``IP_MATCH_EITHER`` the better of that and the
     constant-speed forecast (MctsConfig.forecast_either)."""
     ret = _forecast_leaf_to(m, t, node, bound, m.ip[IP_MATCH_V])
-    if m.ip[IP_MATCH_EITHER] != 0:
+    if m.ip[IP_MATCH_V] >= 0 and m.ip[IP_MATCH_EITHER] != 0:
         ret = max(ret, _forecast_leaf_to(m, t, node, bound, -1))
     return ret
 
@@ -1099,7 +1099,8 @@ class CompiledMCTS:
                 far_x=np.array([x for x, _ in far], np.int64),
                 far_v=np.array([v for _, v in far], np.int64),
             )
-        m.ip[IP_MATCH_V] = stream_speed(state) if self.cfg.forecast_match else -1
+        match = self.cfg.forecast_match and self.cfg.gap_forecast > 0
+        m.ip[IP_MATCH_V] = stream_speed(state) if match else -1
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]
         root_entropies(m, t, root)

@@ -77,12 +77,12 @@ CONFIGS = {
     "pair leaf alone, no bound": MctsConfig(pair_leaf=True, leaf_value=False, phi=3.0),
     "lane changes aborted where the RSS gap is short": MctsConfig(rss_abort=True),
     "aborted only for humans closing in at 2 m/s": MctsConfig(rss_abort=True, rss_min_closing=2.0),
-    "leaf waits for the forecast's first RSS gap": MctsConfig(rss_abort=True, gap_forecast=12),
-    "RSS checks allow for the rounding": MctsConfig(rss_rounding=1.0),
-    "forecast's ego speeds up to the stream": MctsConfig(gap_forecast=12, forecast_match=True),
-    "the better of the matching and the constant-speed forecasts": MctsConfig(
-        gap_forecast=12, forecast_match=True, forecast_either=True
+    "leaf waits for the forecast's first RSS gap": MctsConfig(
+        rss_abort=True, gap_forecast=12, forecast_match=False
     ),
+    "RSS checks allow for the rounding": MctsConfig(rss_rounding=1.0),
+    "forecast's ego speeds up to the stream": MctsConfig(gap_forecast=12, forecast_either=False),
+    "the better of the matching and the constant-speed forecasts": MctsConfig(gap_forecast=12),
 }
 GATE = Gate("overlap", True, False)
 

@@ -42,6 +42,9 @@ TWO_OPPONENTS = (
 #: The grid's contact test alone: no prediction of the safety layer, no forecast leaf
 #: (the default before 186f634), to show what the default's leaf costs.
 CONTACT = {"rss_abort": False, "gap_forecast": 0}
+#: The forecast leaf's constant-speed ego alone (the default before 72c09fb), to show
+#: what the default's second forecast (forecast_match, forecast_either) costs.
+KEEP_SPEED = {"forecast_match": False}
 
 
 def rollouts_per_second(
@@ -212,6 +215,7 @@ def main(argv=None) -> int:
             "compiled": [],
             "gate off": [],
             "contact": [],
+            "keep": [],
         }
         for s in states:
             for engine in ("python", "compiled"):
@@ -220,6 +224,7 @@ def main(argv=None) -> int:
                 tables, (s,), args.rollouts, gate_in_tree=False
             )
             rates["contact"] += rollouts_per_second(tables, (s,), args.rollouts, mcts=CONTACT)
+            rates["keep"] += rollouts_per_second(tables, (s,), args.rollouts, mcts=KEEP_SPEED)
         print(f"rollouts/s, H=4, {name}:")
         print("  " + _rates("python engine  ", rates["python"]))
         print("  " + _rates("compiled engine", rates["compiled"]))
@@ -229,6 +234,12 @@ def main(argv=None) -> int:
             f"(per state: {', '.join(f'{r:.1f}x' for r in ratio)})"
         )
         print("  " + _rates("compiled, in-tree gate off", rates["gate off"]))
+        print("  " + _rates("compiled, constant-speed forecast only", rates["keep"]))
+        keep = [k / d for k, d in zip(rates["keep"], rates["compiled"], strict=True)]
+        print(
+            f"  constant-speed only / default: min {min(keep):.2f}x "
+            f"(per state: {', '.join(f'{r:.2f}x' for r in keep)})"
+        )
         print(
             "  " + _rates("compiled, contact grid (no layer, no forecast leaf)", rates["contact"])
         )

@@ -752,22 +752,24 @@ def forecast_leaf(
     far_shift: int = 0,
     far_tails: tuple[int, int, int] = (-1, -1, 0),
     match_v: int = -1,
+    match_slow: bool = False,
 ) -> float:
     """The value of an unmerged leaf whose crossing waits for the first RSS gap of a
     constant-speed forecast (``MctsConfig.gap_forecast``): every vehicle keeps its speed
     (the ego, with ``match_v`` >= 0, speeds up by its ACCEL step each period toward that
     many speed steps, the stream's speed, :func:`stream_speed`, never past ``v_max`` and
-    never slowing: ``MctsConfig.forecast_match``), and the stream goes on past the window as
-    :func:`stream_tails` (of the search's root) says; at the first step t <= ``steps`` at
-    which no target-lane human, mapped or of the stream's continuation or sensed beyond the
-    window (``far``: (x, v) pairs in the frame of ``ego_x`` at ``far_shift`` periods before
-    the leaf, each at its speed), is in the way (and the stream going on past the sensor's
-    range from them, ``far_tails``: :func:`sensed_tails`), t periods' cost and then
-    ``bound`` (the leaf's steps-to-merge value), discounted by ``gamma``; if the ego's lane
-    ends first (the road left before the fail line ``d_fail`` shorter than the ego needs to
-    merge, ``GridConfig.cells_to_merge``: a standing ego 2 m before the line never merges),
-    the periods' cost up to then and the failure reward; no gap within ``steps``: ``steps``
-    periods' cost, then ``bound``.
+    never slowing unless ``match_slow``, which slows a faster ego by its DECEL step each
+    period toward it: ``MctsConfig.forecast_match``, ``forecast_slow``), and the stream goes
+    on past the window as :func:`stream_tails` (of the search's root) says; at the first
+    step t <= ``steps`` at which no target-lane human, mapped or of the stream's
+    continuation or sensed beyond the window (``far``: (x, v) pairs in the frame of
+    ``ego_x`` at ``far_shift`` periods before the leaf, each at its speed), is in the way
+    (and the stream going on past the sensor's range from them, ``far_tails``:
+    :func:`sensed_tails`), t periods' cost and then ``bound`` (the leaf's steps-to-merge
+    value), discounted by ``gamma``; if the ego's lane ends first (the road left before the
+    fail line ``d_fail`` shorter than the ego needs to merge, ``GridConfig.cells_to_merge``:
+    a standing ego 2 m before the line never merges), the periods' cost up to then and the
+    failure reward; no gap within ``steps``: ``steps`` periods' cost, then ``bound``.
     A body already out of its lane (no abort there) gets ``bound``. The arithmetic order
     is the compiled engine's (``mcts_compiled._forecast_leaf``)."""
     if ego_lat * cfg.lat_unit >= cfg.y_leave_ego:
@@ -775,6 +777,7 @@ def forecast_leaf(
     rooms = cfg.cells_to_merge[ego_lat]
     top = min(match_v, cfg.v_max)
     up = cfg.ego_dv[EgoAction.ACCEL]
+    down = -cfg.ego_dv[EgoAction.DECEL] if match_slow and match_v >= 0 else 0
     acc = 0.0
     g = 1.0
     t = 0
@@ -802,6 +805,8 @@ def forecast_leaf(
             return acc + g * bound
         if v < top:
             v = min(v + up, top)
+        elif down and v > top:
+            v = max(v - down, top)
         gone += v
         if obstacle_d - gone < cfg.d_fail_cells:  # the next period fails
             return acc + g * cfg.ego_fail_reward

@@ -180,6 +180,13 @@ class MctsConfig:
     # default with ``forecast_match`` (chosen on tuning seeds, results/tuning/
     # forecast_match/: onramp_100 2 -> 0 timeouts of 40, 9.52 -> 8.50 s).
     forecast_either: bool = True
+    # With ``forecast_match``: the matching forecast also slows an ego faster than the
+    # stream toward its speed (its DECEL step a period), so ``forecast_either``'s better of
+    # two forecasts is offered to an ego above the stream as to one below it (with the
+    # speeding-up forecast alone, an ego below the stream is valued the more hopefully,
+    # and beside an aggressive dense stream it held back at the nudge instead of driving
+    # on ahead: dense_stream tuning seed 1013, 13.6 -> 36.2 s). False: never slowing.
+    forecast_slow: bool = False
 
     def __post_init__(self) -> None:
         check_fields(
@@ -654,7 +661,7 @@ class MCTS:
                     horizon,
                     self._far_tails,
                 )
-                ret = forecast_leaf(*args, self._match_v)
+                ret = forecast_leaf(*args, self._match_v, self.cfg.forecast_slow)
                 if self._match_v >= 0 and self.cfg.forecast_either:  # or keeping its speed
                     ret = max(ret, forecast_leaf(*args))
             if self.cfg.pair_leaf:

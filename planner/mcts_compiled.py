@@ -95,8 +95,9 @@ _BATCH_SECONDS = 0.001
     IP_FAR_H,
     IP_MATCH_V,
     IP_MATCH_EITHER,
+    IP_MATCH_SLOW,
     IP_SIZE,
-) = range(33)
+) = range(34)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -319,6 +320,7 @@ def _forecast_leaf_to(m, t, node, bound, match_v):
     h = m.ip[IP_TAIL_H]
     top = min(match_v, m.ip[IP_VMAX])
     up = m.ego_dv[0]
+    down = -m.ego_dv[1] if m.ip[IP_MATCH_SLOW] != 0 and match_v >= 0 else 0
     acc = 0.0
     g = 1.0
     k = 0
@@ -349,6 +351,8 @@ def _forecast_leaf_to(m, t, node, bound, match_v):
             return acc + g * bound
         if ev < top:
             ev = min(ev + up, top)
+        elif down != 0 and ev > top:
+            ev = max(ev - down, top)
         gone += m.moved[ev]
         if d - gone < fp[FP_D_FAIL]:
             return acc + g * fp[FP_FAIL_R]
@@ -1204,6 +1208,7 @@ class CompiledMCTS:
         ip[IP_FORECAST] = cfg.gap_forecast
         ip[IP_MATCH_V] = -1  # set per search (MctsConfig.forecast_match)
         ip[IP_MATCH_EITHER] = cfg.forecast_either
+        ip[IP_MATCH_SLOW] = cfg.forecast_slow
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

@@ -52,6 +52,9 @@ STATES = {
         sensed=((-38, 4), (-31, 4), (-24, 4), (40, 5)),
         sensed_range=40,
     ),
+    "fast beside a slower stream": GridState(
+        8, 1, 80, tuple(Human(f"s{i}", x, 4) for i, x in enumerate((-14, -3, 8)))
+    ),
     "slow beside a faster stream": GridState(
         1, 1, 60, tuple(Human(f"s{i}", x, 6) for i, x in enumerate((-16, -4, 9)))
     ),
@@ -83,6 +86,7 @@ CONFIGS = {
     "RSS checks allow for the rounding": MctsConfig(rss_rounding=1.0),
     "forecast's ego speeds up to the stream": MctsConfig(gap_forecast=12, forecast_either=False),
     "the better of the matching and the constant-speed forecasts": MctsConfig(gap_forecast=12),
+    "the matching forecast slows a faster ego too": MctsConfig(gap_forecast=12, forecast_slow=True),
 }
 GATE = Gate("overlap", True, False)
 

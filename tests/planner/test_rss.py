@@ -216,6 +216,17 @@ def test_forecast_leaf_with_match_v_speeds_the_ego_up_to_the_stream() -> None:
     # never slowing: an ego faster than the stream keeps its speed
     fast = (cfg, RSS, 0, 7, cfg.nudge_units, 200, hx, hv, lanes, -np.inf, 20, -2.0, 0.9)
     assert forecast_leaf(*fast, match_v=6) == forecast_leaf(*fast)
+    # with match_slow it slows toward the stream by its DECEL step a period: an ego at
+    # 10 m/s behind a 6 m/s human waits to overtake it at constant speed, and falls in
+    # behind it sooner slowing down
+    ahead = (-20, 10)
+    speeds = [max(10 - s * cfg.ego_brake_step, 6) for s in range(20)]
+    xs = [sum(speeds[1 : s + 1]) for s in range(20)]
+    slowing = _first_gap(cfg, xs, speeds, ahead, hv)
+    assert (_first_gap(cfg, [10 * s for s in range(20)], [10] * 20, ahead, hv), slowing) == (4, 2)
+    faster = (cfg, RSS, 0, 10, cfg.nudge_units, 200, ahead, hv, lanes, -np.inf, 20, -2.0, 0.9)
+    assert forecast_leaf(*faster, match_v=6, match_slow=True) == pytest.approx(expect(slowing))
+    assert forecast_leaf(*faster, match_v=6) == pytest.approx(expect(4))
 
 
 def test_stream_speed_is_the_rounded_mean_of_the_target_lane_and_the_sensed() -> None:

@@ -292,8 +292,9 @@ def _tail_conflict(m, rel0, ev, v, h, direction):
 @njit(cache=True)
 def _forecast_leaf(m, t, node, bound):
     """planner.grid.forecast_leaf at ``node`` (the same arithmetic in the same order), with
-    the root's ``IP_MATCH_V``; with ``IP_MATCH_EITHER`` the better of that and the
-    constant-speed forecast (MctsConfig.forecast_either)."""
+    the root's ``IP_MATCH_V`` (MctsConfig.forecast_match; -1: off or the target lane
+    empty); with ``IP_MATCH_EITHER`` the better of that and the constant-speed forecast
+    (MctsConfig.forecast_either)."""
     ret = _forecast_leaf_to(m, t, node, bound, m.ip[IP_MATCH_V])
     if m.ip[IP_MATCH_V] >= 0 and m.ip[IP_MATCH_EITHER] != 0:
         ret = max(ret, _forecast_leaf_to(m, t, node, bound, -1))
@@ -302,7 +303,8 @@ def _forecast_leaf(m, t, node, bound):
 
 @njit(cache=True)
 def _forecast_leaf_to(m, t, node, bound, match_v):
-    """planner.grid.forecast_leaf at ``node`` with ``match_v`` (-1: the ego keeps its speed)."""
+    """planner.grid.forecast_leaf at ``node`` with ``match_v`` (-1: the ego keeps its speed)
+    and ``match_slow`` = ``IP_MATCH_SLOW``."""
     ints = t.ints
     ex = ints[node, C_EX]
     ev = ints[node, C_EV]

@@ -661,9 +661,14 @@ class MCTS:
                     horizon,
                     self._far_tails,
                 )
-                ret = forecast_leaf(*args, self._match_v, self.cfg.forecast_slow)
-                if self._match_v >= 0 and self.cfg.forecast_either:  # or keeping its speed
-                    ret = max(ret, forecast_leaf(*args))
+                top = min(self._match_v, self.grid.v_max)
+                slow = self.cfg.forecast_slow
+                if self._match_v < 0 or top == node.ego_v or (top < node.ego_v and not slow):
+                    ret = forecast_leaf(*args)  # the matching forecast keeps the ego's speed
+                else:
+                    ret = forecast_leaf(*args, self._match_v, slow)
+                    if self.cfg.forecast_either:  # or keeping its speed, if better
+                        ret = max(ret, forecast_leaf(*args))
             if self.cfg.pair_leaf:
                 ret = min(ret, self._pair_value(node))
         elif node.collided:  # flag the path for the chance constraint's risk pass

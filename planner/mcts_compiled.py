@@ -294,9 +294,15 @@ def _forecast_leaf(m, t, node, bound):
     """planner.grid.forecast_leaf at ``node`` (the same arithmetic in the same order), with
     the root's ``IP_MATCH_V`` (MctsConfig.forecast_match; -1: off or the target lane
     empty); with ``IP_MATCH_EITHER`` the better of that and the constant-speed forecast
-    (MctsConfig.forecast_either)."""
-    ret = _forecast_leaf_to(m, t, node, bound, m.ip[IP_MATCH_V])
-    if m.ip[IP_MATCH_V] >= 0 and m.ip[IP_MATCH_EITHER] != 0:
+    (MctsConfig.forecast_either), computed once where matching would not change the ego's
+    speed (the two forecasts are then the same)."""
+    match_v = m.ip[IP_MATCH_V]
+    top = min(match_v, m.ip[IP_VMAX])
+    ev = t.ints[node, C_EV]
+    if match_v < 0 or top == ev or (top < ev and m.ip[IP_MATCH_SLOW] == 0):
+        return _forecast_leaf_to(m, t, node, bound, -1)  # the matching forecast keeps ev
+    ret = _forecast_leaf_to(m, t, node, bound, match_v)
+    if m.ip[IP_MATCH_EITHER] != 0:
         ret = max(ret, _forecast_leaf_to(m, t, node, bound, -1))
     return ret
 

@@ -815,6 +815,41 @@ def forecast_leaf(
         t += 1
 
 
+#: Largest braking (m/s^2) :func:`forced_braking` reports: a follower closer than its
+#: standstill gap, or one that would need more than a car's emergency braking.
+FORCED_BRAKING_CAP = 9.0
+
+
+def forced_braking(
+    cfg: GridConfig,
+    ego_x: int,
+    ego_v: int,
+    hx: Sequence[int],
+    hv: Sequence[int],
+    hlane: Sequence[int],
+) -> float:
+    """The braking (m/s^2, 0..:data:`FORCED_BRAKING_CAP`) that an ego at ``ego_x`` (front
+    bumper, cells) and ``ego_v`` (speed steps) asks of the target-lane human following it
+    (the nearest whose front bumper is a car length or more behind the ego's): the constant
+    deceleration that brings the human down to the ego's speed before the gap between them
+    shrinks to the humans' standstill gap (``cfg.standstill_gap``), (dv)^2 / (2 (gap - s0));
+    0 without a follower or where it is not faster. What ``MctsConfig.courtesy`` charges."""
+    car = cfg.car_cells
+    best = -1
+    for i, (x, lane) in enumerate(zip(hx, hlane, strict=True)):
+        if lane == 1 and ego_x - x >= car and (best < 0 or x > hx[best]):
+            best = i
+    if best < 0:
+        return 0.0
+    dv = (hv[best] - ego_v) * cfg.speed_unit
+    if dv <= 0.0:
+        return 0.0
+    room = (ego_x - hx[best] - car) * cfg.cell - cfg.standstill_gap
+    if room <= 0.0:
+        return FORCED_BRAKING_CAP
+    return min(dv * dv / (2.0 * room), FORCED_BRAKING_CAP)
+
+
 def step_raw(
     cfg: GridConfig,
     ego_x: int,

@@ -51,6 +51,7 @@ from planner.grid import (
     GridConfig,
     GridState,
     HumanAction,
+    forced_braking,
     forecast_leaf,
     root_tails,
     sensed_far,
@@ -187,6 +188,14 @@ class MctsConfig:
     # and beside an aggressive dense stream it held back at the nudge instead of driving
     # on ahead: dense_stream tuning seed 1013, 13.6 -> 36.2 s). False: never slowing.
     forecast_slow: bool = False
+    # Courtesy (issue 33, MOBIL's politeness in the search's reward): each step the ego
+    # ends signalling or crossing (offset at or past the nudge, not merged before it) is
+    # charged this many decision periods per m/s^2 by which the braking it forces on the
+    # target-lane human behind it (planner.grid.forced_braking) exceeds ``courtesy_free``
+    # m/s^2, so a merge that fits the stream is worth more than one that forces it open.
+    # 0: off (the follower's braking costs the ego nothing).
+    courtesy: float = 0.0
+    courtesy_free: float = 1.0
 
     def __post_init__(self) -> None:
         check_fields(
@@ -203,6 +212,8 @@ class MctsConfig:
                 "backup": self.backup in BACKUPS,
                 "gap_forecast": self.gap_forecast >= 0,
                 "rss_rounding": self.rss_rounding >= 0,
+                "courtesy": self.courtesy >= 0,
+                "courtesy_free": self.courtesy_free >= 0,
             },
         )
         if self.gap_forecast > 0 and not self.rss_abort:
@@ -769,5 +780,13 @@ class MCTS:
         if self.cfg.node_vpi:
             gain = self._node_weight(node) * gain
         r = reward + self._phi * gain
+        cfg = self.cfg
+        if (
+            cfg.courtesy > 0.0
+            and lat1 >= self.grid.nudge_units
+            and node.ego_lat < self.grid.merge_units
+        ):
+            b = forced_braking(self.grid, x1, v1, hx1, hv1, self._lanes)
+            r -= cfg.courtesy * max(b - cfg.courtesy_free, 0.0)
         terminal = collision or merged or failed
         return _Node(x1, v1, lat1, d1, hx1, hv1, terminal, beliefs, ents, r, collision)

@@ -35,6 +35,7 @@ from planner import belief as bl
 from planner.gates import Gate
 from planner.grid import (
     EGO_ACTIONS,
+    FORCED_BRAKING_CAP,
     HUMAN_DV,
     EgoAction,
     GridConfig,
@@ -126,8 +127,11 @@ _BATCH_SECONDS = 0.001
     FP_RSS_MARGIN,
     FP_RSS_MIN_CLOSING,
     FP_RSS_DV,
+    FP_COURTESY,
+    FP_COURTESY_FREE,
+    FP_STANDSTILL,
     FP_SIZE,
-) = range(27)
+) = range(30)
 # Integer columns of a node (``_Tree.ints``).
 C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
 # Search state (``_Tree.state``): nodes in use, current uniform block and index, root.
@@ -634,6 +638,26 @@ def _pair_leaf(m, t, node, acc):
 
 
 @njit(cache=True)
+def _forced_braking(m, ex, ev, hx, hv):
+    """grid.forced_braking of the ego at (``ex``, ``ev``) and the humans ``hx``/``hv``."""
+    fp = m.fp
+    car = fp[FP_CAR_LENGTH]
+    best = -1
+    for i in range(hx.shape[0]):
+        if m.lanes[i] == 1 and ex - hx[i] >= car and (best < 0 or hx[i] > hx[best]):
+            best = i
+    if best < 0:
+        return 0.0
+    dv = (hv[best] - ev) * fp[FP_SPEED_UNIT]
+    if dv <= 0.0:
+        return 0.0
+    room = (ex - hx[best] - car) * fp[FP_CELL] - fp[FP_STANDSTILL]
+    if room <= 0.0:
+        return FORCED_BRAKING_CAP
+    return min(dv * dv / (2.0 * room), FORCED_BRAKING_CAP)
+
+
+@njit(cache=True)
 def _expand(m, t, node, a, oa, acts, rows, acc):
     """MCTS._expand: a new child of ``node`` under (a, oa); returns its index."""
     ip = m.ip
@@ -690,6 +714,9 @@ def _expand(m, t, node, a, oa, acts, rows, acc):
     if ip[IP_NODE_VPI] != 0:
         gain = _node_weight(m, t, node, acc) * gain
     r = reward + fp[FP_PHI] * gain
+    if fp[FP_COURTESY] > 0.0 and lat1 >= ip[IP_NUDGE] and elat < ip[IP_MERGE]:
+        b = _forced_braking(m, x1, v1, t.hx[c], t.hv[c])
+        r -= fp[FP_COURTESY] * max(b - fp[FP_COURTESY_FREE], 0.0)
     _init_node(t, c, r, 1 if (collision or merged or failed) else 0, 1 if collision else 0)
     return c
 
@@ -1245,6 +1272,9 @@ class CompiledMCTS:
         fp[FP_RSS_MARGIN] = rss.margin + rss.rounding * 0.5 * grid.cell
         fp[FP_RSS_DV] = rss.rounding * 0.5 * grid.speed_unit
         fp[FP_RSS_MIN_CLOSING] = cfg.min_closing
+        fp[FP_COURTESY] = cfg.courtesy
+        fp[FP_COURTESY_FREE] = cfg.courtesy_free
+        fp[FP_STANDSTILL] = grid.standstill_gap
         return _Model(
             ip,
             fp,

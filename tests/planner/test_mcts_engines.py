@@ -87,6 +87,8 @@ CONFIGS = {
     "forecast's ego speeds up to the stream": MctsConfig(gap_forecast=12, forecast_either=False),
     "the better of the matching and the constant-speed forecasts": MctsConfig(gap_forecast=12),
     "the matching forecast slows a faster ego too": MctsConfig(gap_forecast=12, forecast_slow=True),
+    "the braking forced on the follower is charged": MctsConfig(courtesy=0.5),
+    "forced braking charged from 0 m/s^2": MctsConfig(courtesy=2.0, courtesy_free=0.0, phi=3.0),
 }
 GATE = Gate("overlap", True, False)
 

@@ -1,0 +1,23 @@
+# Tuning (seeds 1018+): courtesy in the search's reward (MctsConfig.courtesy, MOBIL's
+# politeness: each step the ego ends signalling or crossing costs it this many decision
+# periods per m/s^2 by which the braking it forces on the target-lane human behind it
+# exceeds courtesy_free = 1 m/s^2) on the roads whose follower braking issue 33 compares
+# with sumo-lc's. Yielding humans on even seeds.
+name: courtesy_roads_tuning
+out: results/tuning/courtesy/roads
+runs_file: runs.csv
+scenarios:
+  - sumo_scenarios/onramp_100.sumocfg
+  - sumo_scenarios/lane_drop.sumocfg
+  - sumo_scenarios/onramp_50.sumocfg
+planners:
+  - qlk
+  - {name: qlk, label: qlk-c03, kwargs: {courtesy: 0.3}}
+  - {name: qlk, label: qlk-c1, kwargs: {courtesy: 1.0}}
+  - sumo-lc
+budget: {rollouts: 86000, equivalent_seconds: 1.0}
+budgeted_planners: [qlk, qlk-c03, qlk-c1]
+seeds: {first: 1018, count: 40}
+yielding: even-seeds
+max_time: 60.0
+run_on: 5.0

@@ -2,7 +2,9 @@
 # politeness: each step the ego ends signalling or crossing costs it this many decision
 # periods per m/s^2 by which the braking it forces on the target-lane human behind it
 # exceeds courtesy_free = 1 m/s^2) on the roads whose follower braking issue 33 compares
-# with sumo-lc's. Yielding humans on even seeds.
+# with sumo-lc's. qlk-h05 / qlk-h1: the forced braking also counts the IDM's gap term
+# (MctsConfig.courtesy_headway 0.5 / 1.0 s, courtesy_accel 2 m/s^2). Yielding humans on
+# even seeds.
 name: courtesy_roads_tuning
 out: results/tuning/courtesy/roads
 runs_file: runs.csv
@@ -14,9 +16,11 @@ planners:
   - qlk
   - {name: qlk, label: qlk-c03, kwargs: {courtesy: 0.3}}
   - {name: qlk, label: qlk-c1, kwargs: {courtesy: 1.0}}
+  - {name: qlk, label: qlk-h05, kwargs: {courtesy: 1.0, courtesy_headway: 0.5}}
+  - {name: qlk, label: qlk-h1, kwargs: {courtesy: 1.0, courtesy_headway: 1.0}}
   - sumo-lc
 budget: {rollouts: 86000, equivalent_seconds: 1.0}
-budgeted_planners: [qlk, qlk-c03, qlk-c1]
+budgeted_planners: [qlk, qlk-c03, qlk-c1, qlk-h05, qlk-h1]
 seeds: {first: 1018, count: 40}
 yielding: even-seeds
 max_time: 60.0

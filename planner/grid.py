@@ -827,13 +827,18 @@ def forced_braking(
     hx: Sequence[int],
     hv: Sequence[int],
     hlane: Sequence[int],
+    headway: float = 0.0,
+    accel: float = 0.0,
 ) -> float:
     """The braking (m/s^2, 0..:data:`FORCED_BRAKING_CAP`) that an ego at ``ego_x`` (front
     bumper, cells) and ``ego_v`` (speed steps) asks of the target-lane human following it
     (the nearest whose front bumper is a car length or more behind the ego's): the constant
     deceleration that brings the human down to the ego's speed before the gap between them
-    shrinks to the humans' standstill gap (``cfg.standstill_gap``), (dv)^2 / (2 (gap - s0));
-    0 without a follower or where it is not faster. What ``MctsConfig.courtesy`` charges."""
+    shrinks to the humans' standstill gap s0 (``cfg.standstill_gap``), (dv)^2 / (2 (gap -
+    s0)), 0 where it is not faster; with ``headway`` (s) the larger of that and the IDM's
+    gap term, ``accel`` ((s*/gap)^2 - 1) with s* = s0 + ``headway`` * its speed (an IDM
+    human brakes for a short gap even behind a faster ego). 0 without a follower. What
+    ``MctsConfig.courtesy`` charges."""
     car = cfg.car_cells
     best = -1
     for i, (x, lane) in enumerate(zip(hx, hlane, strict=True)):
@@ -841,13 +846,21 @@ def forced_braking(
             best = i
     if best < 0:
         return 0.0
+    gap = (ego_x - hx[best] - car) * cfg.cell
     dv = (hv[best] - ego_v) * cfg.speed_unit
-    if dv <= 0.0:
-        return 0.0
-    room = (ego_x - hx[best] - car) * cfg.cell - cfg.standstill_gap
-    if room <= 0.0:
-        return FORCED_BRAKING_CAP
-    return min(dv * dv / (2.0 * room), FORCED_BRAKING_CAP)
+    b = 0.0
+    if dv > 0.0:
+        room = gap - cfg.standstill_gap
+        if room <= 0.0:
+            return FORCED_BRAKING_CAP
+        b = dv * dv / (2.0 * room)
+    if headway > 0.0:
+        if gap <= 0.0:
+            return FORCED_BRAKING_CAP
+        want = cfg.standstill_gap + headway * hv[best] * cfg.speed_unit
+        if gap < want:
+            b = max(b, accel * ((want / gap) ** 2 - 1.0))
+    return min(b, FORCED_BRAKING_CAP)
 
 
 def step_raw(

@@ -196,6 +196,12 @@ class MctsConfig:
     # 0: off (the follower's braking costs the ego nothing).
     courtesy: float = 0.0
     courtesy_free: float = 1.0
+    # With ``courtesy``: the follower's forced braking also counts the IDM's gap term
+    # (planner.grid.forced_braking) with this desired time headway (s) and
+    # ``courtesy_accel`` (m/s^2, the humans' vType accel): an IDM human brakes for a short
+    # gap even behind an ego faster than it. 0: the kinematic braking alone.
+    courtesy_headway: float = 0.0
+    courtesy_accel: float = 2.0
 
     def __post_init__(self) -> None:
         check_fields(
@@ -214,6 +220,8 @@ class MctsConfig:
                 "rss_rounding": self.rss_rounding >= 0,
                 "courtesy": self.courtesy >= 0,
                 "courtesy_free": self.courtesy_free >= 0,
+                "courtesy_headway": self.courtesy_headway >= 0,
+                "courtesy_accel": self.courtesy_accel >= 0,
             },
         )
         if self.gap_forecast > 0 and not self.rss_abort:
@@ -786,7 +794,9 @@ class MCTS:
             and lat1 >= self.grid.nudge_units
             and node.ego_lat < self.grid.merge_units
         ):
-            b = forced_braking(self.grid, x1, v1, hx1, hv1, self._lanes)
+            b = forced_braking(
+                self.grid, x1, v1, hx1, hv1, self._lanes, cfg.courtesy_headway, cfg.courtesy_accel
+            )
             r -= cfg.courtesy * max(b - cfg.courtesy_free, 0.0)
         terminal = collision or merged or failed
         return _Node(x1, v1, lat1, d1, hx1, hv1, terminal, beliefs, ents, r, collision)

@@ -130,8 +130,10 @@ _BATCH_SECONDS = 0.001
     FP_COURTESY,
     FP_COURTESY_FREE,
     FP_STANDSTILL,
+    FP_COURTESY_HEADWAY,
+    FP_COURTESY_ACCEL,
     FP_SIZE,
-) = range(30)
+) = range(32)
 # Integer columns of a node (``_Tree.ints``).
 C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
 # Search state (``_Tree.state``): nodes in use, current uniform block and index, root.
@@ -648,13 +650,22 @@ def _forced_braking(m, ex, ev, hx, hv):
             best = i
     if best < 0:
         return 0.0
+    gap = (ex - hx[best] - car) * fp[FP_CELL]
     dv = (hv[best] - ev) * fp[FP_SPEED_UNIT]
-    if dv <= 0.0:
-        return 0.0
-    room = (ex - hx[best] - car) * fp[FP_CELL] - fp[FP_STANDSTILL]
-    if room <= 0.0:
-        return FORCED_BRAKING_CAP
-    return min(dv * dv / (2.0 * room), FORCED_BRAKING_CAP)
+    b = 0.0
+    if dv > 0.0:
+        room = gap - fp[FP_STANDSTILL]
+        if room <= 0.0:
+            return FORCED_BRAKING_CAP
+        b = dv * dv / (2.0 * room)
+    headway = fp[FP_COURTESY_HEADWAY]
+    if headway > 0.0:
+        if gap <= 0.0:
+            return FORCED_BRAKING_CAP
+        want = fp[FP_STANDSTILL] + headway * hv[best] * fp[FP_SPEED_UNIT]
+        if gap < want:
+            b = max(b, fp[FP_COURTESY_ACCEL] * ((want / gap) ** 2 - 1.0))
+    return min(b, FORCED_BRAKING_CAP)
 
 
 @njit(cache=True)
@@ -1275,6 +1286,8 @@ class CompiledMCTS:
         fp[FP_COURTESY] = cfg.courtesy
         fp[FP_COURTESY_FREE] = cfg.courtesy_free
         fp[FP_STANDSTILL] = grid.standstill_gap
+        fp[FP_COURTESY_HEADWAY] = cfg.courtesy_headway
+        fp[FP_COURTESY_ACCEL] = cfg.courtesy_accel
         return _Model(
             ip,
             fp,

@@ -50,6 +50,14 @@ def test_forced_braking_is_capped_inside_the_standstill_gap() -> None:
     assert forced_braking(CFG, 0, 0, (-12,), (11,), (1,)) == FORCED_BRAKING_CAP
 
 
+def test_forced_braking_with_a_headway_counts_the_idm_gap_term_behind_a_faster_ego() -> None:
+    # 7 m front to front: a 2 m gap behind an ego twice its speed; s* = 2 + 0.5 * 4 = 4 m.
+    assert forced_braking(CFG, 0, 8, (-7,), (4,), (1,)) == 0.0
+    assert forced_braking(CFG, 0, 8, (-7,), (4,), (1,), 0.5, 2.0) == pytest.approx(2.0 * 3.0)
+    # Beyond s* the gap term is 0 and the kinematic braking is left.
+    assert forced_braking(CFG, 0, 2, (-15,), (6,), (1,), 0.5, 2.0) == pytest.approx(1.0)
+
+
 def _root(tables: QTables, state: GridState, courtesy: float):
     pt = PolicyTable(tables, (1.0, 3.0, 5.0))
     search = CompiledMCTS(tables.cfg, pt, MctsConfig(courtesy=courtesy), np.random.default_rng(0))

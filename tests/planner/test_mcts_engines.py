@@ -89,6 +89,7 @@ CONFIGS = {
     "the matching forecast slows a faster ego too": MctsConfig(gap_forecast=12, forecast_slow=True),
     "the braking forced on the follower is charged": MctsConfig(courtesy=0.5),
     "forced braking charged from 0 m/s^2": MctsConfig(courtesy=2.0, courtesy_free=0.0, phi=3.0),
+    "forced braking with the IDM's gap term": MctsConfig(courtesy=0.5, courtesy_headway=1.0),
 }
 GATE = Gate("overlap", True, False)
 

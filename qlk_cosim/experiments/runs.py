@@ -155,6 +155,8 @@ RESULT_COLUMNS = (
     "human_brake_max",
     "stream_speed",
     *(f"t_{p}" for p in Phase),
+    "human_brake_signal",
+    "human_brake_cross",
     "decisions",
     "mean_rollouts",
     "mean_planner_time",

@@ -150,6 +150,10 @@ class EpisodeResult:
     #: forces it open (issue 33).
     merge_speed: float | None = None
     human_brake_max: float = 0.0
+    #: That braking while the ego's body was wholly in its own lane (signalling) and once
+    #: it overlapped the target lane (crossing, merged): ``MergeWatch``.
+    human_brake_signal: float = 0.0
+    human_brake_cross: float = 0.0
     #: The target lane's mean speed (m/s) near the ego as it crossed (``MergeWatch``).
     stream_speed: float | None = None
     #: Time (s) in each phase until the outcome (``metrics.Phase``), in Phase order.
@@ -467,6 +471,8 @@ class Episode:
             aborts=t.aborts,
             merge_speed=t.watch.merge_speed,
             human_brake_max=t.watch.human_brake,
+            human_brake_signal=t.watch.brake_signal,
+            human_brake_cross=t.watch.brake_cross,
             stream_speed=t.watch.stream_speed,
             phase_times=tuple((str(p), round(s, 3)) for p, s in t.phase_time.items()),
             trace=tuple(r.as_dict() for r in t.trace),
@@ -531,6 +537,8 @@ class RunResult:
             "aborts": e.aborts,
             "merge_speed": "" if e.merge_speed is None else round(e.merge_speed, 3),
             "human_brake_max": round(e.human_brake_max, 3),
+            "human_brake_signal": round(e.human_brake_signal, 3),
+            "human_brake_cross": round(e.human_brake_cross, 3),
             "stream_speed": "" if e.stream_speed is None else round(e.stream_speed, 3),
             **{f"t_{name}": s for name, s in e.phase_times},
             "decisions": e.decisions,

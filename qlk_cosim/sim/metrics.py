@@ -158,11 +158,17 @@ class MergeWatch:
     into the target lane (None until then), and the hardest braking (m/s^2, >= 0) of the
     target-lane human that follows the ego (behind it, no other human between) while the
     ego signals or crosses; ``stream_speed``: the mean speed (m/s) of the target-lane
-    humans within :data:`STREAM_REACH` m of the ego in that crossing step (None if none)."""
+    humans within :data:`STREAM_REACH` m of the ego in that crossing step (None if none).
+    That braking split by where the ego's body was in the step: ``brake_signal`` while it
+    was still wholly in its own lane (the ego signalling or starting to cross: what a
+    yielding human answers), ``brake_cross`` once it overlapped the target lane (what a
+    cut-in forces); ``human_brake`` is the larger of the two."""
 
     merge_speed: float | None = None
     stream_speed: float | None = None
     human_brake: float = 0.0
+    brake_signal: float = 0.0
+    brake_cross: float = 0.0
     speeds: dict[str, float] = field(default_factory=dict)  # humans' speeds, last step
 
     def update(self, obs: Observation, lane_width: float, step: float) -> None:
@@ -176,5 +182,10 @@ class MergeWatch:
         follower = max(behind, key=lambda h: h.s, default=None)
         before = None if follower is None else self.speeds.get(follower.vid)
         if follower is not None and before is not None and ego.lat >= SIGNALLING_LAT:
-            self.human_brake = max(self.human_brake, (before - follower.speed) / step)
+            b = (before - follower.speed) / step
+            self.human_brake = max(self.human_brake, b)
+            if ego.lat + 0.5 * ego.width <= 0.5 * lane_width:
+                self.brake_signal = max(self.brake_signal, b)
+            else:
+                self.brake_cross = max(self.brake_cross, b)
         self.speeds = {h.vid: h.speed for h in obs.humans}

@@ -134,6 +134,21 @@ def test_merge_watch_takes_the_speed_at_the_first_crossing_and_the_followers_bra
     assert w.merge_speed == 4.5  # the step its centre passed half the lane width
 
 
+def test_merge_watch_splits_the_followers_braking_by_where_the_egos_body_is() -> None:
+    from qlk_cosim.sim.metrics import MergeWatch
+
+    w = MergeWatch()
+    w.update(_mw_obs(0.5, 4.0, (("h1", 90.0, 6.0),)), 3.5, 0.1)
+    # signalling, the body (1.8 m wide) wholly in its lane up to 0.85 m: 2 m/s^2
+    w.update(_mw_obs(0.85, 4.0, (("h1", 90.0, 5.8),)), 3.5, 0.1)
+    assert (w.brake_signal, w.brake_cross) == (pytest.approx(2.0), 0.0)
+    # the body over the lane line: 4 m/s^2 counts as crossing
+    w.update(_mw_obs(0.9, 4.0, (("h1", 90.0, 5.4),)), 3.5, 0.1)
+    w.update(_mw_obs(2.0, 4.0, (("h1", 90.0, 5.3),)), 3.5, 0.1)
+    assert (w.brake_signal, w.brake_cross) == (pytest.approx(2.0), pytest.approx(4.0))
+    assert w.human_brake == pytest.approx(4.0)
+
+
 def test_stream_speed_is_the_target_lanes_mean_speed_near_the_ego_as_it_crosses() -> None:
     from qlk_cosim.sim.metrics import STREAM_REACH, MergeWatch
 

@@ -57,6 +57,10 @@ class Cell:
     #: mean and max over the ok runs; None in runs CSVs without the columns (issue 33).
     merge_speed: Estimate | None = None
     forced_brake: tuple[float, float] | None = None
+    #: That braking's mean while the ego signalled (its body wholly in its own lane) and
+    #: once its body overlapped the target lane, over the ok runs; None without the
+    #: columns (runs written before them).
+    brake_split: tuple[float, float] | None = None
     #: The mean over the runs that crossed beside humans of the ego's crossing speed over
     #: the target lane's mean speed near it (``stream_speed``); None without the column.
     stream_ratio: float | None = None
@@ -78,6 +82,11 @@ def cell(rows: Sequence[Row]) -> Cell:
     phases, per_decision = _time_split(ok)
     speeds = [float(r["merge_speed"]) for r in ok if r.get("merge_speed", "") != ""]
     brakes = [float(r["human_brake_max"]) for r in ok if r.get("human_brake_max", "") != ""]
+    split = [
+        (float(r["human_brake_signal"]), float(r["human_brake_cross"]))
+        for r in ok
+        if r.get("human_brake_signal", "") != "" and r.get("human_brake_cross", "") != ""
+    ]
     ratios = [
         float(r["merge_speed"]) / float(r["stream_speed"])
         for r in ok
@@ -95,6 +104,11 @@ def cell(rows: Sequence[Row]) -> Cell:
         aborts_per_decision=per_decision,
         merge_speed=t_interval(speeds, floor=0.0) if speeds else None,
         forced_brake=(sum(brakes) / len(brakes), max(brakes)) if brakes else None,
+        brake_split=(
+            (sum(s for s, _ in split) / len(split), sum(c for _, c in split) / len(split))
+            if split
+            else None
+        ),
         stream_ratio=sum(ratios) / len(ratios) if ratios else None,
     )
 

@@ -148,6 +148,8 @@ NUMERIC_COLUMNS = (
     "time_to_merge",
     "merge_speed",
     "human_brake_max",
+    "human_brake_signal",
+    "human_brake_cross",
     "stream_speed",
     "merged_at",
     "collision_at",

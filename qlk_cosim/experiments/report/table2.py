@@ -122,6 +122,8 @@ def merge_effect_markdown(t: Table) -> list[str]:
         c = t.cells[(s, col)]
         v = "-" if c.merge_speed is None else fmt_time(c.merge_speed)
         b = "-" if c.forced_brake is None else f"{c.forced_brake[0]:.2f} / {c.forced_brake[1]:.2f}"
+        if c.brake_split is not None:
+            b += f" (signalling {c.brake_split[0]:.2f}, crossing {c.brake_split[1]:.2f})"
         r = "" if c.stream_ratio is None else f" ({100 * c.stream_ratio:.0f} % of the stream)"
         return f"{v}{r}; {b}"
 
@@ -132,7 +134,9 @@ def merge_effect_markdown(t: Table) -> list[str]:
         "the target lane (mean, 95% t-interval, n runs that crossed; in brackets the mean "
         "ratio to the target-lane humans' mean speed within 50 m of it then), and the hardest "
         "braking (m/s²) of the human following the ego while it signals or crosses (mean / "
-        "max over the runs; the episode's run-on after the merge included):",
+        "max over the runs; the episode's run-on after the merge included; in brackets, in "
+        "runs that record them, the means of that braking while the ego's body was still "
+        "wholly in its own lane and once it overlapped the target lane):",
         "",
         *md_table(header, body),
         "",

@@ -239,3 +239,23 @@ def test_table2_shows_the_merge_speed_and_the_forced_braking_only_when_the_runs_
     md = table_markdown(lane_change_table(as_text(rows)), "T")
     assert "What a merge does to the stream" in md
     assert "| 1 other vehicle | 5.00 [" in md and "(n=3); 1.00 / 2.50 |" in md
+    assert "(signalling" not in md  # runs without the split columns
+
+
+def test_table2_splits_the_forced_braking_where_the_runs_record_the_split() -> None:
+    from qlk_cosim.experiments.report.table2 import table_markdown
+
+    rows = [
+        _row(
+            "qlk",
+            s,
+            1,
+            merge_speed=4.0,
+            human_brake_max=[0.5, 2.5][s],
+            human_brake_signal=[0.5, 1.5][s],
+            human_brake_cross=[0.0, 2.5][s],
+        )
+        for s in range(2)
+    ]
+    md = table_markdown(lane_change_table(as_text(rows)), "T")
+    assert "1.50 / 2.50 (signalling 1.00, crossing 1.25) |" in md

@@ -202,6 +202,11 @@ class MctsConfig:
     # gap even behind an ego faster than it. 0: the kinematic braking alone.
     courtesy_headway: float = 0.0
     courtesy_accel: float = 2.0
+    # With ``courtesy``: only the steps that end with the ego's body over the target lane's
+    # line are charged (an IDM human reacts to the ego once its body overlaps its lane; a
+    # yielding one's answer to the signal is its own choice). False: every step at or past
+    # the nudge.
+    courtesy_overlap: bool = False
 
     def __post_init__(self) -> None:
         check_fields(
@@ -236,6 +241,17 @@ class MctsConfig:
     def min_closing(self) -> float:
         """``rss_min_closing`` as the grid's checks take it (m/s; -inf: every human)."""
         return -math.inf if self.rss_min_closing is None else self.rss_min_closing
+
+
+def courtesy_charged(grid: GridConfig, cfg: MctsConfig, lat0: int, lat1: int) -> bool:
+    """Whether ``MctsConfig.courtesy`` charges a step from offset ``lat0`` to ``lat1``
+    (lat units): the ego not merged before it and, at its end, its body over the target
+    lane's line (``courtesy_overlap``) or its offset at or past the nudge."""
+    if lat0 >= grid.merge_units:
+        return False
+    if cfg.courtesy_overlap:
+        return lat1 * grid.lat_unit > grid.y_enter_target
+    return lat1 >= grid.nudge_units
 
 
 @dataclass(frozen=True)
@@ -789,11 +805,7 @@ class MCTS:
             gain = self._node_weight(node) * gain
         r = reward + self._phi * gain
         cfg = self.cfg
-        if (
-            cfg.courtesy > 0.0
-            and lat1 >= self.grid.nudge_units
-            and node.ego_lat < self.grid.merge_units
-        ):
+        if cfg.courtesy > 0.0 and courtesy_charged(self.grid, cfg, node.ego_lat, lat1):
             b = forced_braking(
                 self.grid, x1, v1, hx1, hv1, self._lanes, cfg.courtesy_headway, cfg.courtesy_accel
             )

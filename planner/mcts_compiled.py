@@ -97,8 +97,9 @@ _BATCH_SECONDS = 0.001
     IP_MATCH_V,
     IP_MATCH_EITHER,
     IP_MATCH_SLOW,
+    IP_COURTESY_OVERLAP,
     IP_SIZE,
-) = range(34)
+) = range(35)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -725,7 +726,11 @@ def _expand(m, t, node, a, oa, acts, rows, acc):
     if ip[IP_NODE_VPI] != 0:
         gain = _node_weight(m, t, node, acc) * gain
     r = reward + fp[FP_PHI] * gain
-    if fp[FP_COURTESY] > 0.0 and lat1 >= ip[IP_NUDGE] and elat < ip[IP_MERGE]:
+    if ip[IP_COURTESY_OVERLAP] != 0:
+        charged = lat1 * fp[FP_LAT_UNIT] > fp[FP_Y_IN]
+    else:
+        charged = lat1 >= ip[IP_NUDGE]
+    if fp[FP_COURTESY] > 0.0 and charged and elat < ip[IP_MERGE]:
         b = _forced_braking(m, x1, v1, t.hx[c], t.hv[c])
         r -= fp[FP_COURTESY] * max(b - fp[FP_COURTESY_FREE], 0.0)
     _init_node(t, c, r, 1 if (collision or merged or failed) else 0, 1 if collision else 0)
@@ -1255,6 +1260,7 @@ class CompiledMCTS:
         ip[IP_MATCH_V] = -1  # set per search (MctsConfig.forecast_match)
         ip[IP_MATCH_EITHER] = cfg.forecast_either
         ip[IP_MATCH_SLOW] = cfg.forecast_slow
+        ip[IP_COURTESY_OVERLAP] = cfg.courtesy_overlap
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

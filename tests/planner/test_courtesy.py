@@ -10,7 +10,7 @@ from planner import belief as bl
 from planner.budget import Budget
 from planner.grid import FORCED_BRAKING_CAP, EgoAction, GridConfig, GridState, Human, forced_braking
 from planner.levelk import QTables
-from planner.mcts import MctsConfig
+from planner.mcts import MctsConfig, courtesy_charged
 from planner.mcts_compiled import CompiledMCTS
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable
@@ -56,6 +56,24 @@ def test_forced_braking_with_a_headway_counts_the_idm_gap_term_behind_a_faster_e
     assert forced_braking(CFG, 0, 8, (-7,), (4,), (1,), 0.5, 2.0) == pytest.approx(2.0 * 3.0)
     # Beyond s* the gap term is 0 and the kinematic braking is left.
     assert forced_braking(CFG, 0, 2, (-15,), (6,), (1,), 0.5, 2.0) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(
+    "lat0, lat1, overlap, charged",
+    [
+        (0, 0, False, False),  # in its lane short of the nudge
+        (0, 1, False, True),  # to the nudge (0.5 m): signalling
+        (0, 1, True, False),  # signalling, its body still in its lane
+        (1, 2, True, True),  # 1 m: the 1.8 m wide body over the line at 0.85 m
+        (1, 7, True, True),  # the merging step
+        (7, 7, False, False),  # merged before the step
+    ],
+)
+def test_courtesy_charges_signalling_steps_or_only_those_over_the_line(
+    lat0, lat1, overlap, charged
+) -> None:
+    cfg = MctsConfig(courtesy=1.0, courtesy_overlap=overlap)
+    assert courtesy_charged(CFG, cfg, lat0, lat1) is charged
 
 
 def _root(tables: QTables, state: GridState, courtesy: float):

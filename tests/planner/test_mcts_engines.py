@@ -90,6 +90,9 @@ CONFIGS = {
     "the braking forced on the follower is charged": MctsConfig(courtesy=0.5),
     "forced braking charged from 0 m/s^2": MctsConfig(courtesy=2.0, courtesy_free=0.0, phi=3.0),
     "forced braking with the IDM's gap term": MctsConfig(courtesy=0.5, courtesy_headway=1.0),
+    "forced braking charged once the body overlaps": MctsConfig(
+        courtesy=1.0, courtesy_headway=1.0, courtesy_overlap=True
+    ),
 }
 GATE = Gate("overlap", True, False)
 

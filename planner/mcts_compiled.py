@@ -726,13 +726,14 @@ def _expand(m, t, node, a, oa, acts, rows, acc):
     if ip[IP_NODE_VPI] != 0:
         gain = _node_weight(m, t, node, acc) * gain
     r = reward + fp[FP_PHI] * gain
-    if ip[IP_COURTESY_OVERLAP] != 0:
-        charged = lat1 * fp[FP_LAT_UNIT] > fp[FP_Y_IN]
-    else:
-        charged = lat1 >= ip[IP_NUDGE]
-    if fp[FP_COURTESY] > 0.0 and charged and elat < ip[IP_MERGE]:
-        b = _forced_braking(m, x1, v1, t.hx[c], t.hv[c])
-        r -= fp[FP_COURTESY] * max(b - fp[FP_COURTESY_FREE], 0.0)
+    if fp[FP_COURTESY] > 0.0 and elat < ip[IP_MERGE]:
+        if ip[IP_COURTESY_OVERLAP] != 0:
+            charged = lat1 * fp[FP_LAT_UNIT] > fp[FP_Y_IN]
+        else:
+            charged = lat1 >= ip[IP_NUDGE]
+        if charged:
+            b = _forced_braking(m, x1, v1, t.hx[c], t.hv[c])
+            r -= fp[FP_COURTESY] * max(b - fp[FP_COURTESY_FREE], 0.0)
     _init_node(t, c, r, 1 if (collision or merged or failed) else 0, 1 if collision else 0)
     return c
 

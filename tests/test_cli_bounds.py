@@ -66,6 +66,7 @@ def test_sweep_budget_beyond_its_bound_exits_2(
         ("qlk", "lambdas=[1, 1000]", "--set lambdas: must be in 0.001..100"),
         ("qlk", "k_max=50", "--set k_max: must be in 1..4 levels"),
         ("scripted", "cruise=1000", "--set cruise: must be in 0..8 m/s"),
+        ("qlk", "courtesy=500", "--set courtesy: must be in 0..100 periods per m/s^2, got 500"),
         (
             "qlk",
             "collision_margin=1e9",

@@ -166,10 +166,14 @@ class MergeWatch:
 
     merge_speed: float | None = None
     stream_speed: float | None = None
-    human_brake: float = 0.0
     brake_signal: float = 0.0
     brake_cross: float = 0.0
     speeds: dict[str, float] = field(default_factory=dict)  # humans' speeds, last step
+
+    @property
+    def human_brake(self) -> float:
+        """The follower's hardest braking (m/s^2) while the ego signals or crosses."""
+        return max(self.brake_signal, self.brake_cross)
 
     def update(self, obs: Observation, lane_width: float, step: float) -> None:
         """Account for one step of ``step`` s ending in ``obs``."""
@@ -183,7 +187,6 @@ class MergeWatch:
         before = None if follower is None else self.speeds.get(follower.vid)
         if follower is not None and before is not None and ego.lat >= SIGNALLING_LAT:
             b = (before - follower.speed) / step
-            self.human_brake = max(self.human_brake, b)
             if ego.lat + 0.5 * ego.width <= 0.5 * lane_width:
                 self.brake_signal = max(self.brake_signal, b)
             else:

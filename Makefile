@@ -14,7 +14,7 @@ ROLLOUTS ?= 8600
 WORKERS ?=
 STUDY_ARGS = $(if $(WORKERS),--workers $(WORKERS))
 
-.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate roads roads-quick fast-stream nnmpc-train clean
+.PHONY: install install-dev run test lint format bench precompute network sweep sweep-quick interaction faults belief belief-full anytime rate roads roads-quick fast-stream reproduce nnmpc-train clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -99,6 +99,16 @@ fast-stream: $(STAMP)
 
 rate: $(STAMP)
 	$(BIN)/qlk-cosim sweep configs/rate.yaml $(STUDY_ARGS)
+
+# Replay SAMPLE rows drawn from each protocol's committed runs file and check that the
+# current code gives the same outcome columns (exit 1 naming a row and column that differ).
+SAMPLE ?= 10
+REPRODUCE_FILES := results/table2/runs.csv results/interaction/runs.csv results/faults/runs.csv \
+	results/roads/runs.csv results/roads/fast_stream/runs.csv results/table1/runs_belief.csv
+reproduce: $(STAMP)
+	@status=0; for f in $(REPRODUCE_FILES); do echo "== $$f"; \
+		$(BIN)/qlk-cosim replay $$f --sample $(SAMPLE) --sample-seed $(SEED) || status=1; \
+	done; exit $$status
 
 # NNMPC's predictor from tuning seeds (README, "Baselines"); the only target that trains.
 nnmpc-train: $(DEV_STAMP)

@@ -3,7 +3,8 @@
 ``run`` one episode; ``plot`` draws the picture of an episode from its trace;
 ``precompute`` and ``levels`` (planner side); ``sweep``, ``anytime`` and ``belief`` run a
 YAML-described protocol in worker processes (resumable) and write its tables;
-``report`` rebuilds the tables from a runs CSV; ``nnmpc-data``, ``nnmpc-train`` and
+``report`` rebuilds the tables from a runs CSV; ``replay`` runs rows of one again and
+checks them against it; ``nnmpc-data``, ``nnmpc-train`` and
 ``nnmpc-eval`` make the NNMPC predictor (``qlk_cosim.nnmpc.cli``).
 """
 
@@ -21,6 +22,7 @@ import yaml
 from planner.budget import Budget, budget_range_error
 from planner.levelk import CacheLockTimeout, lock_wait
 from qlk_cosim.experiments.outputs import (
+    bad_image_path,
     check_dir,
     check_distinct,
     check_file,
@@ -28,12 +30,17 @@ from qlk_cosim.experiments.outputs import (
     check_run_csv,
 )
 from qlk_cosim.experiments.records import append_row, write_rows
+from qlk_cosim.experiments.replay_cli import add_replay_parser
 from qlk_cosim.experiments.study import add_study_parsers
 from qlk_cosim.experiments.sweep_config import DEFAULT_BUDGETED
 from qlk_cosim.nnmpc.cli import add_parsers as add_nnmpc_parsers
 from qlk_cosim.sim.episode import EpisodeConfig, run
 from qlk_cosim.sim.geometry import grid_config_for
-from qlk_cosim.sim.gui_view import GuiOptions, gui_display_error
+from qlk_cosim.sim.gui_view import (
+    GuiOptions,
+    add_gui_arguments,
+    check_gui_arguments,
+)
 from qlk_cosim.sim.planners import (
     PlannerOptionError,
     check_planner_kwargs,
@@ -102,16 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--set collision_margin=0.5 --set phi=5); repeatable, so a sweep row can be replayed",
     )
     r.add_argument("--backend", choices=("libsumo", "traci"), default="libsumo")
-    r.add_argument("--gui", action="store_true", help="open sumo-gui (implies traci)")
-    r.add_argument(
-        "--gui-delay",
-        type=float,
-        default=100.0,
-        help="with --gui: ms per 0.1 s step (100 = real time, 0 = as fast as possible)",
-    )
-    r.add_argument(
-        "--screenshot", default=None, help="with --gui: save the final view to this image"
-    )
+    add_gui_arguments(r, "open sumo-gui (implies traci)")
     r.add_argument(
         "--attach",
         metavar="HOST:PORT",
@@ -171,6 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     lv.add_argument("--lam", type=float, default=3.0, help="rationality lambda (> 0)")
     lv.add_argument("--cache-dir", default=".cache/qtables", help="Q-table cache folder")
     add_study_parsers(sub)
+    add_replay_parser(sub)
     add_nnmpc_parsers(sub)
     return parser
 
@@ -236,7 +235,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.screenshot and not args.gui:
         print("qlk-cosim: error: --screenshot needs --gui", file=sys.stderr)
         return EXIT_USAGE
-    if args.plot and (bad := _bad_image_path(args.plot, "--plot")):
+    if args.plot and (bad := bad_image_path(args.plot, "--plot")):
         print(f"qlk-cosim: error: {bad}", file=sys.stderr)
         return EXIT_USAGE
     view = GuiOptions(delay_ms=args.gui_delay, screenshot=args.screenshot)
@@ -307,21 +306,11 @@ def attach_options(args: argparse.Namespace, scenario: Any) -> Any:
     return AttachOptions(host, port, args.ego, args.client_order)
 
 
-def _bad_image_path(path: str, flag: str) -> str:
-    """The error message for an image path the figure cannot be saved as, else ""."""
-    from qlk_cosim.plots.episode import image_formats
-
-    suffix = Path(path).suffix.lower().lstrip(".")
-    if suffix not in image_formats():
-        return f"{flag}: {path}: unknown image format {suffix!r} (use .png, .pdf or .svg)"
-    return ""
-
-
 def _plot(args: argparse.Namespace) -> int:
     from qlk_cosim.plots.episode import TraceError, read_trace, save_episode_plot
 
     out = args.out or str(Path(args.trace).with_suffix(".png"))
-    if bad := _bad_image_path(out, "-o"):
+    if bad := bad_image_path(out, "-o"):
         print(f"qlk-cosim: error: {bad}", file=sys.stderr)
         return EXIT_USAGE
     try:
@@ -384,10 +373,7 @@ def _check_run_args(args: argparse.Namespace) -> None:
         raise ValueError(f"--max-time must be a finite number of seconds > 0, got {args.max_time}")
     if not 0 <= args.run_on < math.inf:
         raise ValueError(f"--run-on must be a finite number of seconds >= 0, got {args.run_on}")
-    if not 0 <= args.gui_delay < math.inf:
-        raise ValueError(f"--gui-delay must be a finite number of ms >= 0, got {args.gui_delay}")
-    if args.gui and gui_display_error():
-        raise ValueError(f"--gui: {gui_display_error()}")
+    check_gui_arguments(args)
     check_distinct(
         {
             "--csv": args.csv,
@@ -453,7 +439,7 @@ def _levels(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"qlk-cosim: error: levels: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    if bad := _bad_image_path(args.out, "--out"):
+    if bad := bad_image_path(args.out, "--out"):
         print(f"qlk-cosim: error: levels: {bad}", file=sys.stderr)
         return EXIT_USAGE
     tables = load_or_build(GridConfig(), 2, args.cache_dir)

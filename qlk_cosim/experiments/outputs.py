@@ -202,3 +202,13 @@ def check_run_csv(path: str | Path, what: str = "--csv") -> None:
             f"{what}: {p} is a sweep's runs file (it has run_id); write run rows elsewhere"
         )
     check_kind(p, what, ("run rows",))
+
+
+def bad_image_path(path: str, flag: str) -> str:
+    """The error message for an image path the figure cannot be saved as, else ""."""
+    from qlk_cosim.plots.episode import image_formats
+
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in image_formats():
+        return f"{flag}: {path}: unknown image format {suffix!r} (use .png, .pdf or .svg)"
+    return ""

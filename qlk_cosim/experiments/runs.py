@@ -27,6 +27,7 @@ from qlk_cosim.experiments.inputs import files_digest, inputs_digest
 from qlk_cosim.experiments.provenance import code_commit
 from qlk_cosim.sim.episode import EpisodeConfig, RunResult, run
 from qlk_cosim.sim.geometry import grid_config_for
+from qlk_cosim.sim.gui_view import GuiOptions
 from qlk_cosim.sim.metrics import Phase
 from qlk_cosim.sim.planners import Planner, make_planner
 from qlk_cosim.sim.qlk_humans import BeliefRecorder, QlkHumans, qlk_drivers
@@ -220,13 +221,28 @@ def _base_row(spec: RunSpec, inputs: str) -> dict[str, Any]:
 TraceSink = Callable[[RunSpec, RunResult], None]
 
 
+@dataclass(frozen=True)
+class SumoView:
+    """How a run opens SUMO: ``backend`` and, with ``gui``, a sumo-gui window with
+    ``gui_options`` (traci). The row is the same either way, bar its ``backend``."""
+
+    backend: str = "libsumo"
+    gui: bool = False
+    gui_options: GuiOptions | None = None
+
+
+SWEEP_VIEW = SumoView()
+
+
 def spec_planner(spec: RunSpec, scenario: Scenario) -> Planner:
     """The planner of ``spec`` on ``scenario``'s grid, with the spec's kwargs and budget."""
     grid = grid_config_for(scenario)
     return make_planner(spec.registry_name, spec.seed, grid=grid, **spec.planner_kw())
 
 
-def _lane_change(spec: RunSpec, scenario: Scenario, sink: TraceSink | None) -> dict[str, Any]:
+def _lane_change(
+    spec: RunSpec, scenario: Scenario, sink: TraceSink | None, view: SumoView
+) -> dict[str, Any]:
     planner = spec_planner(spec, scenario)
     cfg = EpisodeConfig(
         max_time=spec.max_time,
@@ -234,7 +250,16 @@ def _lane_change(spec: RunSpec, scenario: Scenario, sink: TraceSink | None) -> d
         trace=sink is not None,
         run_on=spec.run_on,
     )
-    result = run(scenario, planner, spec.label, spec.seed, cfg)
+    result = run(
+        scenario,
+        planner,
+        spec.label,
+        spec.seed,
+        cfg,
+        view.backend,
+        view.gui,
+        gui_options=view.gui_options,
+    )
     if sink is not None:
         sink(spec, result)
     return result.row()
@@ -263,10 +288,20 @@ def belief_setup(spec: RunSpec, scenario: Scenario) -> BeliefSetup:
     )
 
 
-def _belief(spec: RunSpec, scenario: Scenario) -> dict[str, Any]:
+def _belief(spec: RunSpec, scenario: Scenario, view: SumoView) -> dict[str, Any]:
     b = belief_setup(spec, scenario)
     probe = BeliefRecorder(b.planner)
-    row = run(b.scenario, probe, spec.label, spec.seed, b.cfg, make_drivers=b.drivers).row()
+    row = run(
+        b.scenario,
+        probe,
+        spec.label,
+        spec.seed,
+        b.cfg,
+        view.backend,
+        view.gui,
+        make_drivers=b.drivers,
+        gui_options=view.gui_options,
+    ).row()
     ids = b.scenario.human_ids
     p_true = [probe.final_belief(v).get(k, 0.0) for v, k in zip(ids, spec.human_k, strict=True)]
     row.update(
@@ -288,12 +323,15 @@ def error_row(spec: RunSpec, message: str) -> dict[str, Any]:
     return {c: row.get(c, "") for c in columns(spec.kind)}
 
 
-def execute(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]:
+def execute(
+    spec: RunSpec, sink: TraceSink | None = None, view: SumoView = SWEEP_VIEW
+) -> dict[str, Any]:
     """Run ``spec`` in this process and return its CSV row (status ok or error).
 
     The scenario is the one the spec carries or, without one, its file loaded here once.
     ``sink`` (lane-change runs): the episode records its trace and ``sink(spec, result)``
-    gets it before the row is returned; the row is the same as without.
+    gets it before the row is returned; the row is the same as without. ``view``: how
+    SUMO is opened (a sweep: libsumo, no window).
     """
     try:
         scenario = spec.resolve_scenario()
@@ -303,9 +341,9 @@ def execute(spec: RunSpec, sink: TraceSink | None = None) -> dict[str, Any]:
     row = _base_row(spec, inputs_digest(scenario))
     try:
         if spec.kind == "belief":
-            result = _belief(spec, scenario)
+            result = _belief(spec, scenario, view)
         else:
-            result = _lane_change(spec, scenario, sink)
+            result = _lane_change(spec, scenario, sink, view)
     except Exception as exc:  # a failing run is recorded; the sweep goes on
         return _finish(spec, row, {}, exc)
     return _finish(spec, row, result, None)

@@ -324,7 +324,7 @@ def _planners(r: _Reader) -> tuple[PlannerEntry, ...]:
             check_planner_kwargs(name, dict(kwargs))
         except PlannerOptionError as exc:
             raise r.fail(f"{field}.kwargs" + (f".{exc.key}" if exc.key else ""), exc.why) from exc
-        out.append(PlannerEntry(name, label, tuple(sorted(_freeze(dict(kwargs)).items()))))
+        out.append(PlannerEntry(name, label, tuple(sorted(freeze(dict(kwargs)).items()))))
     labels = [p.label for p in out]
     dup = sorted({x for x in labels if labels.count(x) > 1})
     if dup:
@@ -332,12 +332,12 @@ def _planners(r: _Reader) -> tuple[PlannerEntry, ...]:
     return tuple(out)
 
 
-def _freeze(v: Any) -> Any:
+def freeze(v: Any) -> Any:
     """Lists become tuples (hashable run specs); mappings keep their keys."""
     if isinstance(v, Mapping):
-        return {str(k): _freeze(x) for k, x in v.items()}
+        return {str(k): freeze(x) for k, x in v.items()}
     if isinstance(v, list | tuple):
-        return tuple(_freeze(x) for x in v)
+        return tuple(freeze(x) for x in v)
     return v
 
 

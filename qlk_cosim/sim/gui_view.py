@@ -5,6 +5,8 @@ Only used with ``--gui`` (traci backend); nothing here changes what the episode 
 
 from __future__ import annotations
 
+import argparse
+import math
 import os
 import socket
 from collections.abc import Mapping
@@ -25,6 +27,28 @@ class GuiOptions:
     delay_ms: float = 100.0
     zoom: float = 600.0
     screenshot: Path | None = None
+
+
+def add_gui_arguments(p: argparse.ArgumentParser, gui_help: str) -> None:
+    """``--gui`` (help ``gui_help``), ``--gui-delay`` and ``--screenshot`` on ``p``."""
+    p.add_argument("--gui", action="store_true", help=gui_help)
+    p.add_argument(
+        "--gui-delay",
+        type=float,
+        default=100.0,
+        help="with --gui: ms per 0.1 s step (100 = real time, 0 = as fast as possible)",
+    )
+    p.add_argument(
+        "--screenshot", default=None, help="with --gui: save the final view to this image"
+    )
+
+
+def check_gui_arguments(args: argparse.Namespace) -> None:
+    """ValueError naming ``--gui-delay`` out of range or a ``--gui`` with no display."""
+    if not 0 <= args.gui_delay < math.inf:
+        raise ValueError(f"--gui-delay must be a finite number of ms >= 0, got {args.gui_delay}")
+    if args.gui and gui_display_error():
+        raise ValueError(f"--gui: {gui_display_error()}")
 
 
 def gui_display_error(env: Mapping[str, str] | None = None) -> str:

@@ -48,6 +48,7 @@ from qlk_cosim.sim.planners import (
     planner_names,
 )
 from qlk_cosim.sim.scenario import ScenarioError, load_scenario
+from qlk_cosim.sim.trace import decision_lines
 
 EXIT_USAGE = 2
 EXIT_LOCKED = 75  # another process held the Q-table cache lock too long (EX_TEMPFAIL)
@@ -458,25 +459,6 @@ def seed_arg(text: str) -> int:
     if not 0 <= v < 2**31:
         raise argparse.ArgumentTypeError(f"must be in 0..{2**31 - 1}, got {v}")
     return v
-
-
-def decision_lines(trace: Sequence[dict]) -> list[str]:
-    """One line per decision of a trace: t, ego speed/offset, action, rollouts, P(k=1)."""
-    lines = []
-    for row in trace:
-        if row.get("rollouts", "") == "":
-            continue
-        beliefs = " ".join(
-            f"{key[len('belief_') : -len('_k1')]}:{row[key]:.2f}"
-            for key in sorted(row)
-            if key.startswith("belief_") and key.endswith("_k1")
-        )
-        lines.append(
-            f"t={row['time']:5.1f}s v={row['ego_speed']:4.1f} m/s lat={row['ego_lat']:4.2f} m "
-            f"{row['action'] or '-':<11} rollouts={row['rollouts']!s:>7}"
-            + (f"  P(k=1) {beliefs}" if beliefs else "")
-        )
-    return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -34,6 +34,7 @@ from qlk_cosim.sim.gui_view import (
     add_gui_arguments,
     check_gui_arguments,
 )
+from qlk_cosim.sim.trace import decision_lines
 
 EXIT_DIFFERS = 1
 EXIT_USAGE = 2
@@ -221,8 +222,6 @@ def _write_outputs(args: argparse.Namespace, spec: RunSpec, result: RunResult) -
     label = "" if spec.budget is None else spec.budget.label()
     trace = result.trace_rows(budget=label)
     if args.verbose:
-        from qlk_cosim.cli import decision_lines
-
         for line in decision_lines(result.episode.trace):
             print(f"  {line}")
     if args.trace:

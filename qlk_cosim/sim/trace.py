@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -77,3 +78,22 @@ def trace_context(
         ("lane_width", scenario.lane_width),
         ("target_side", "left" if scenario.road.side > 0 else "right"),
     )
+
+
+def decision_lines(trace: Sequence[dict]) -> list[str]:
+    """One line per decision of a trace: t, ego speed/offset, action, rollouts, P(k=1)."""
+    lines = []
+    for row in trace:
+        if row.get("rollouts", "") == "":
+            continue
+        beliefs = " ".join(
+            f"{key[len('belief_') : -len('_k1')]}:{row[key]:.2f}"
+            for key in sorted(row)
+            if key.startswith("belief_") and key.endswith("_k1")
+        )
+        lines.append(
+            f"t={row['time']:5.1f}s v={row['ego_speed']:4.1f} m/s lat={row['ego_lat']:4.2f} m "
+            f"{row['action'] or '-':<11} rollouts={row['rollouts']!s:>7}"
+            + (f"  P(k=1) {beliefs}" if beliefs else "")
+        )
+    return lines

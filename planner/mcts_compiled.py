@@ -180,6 +180,7 @@ _Tree = namedtuple(
         "bel",  # float64[N, n_opp, n_theta]
         "ent",  # float64[N, n_opp]: normalised k-entropy over the number of opponents
         "cums",  # float64[N, n_opp, 2]: cumulative ACCEL, ACCEL+DECEL probabilities
+        "leafv",  # float64[N]: the node's leaf value in this search (nan: not yet computed)
         "ubuf",  # float64[_N_BLOCKS, _BLOCK]
         "state",  # int64[4]
     ],
@@ -580,6 +581,7 @@ def _init_node(t, node, r, term, coll):
         t.uns[node, a] = a
     t.child[node, :] = -1
     t.r[node] = r
+    t.leafv[node] = np.nan
 
 
 @njit(cache=True)
@@ -800,9 +802,14 @@ def _rollout(m, t, path, path_a, oa, acts, rows, acc):
     path[depth] = node
     ret = 0.0
     if depth == horizon and ints[node, C_TERM] == 0:
-        ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
-        if ip[IP_RSS] != 0 and ip[IP_FORECAST] > 0:
-            ret = _forecast_leaf(m, t, node, ret)
+        # a function of the node's state and this search's constants: computed once per
+        # node and search (``search`` clears the memo)
+        ret = t.leafv[node]
+        if math.isnan(ret):
+            ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
+            if ip[IP_RSS] != 0 and ip[IP_FORECAST] > 0:
+                ret = _forecast_leaf(m, t, node, ret)
+            t.leafv[node] = ret
         if ip[IP_PAIR_LEAF] != 0:
             ret = min(ret, _pair_leaf(m, t, node, acc))
     elif ints[node, C_COLL] != 0:
@@ -1004,6 +1011,7 @@ def compact(t, keep):
         t.bel[dst] = t.bel[n]
         t.ent[dst] = t.ent[n]
         t.cums[dst] = t.cums[n]
+        t.leafv[dst] = t.leafv[n]
         for c in range(t.child.shape[1]):
             ch = t.child[n, c]
             t.child[dst, c] = keep[ch] if ch >= 0 else -1
@@ -1029,6 +1037,7 @@ def _new_tree(capacity: int, n_humans: int, n_opp: int, n_theta: int, ubuf, stat
         np.empty((capacity, n_opp, n_theta), np.float64),
         np.empty((capacity, n_opp), np.float64),
         np.empty((capacity, n_opp, 2), np.float64),
+        np.empty(capacity, np.float64),
         ubuf,
         state,
     )
@@ -1160,6 +1169,7 @@ class CompiledMCTS:
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]
         root_entropies(m, t, root)
+        t.leafv[: int(t.state[S_COUNT])] = np.nan  # leaf values of this search's constants
         deadline = None if budget.seconds is None else t0 + budget.seconds
         left = budget.rollouts
         done = 0

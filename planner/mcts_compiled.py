@@ -1169,7 +1169,10 @@ class CompiledMCTS:
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]
         root_entropies(m, t, root)
-        t.leafv[: int(t.state[S_COUNT])] = np.nan  # leaf values of this search's constants
+        # leaf values hold for this search's constants (the stream speed, the sensed
+        # vehicles): cleared (a reused root is a level down, so its leaves are new nodes
+        # anyway; this keeps the memo right if reuse ever keeps a root)
+        t.leafv[: int(t.state[S_COUNT])] = np.nan
         deadline = None if budget.seconds is None else t0 + budget.seconds
         left = budget.rollouts
         done = 0

@@ -308,3 +308,32 @@ def test_compiled_engine_refuses_an_offset_outside_its_tables(tables: QTables) -
     for lat in (-1, tables.cfg.lat_target_units + 1):
         with pytest.raises(ValueError, match="ego_lat"):
             cc.search(GridState(3, lat, 40, ()), (), {}, Budget(rollouts=10))
+
+
+def test_compaction_moves_each_nodes_memoised_leaf_value_with_it(tables: QTables) -> None:
+    # The leaf values a search has computed (``leafv``) belong to their nodes: when the
+    # pool is compacted under a new root, each kept node's value moves with it.
+    state = STATES["two and a third"]
+    pt = PolicyTable(tables, (1.0, 3.0, 5.0))
+    cc = CompiledMCTS(tables.cfg, pt, MctsConfig(), np.random.default_rng(0))
+    opp = select_opponents(state)
+    cc.search(state, opp, {v: bl.uniform(len(pt.thetas)) for v in opp}, Budget(rollouts=600))
+    t = cc.tree
+    count = int(t.state[mc.S_COUNT])
+    t.leafv[:count] = np.arange(count, dtype=np.float64)  # each node's old index
+    root = int(t.state[mc.S_ROOT])
+    kids = [int(c) for c in t.child[root] if c >= 0]
+    sizes = {}
+    for k in kids:  # the subtree under each child of the root
+        nodes, todo = set(), [k]
+        while todo:
+            n = todo.pop()
+            nodes.add(n)
+            todo += [int(c) for c in t.child[n] if c >= 0]
+        sizes[k] = sorted(nodes)
+    new_root = max(sizes, key=lambda k: len(sizes[k]))
+    kept = sizes[new_root]
+    assert 10 < len(kept) < count
+    t.state[mc.S_ROOT] = new_root
+    assert mc.compact(t, np.empty(t.ints.shape[0], np.int64)) == len(kept)
+    assert t.leafv[: len(kept)].tolist() == [float(n) for n in kept]

@@ -206,13 +206,20 @@ def add_study_parsers(sub: Any) -> None:
 def warm_cache(specs: list[RunSpec]) -> None:
     """Build or load the Q tables of every scenario's grid once, before the workers start
     (no two workers build the same tables)."""
-    qlk = {s.scenario_file: s for s in specs if s.registry_name.startswith("qlk")}
-    if not qlk:
-        return
+    from dataclasses import replace
+
+    from planner.grid import GridConfig
     from planner.levelk import load_or_build
     from qlk_cosim.sim.geometry import grid_config_for
 
-    for grid in dict.fromkeys(grid_config_for(qlk[f].resolve_scenario()) for f in sorted(qlk)):
+    grids: dict[GridConfig, None] = {}
+    for s in specs:
+        if s.registry_name.startswith("qlk"):
+            grid = grid_config_for(s.resolve_scenario())
+            if (w := dict(s.planner_kwargs).get("ego_margin_weight")) is not None:
+                grid = replace(grid, ego_margin_weight=float(w))
+            grids[grid] = None
+    for grid in grids:
         load_or_build(grid)
 
 

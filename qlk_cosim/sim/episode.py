@@ -482,11 +482,17 @@ class Episode:
 
 def _check_planner_grid(planner: Planner, grid: GridConfig, scenario: Scenario) -> None:
     """ValueError unless ``planner`` plans on the scenario's grid (its collision margin
-    is its own choice: safety false -> 0)."""
+    is its own choice: safety false -> 0; so is its model of the humans'
+    ``ego_margin_weight``)."""
     planned_on = planner_grid(planner)
     if planned_on is None:
         return
-    if replace(planned_on, collision_margin=grid.collision_margin) != grid:
+    own = replace(
+        planned_on,
+        collision_margin=grid.collision_margin,
+        ego_margin_weight=grid.ego_margin_weight,
+    )
+    if own != grid:
         raise ValueError(
             f"{scenario.sumocfg.name}: the planner's grid config differs from the scenario's "
             "(build it with make_planner(..., grid=grid_config_for(scenario)))"

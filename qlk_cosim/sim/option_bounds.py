@@ -24,6 +24,7 @@ OPTION_BOUNDS: dict[str, tuple[float, float, str]] = {
     "lambdas": (1e-3, 100.0, ""),
     "obs_sigma": (1e-3, 10.0, "m/s"),
     "collision_margin": (0.0, 5.0, "m"),
+    "ego_margin_weight": (0.0, 1000.0, "per step"),
     "rss_human_brake": (0.5, 10.0, "m/s^2"),
     "rss_min_closing": (0.0, 60.0, "m/s"),
     "gap_forecast": (0, 200, "periods"),

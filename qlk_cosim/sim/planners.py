@@ -21,7 +21,10 @@ layer and the chance constraint left as they are, to measure what each part cost
 ``rss_human_brake`` (m/s^2, default the layer's 4): the braking the layer counts on from a
 human behind the ego's lane change (``SafetyConfig.human_brake``), for the layer of the
 planner's episodes and, for the ql-k planners, the grid's prediction of it
-(``MctsConfig.rss``, with ``rss_abort``).
+(``MctsConfig.rss``, with ``rss_abort``). The ql-k planners also take
+``ego_margin_weight`` (``GridConfig.ego_margin_weight``, per step): the level-k models'
+cost of an ego cutting in short of a human's safe gap, a parameter of the humans' model
+(their Q tables; in belief runs also of the simulated ql-k humans), not of the scenario.
 """
 
 from __future__ import annotations
@@ -345,6 +348,7 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
         raise KeyError(f"planner: unknown name {name!r} (known: {', '.join(planner_names())})")
     safety = kw.pop("safety", True)
     grid = _safety_grid(name, grid or GridConfig(), safety, kw.pop("collision_margin", None))
+    grid = _model_grid(name, grid, kw.pop("ego_margin_weight", None))
     rss = _safety_layer(name, safety, kw.pop("rss_human_brake", None))
     if not safety and name in QLK_PLANNERS:
         kw["delta"] = None
@@ -386,6 +390,16 @@ def _safety_grid(name: str, grid: GridConfig, safety: bool, margin: float | None
     if not safety:
         return replace(grid, collision_margin=0.0)
     return grid if margin is None else replace(grid, collision_margin=float(margin))
+
+
+def _model_grid(name: str, grid: GridConfig, margin_weight: float | None) -> GridConfig:
+    """``grid`` with the humans' model's ``ego_margin_weight`` (ql-k planners only:
+    ValueError for another)."""
+    if margin_weight is None:
+        return grid
+    if name not in QLK_PLANNERS:
+        raise ValueError(f"planner {name}: option ego_margin_weight is not available")
+    return replace(grid, ego_margin_weight=float(margin_weight))
 
 
 def _option_classes(name: str) -> tuple[type, ...]:
@@ -432,6 +446,8 @@ def planner_options(name: str) -> dict[str, Any]:
             out[f.name] = hint
     if name == "qlk-noig":
         out.pop("phi", None)
+    if name in QLK_PLANNERS:
+        out["ego_margin_weight"] = float
     if name in SAFETY_PLANNERS:
         out["safety"] = bool
         out["collision_margin"] = float
@@ -483,7 +499,8 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             _safety_layer(name, kw.get("safety", True), kw["rss_human_brake"])
         except ValueError as exc:
             raise PlannerOptionError("rss_human_brake", str(exc)) from exc
-    kw = {k: v for k, v in kw.items() if k not in ("safety", "collision_margin", "rss_human_brake")}
+    grid_options = ("safety", "collision_margin", "rss_human_brake", "ego_margin_weight")
+    kw = {k: v for k, v in kw.items() if k not in grid_options}
     try:
         if name in QLK_PLANNERS:
             _qlk_config(None, kw)

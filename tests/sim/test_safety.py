@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
+from cosim_helpers import SCENARIOS
 
 from planner.agent import QlkPlanner
 from planner.baselines import ConservativeMpcPlanner
@@ -188,3 +191,32 @@ def test_rss_human_brake_sets_the_layer_and_the_grids_prediction_of_it() -> None
 def test_bad_safety_config_names_the_field() -> None:
     with pytest.raises(ValueError, match="human_brake"):
         SafetyConfig(human_brake=0.0)
+
+
+def test_ego_margin_weight_is_a_qlk_option_of_the_humans_model_the_episode_accepts() -> None:
+    from types import SimpleNamespace
+
+    from qlk_cosim.sim.episode import _check_planner_grid
+    from qlk_cosim.sim.planners import _model_grid
+    from qlk_cosim.sim.scenario import load_scenario
+
+    grid = GridConfig()
+    assert _model_grid("qlk", grid, 40) == replace(grid, ego_margin_weight=40.0)
+    assert _model_grid("qlk", grid, None) is grid
+    with pytest.raises(ValueError, match="ego_margin_weight is not available"):
+        _model_grid("cv-mpc", grid, 40)
+    check_planner_kwargs("qlk-noig", {"ego_margin_weight": 40})
+    for planner, bad in (
+        ("qlk", {"ego_margin_weight": 2000.0}),
+        ("cv-mpc", {"ego_margin_weight": 1.0}),
+    ):
+        with pytest.raises(PlannerOptionError, match="ego_margin_weight"):
+            check_planner_kwargs(planner, bad)
+    # the planner's model of the humans is its own; any other grid difference is refused
+    scenario = load_scenario(SCENARIOS / "one_vehicle.sumocfg")
+    own = SimpleNamespace(grid=replace(grid, ego_margin_weight=40.0))
+    _check_planner_grid(own, grid, scenario)
+    with pytest.raises(ValueError, match="grid config differs"):
+        _check_planner_grid(
+            SimpleNamespace(grid=replace(grid, v_max=grid.v_max - 1)), grid, scenario
+        )

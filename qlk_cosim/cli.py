@@ -20,6 +20,7 @@ from typing import Any
 import yaml
 
 from planner.budget import Budget, budget_range_error
+from planner.grid import GridConfig
 from planner.levelk import CacheLockTimeout, lock_wait
 from qlk_cosim.experiments.outputs import (
     bad_image_path,
@@ -41,6 +42,7 @@ from qlk_cosim.sim.gui_view import (
     add_gui_arguments,
     check_gui_arguments,
 )
+from qlk_cosim.sim.option_bounds import bound_error
 from qlk_cosim.sim.planners import (
     PlannerOptionError,
     check_planner_kwargs,
@@ -169,6 +171,13 @@ def build_parser() -> argparse.ArgumentParser:
     lv.add_argument("--out", default="results/levels/level_disagreement.png", help="image to write")
     lv.add_argument("--lam", type=float, default=3.0, help="rationality lambda (> 0)")
     lv.add_argument("--cache-dir", default=".cache/qtables", help="Q-table cache folder")
+    lv.add_argument(
+        "--ego-margin-weight",
+        type=float,
+        default=GridConfig().ego_margin_weight,
+        help="the humans' model's cost of an ego cutting in short of their safe gap "
+        "(per step; the planner option ego_margin_weight; default %(default)g)",
+    )
     add_study_parsers(sub)
     add_replay_parser(sub)
     add_nnmpc_parsers(sub)
@@ -426,7 +435,6 @@ def _precompute(args: argparse.Namespace) -> int:
 
 
 def _levels(args: argparse.Namespace) -> int:
-    from planner.grid import GridConfig
     from planner.level_map import merge_band_summary
     from planner.levelk import load_or_build
     from qlk_cosim.plots.levels import save_levels_plot
@@ -443,7 +451,11 @@ def _levels(args: argparse.Namespace) -> int:
     if bad := bad_image_path(args.out, "--out"):
         print(f"qlk-cosim: error: levels: {bad}", file=sys.stderr)
         return EXIT_USAGE
-    tables = load_or_build(GridConfig(), 2, args.cache_dir)
+    if why := bound_error("qlk", "ego_margin_weight", args.ego_margin_weight):
+        print(f"qlk-cosim: error: levels: --ego-margin-weight: {why}", file=sys.stderr)
+        return EXIT_USAGE
+    grid = GridConfig(ego_margin_weight=args.ego_margin_weight)
+    tables = load_or_build(grid, 2, args.cache_dir)
     summary = merge_band_summary(tables, args.lam)
     print(summary.line())
     print(f"picture: {save_levels_plot(tables, args.out, summary, args.lam)}")

@@ -199,3 +199,10 @@ def test_ctrl_c_while_run_loads_exits_130_with_one_line(tmp_path) -> None:
     assert run.returncode == EXIT_INTERRUPTED
     assert rest.strip() == "qlk-cosim: error: interrupted", rest
     assert not (tmp_path / "r.csv").exists()
+
+
+def test_levels_with_an_ego_margin_weight_out_of_range_exits_2_naming_the_flag(
+    tmp_path, capsys
+) -> None:
+    assert main(["levels", "--ego-margin-weight", "-1", "--out", str(tmp_path / "l.png")]) == 2
+    assert "--ego-margin-weight: must be in 0..1000 per step" in capsys.readouterr().err

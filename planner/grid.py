@@ -61,6 +61,9 @@ HUMAN_ACTIONS: tuple[HumanAction, ...] = tuple(HumanAction)
 #: GridConfig.cells_to_merge where the ego cannot merge.
 UNREACHABLE = 1 << 30
 
+#: GridConfig.lane_change_speed values: keep the speed over a LANE_CHANGE step, or move
+#: it toward the stream's (v_des).
+LANE_CHANGE_SPEEDS: tuple[str, ...] = ("keep", "match")
 #: Speed change (m/s per step) of each human action index (the ego's: GridConfig.ego_dv).
 HUMAN_DV: tuple[int, ...] = (1, -1, 0)
 
@@ -121,6 +124,11 @@ class GridConfig:
     # of a human closer than the human's safe gap, so a level-1 ego does not cut in
     # just ahead of a human that will not brake (the human's view of a careful ego).
     ego_margin_weight: float = 10.0
+    # The ego's speed over a LANE_CHANGE step: "keep" (the speed it signalled at) or
+    # "match" (toward v_des, the target lane's stream, by up to ego_accel_step /
+    # ego_brake_step speed steps, as a driver adjusts to the lane it moves into). The
+    # other actions past the nudge go on with the crossing at their own speed change.
+    lane_change_speed: str = "keep"
     # Human reward per step: -human_speed_weight * |v - v_des| / v_des, minus the headway
     # penalty, minus human_comfort_weight per speed step of change. The ego does not know
     # a human's own desired speed (SUMO's humans drive at 3-8 m/s), so speed tracking is
@@ -154,6 +162,7 @@ class GridConfig:
             "d_max": self.d_max >= 1,
             "v_des": 0 <= self.v_des <= self.v_max,
             "gamma": 0 < self.gamma < 1,
+            "lane_change_speed": self.lane_change_speed in LANE_CHANGE_SPEEDS,
         }
         check_fields("GridConfig", checks)
 
@@ -161,6 +170,14 @@ class GridConfig:
     def ego_dv(self) -> tuple[int, int, int, int, int]:
         """Speed change (speed steps per decision) of each ego action index (EgoAction order)."""
         return (self.ego_accel_step, -self.ego_brake_step, 0, 0, 0)
+
+    def ego_speed_change(self, action: int, v: int) -> int:
+        """Speed change (speed steps) of ego ``action`` from speed ``v`` (speed steps) by an
+        ego that has not merged: :attr:`ego_dv`, but toward ``v_des`` for a LANE_CHANGE
+        when ``lane_change_speed`` is "match"."""
+        if action == EgoAction.LANE_CHANGE and self.lane_change_speed == "match":
+            return min(max(self.v_des - v, -self.ego_brake_step), self.ego_accel_step)
+        return self.ego_dv[action]
 
     @property
     def window_cells(self) -> int:
@@ -244,7 +261,7 @@ class GridConfig:
                     if best[lat][v] >= 0:
                         continue
                     for a in EgoAction:
-                        v1 = min(max(v + self.ego_dv[a], 0), self.v_max)
+                        v1 = min(max(v + self.ego_speed_change(a, v), 0), self.v_max)
                         if (lateral_target(self, lat, a, v1), v1) in reached:
                             best[lat][v] = steps
                             frontier.append((lat, v))
@@ -283,7 +300,7 @@ class GridConfig:
                     if c > dist.get((lat, v), UNREACHABLE) or c >= found:
                         continue
                     for a in EgoAction:
-                        v1 = min(max(v + self.ego_dv[a], 0), self.v_max)
+                        v1 = min(max(v + self.ego_speed_change(a, v), 0), self.v_max)
                         lat1 = lateral_target(self, lat, a, v1)
                         if lat1 >= self.merge_units:
                             found = min(found, c)
@@ -896,7 +913,7 @@ def step_raw(
     if ego_lat >= cfg.merge_units:  # a merged ego drives on toward v_des
         dv = (cfg.v_des > ego_v) - (cfg.v_des < ego_v)
     else:
-        dv = cfg.ego_dv[ego_action]
+        dv = cfg.ego_speed_change(ego_action, ego_v)
     v1 = min(max(ego_v + dv, 0), vmax)
     x1 = ego_x + v1
     lat1 = lateral_target(cfg, ego_lat, ego_action, v1)

@@ -54,6 +54,7 @@ from planner.policy import PolicyTable
 
 _N_EGO = len(EGO_ACTIONS)
 _INDICATE = int(EgoAction.INDICATE)
+_LANE_CHANGE = int(EgoAction.LANE_CHANGE)
 _KEEP_H = 2
 #: Uniforms per block and the index past which a new block starts (as ``mcts._Uniforms``).
 _BLOCK = 4096
@@ -98,8 +99,9 @@ _BATCH_SECONDS = 0.001
     IP_MATCH_EITHER,
     IP_MATCH_SLOW,
     IP_COURTESY_OVERLAP,
+    IP_LC_MATCH,
     IP_SIZE,
-) = range(35)
+) = range(36)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -388,6 +390,8 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
     if elat >= merge:
         vdes = ip[IP_VDES]
         dv = (1 if vdes > ev else 0) - (1 if vdes < ev else 0)
+    elif a == _LANE_CHANGE and ip[IP_LC_MATCH] != 0:  # GridConfig.ego_speed_change
+        dv = min(max(ip[IP_VDES] - ev, m.ego_dv[1]), m.ego_dv[0])
     else:
         dv = m.ego_dv[a]
     v1 = min(max(ev + dv, 0), vmax)
@@ -1275,6 +1279,7 @@ class CompiledMCTS:
         ip[IP_MATCH_EITHER] = cfg.forecast_either
         ip[IP_MATCH_SLOW] = cfg.forecast_slow
         ip[IP_COURTESY_OVERLAP] = cfg.courtesy_overlap
+        ip[IP_LC_MATCH] = grid.lane_change_speed == "match"
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

@@ -169,7 +169,11 @@ def pair_step(
     if ego_static:
         ve1, lat1, moved = ve, lat, np.zeros_like(ve)
     else:
-        dv = np.where(merged0, np.sign(cfg.v_des - ve), cfg.ego_dv[a_e])
+        if a_e == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
+            own = np.clip(cfg.v_des - ve, -cfg.ego_brake_step, cfg.ego_accel_step)
+        else:
+            own = np.full_like(ve, cfg.ego_dv[a_e])
+        dv = np.where(merged0, np.sign(cfg.v_des - ve), own)
         ve1 = np.clip(ve + dv, 0, cfg.v_max)
         table = np.array(
             [

@@ -218,6 +218,8 @@ def warm_cache(specs: list[RunSpec]) -> None:
             grid = grid_config_for(s.resolve_scenario())
             if (w := dict(s.planner_kwargs).get("ego_margin_weight")) is not None:
                 grid = replace(grid, ego_margin_weight=float(w))
+            if (lc := dict(s.planner_kwargs).get("lane_change_speed")) is not None:
+                grid = replace(grid, lane_change_speed=str(lc))
             grids[grid] = None
     for grid in grids:
         load_or_build(grid)

@@ -161,7 +161,8 @@ def apply(
 def next_targets(targets: Targets, action: EgoAction, ego_lat: int, cfg: GridConfig) -> Targets:
     """Controller targets after an ego action, as the grid moves the ego from its observed
     offset ``ego_lat`` (grid units): speed up or down by the grid's steps
-    (``cfg.ego_dv``, speed steps of ``cfg.speed_unit`` m/s); a nudge; a lane change,
+    (``cfg.ego_dv``, speed steps of ``cfg.speed_unit`` m/s); a nudge; a lane change (at
+    the speed held, or toward the stream's under ``cfg.lane_change_speed`` "match"),
     which past the nudge goes on under every action but INDICATE, which aborts it back to
     the nudge while the body is still in its own lane (``planner.grid.lateral_target``).
     Otherwise the ego holds the offset the grid sees (a lane change that a standing ego
@@ -169,6 +170,9 @@ def next_targets(targets: Targets, action: EgoAction, ego_lat: int, cfg: GridCon
     speed = targets.speed
     if action in (EgoAction.ACCEL, EgoAction.DECEL):
         speed = min(max(speed + cfg.mps(cfg.ego_dv[action]), 0.0), cfg.mps(float(cfg.v_max)))
+    elif action == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
+        v = min(max(round(cfg.steps(speed)), 0), cfg.v_max)
+        speed = float(cfg.mps(min(max(v + cfg.ego_speed_change(action, v), 0), cfg.v_max)))
     if action == EgoAction.INDICATE and abortable(cfg, ego_lat):
         lateral = cfg.nudge
     elif action == EgoAction.LANE_CHANGE or ego_lat > cfg.nudge_units:

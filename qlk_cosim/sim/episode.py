@@ -267,6 +267,8 @@ class Episode:
         self.place = place
         self.grid = grid_config_for(scenario, self.cfg.grid)
         _check_planner_grid(planner, self.grid, scenario)
+        if (planned_on := planner_grid(planner)) is not None:  # the controller's crossing
+            self.grid = replace(self.grid, lane_change_speed=planned_on.lane_change_speed)
         self.draw = draw(scenario, seed, self.cfg.yielding)
         self.rng = np.random.default_rng([seed, 1])  # human policies' sampling
         self.step = STEP_LENGTH
@@ -482,8 +484,8 @@ class Episode:
 
 def _check_planner_grid(planner: Planner, grid: GridConfig, scenario: Scenario) -> None:
     """ValueError unless ``planner`` plans on the scenario's grid (its collision margin
-    is its own choice: safety false -> 0; so is its model of the humans'
-    ``ego_margin_weight``)."""
+    is its own choice: safety false -> 0; so are its model of the humans'
+    ``ego_margin_weight`` and its ``lane_change_speed``)."""
     planned_on = planner_grid(planner)
     if planned_on is None:
         return
@@ -491,6 +493,7 @@ def _check_planner_grid(planner: Planner, grid: GridConfig, scenario: Scenario) 
         planned_on,
         collision_margin=grid.collision_margin,
         ego_margin_weight=grid.ego_margin_weight,
+        lane_change_speed=grid.lane_change_speed,
     )
     if own != grid:
         raise ValueError(

@@ -24,7 +24,10 @@ planner's episodes and, for the ql-k planners, the grid's prediction of it
 (``MctsConfig.rss``, with ``rss_abort``). The ql-k planners also take
 ``ego_margin_weight`` (``GridConfig.ego_margin_weight``, per step): the level-k models'
 cost of an ego cutting in short of a human's safe gap, a parameter of the humans' model
-(their Q tables; in belief runs also of the simulated ql-k humans), not of the scenario.
+(their Q tables; in belief runs also of the simulated ql-k humans), not of the scenario;
+and ``lane_change_speed`` (``GridConfig.lane_change_speed``: "keep" the speed over the
+lane-change step, or "match" it toward the stream's), the ego's own dynamics in its search,
+in the humans' model of it and in the episode's controller.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from planner.decision import Decision, DecisionInfo
-from planner.grid import EgoAction, GridConfig, GridState, speed_action
+from planner.grid import LANE_CHANGE_SPEEDS, EgoAction, GridConfig, GridState, speed_action
 from planner.rss import SafetyConfig
 from qlk_cosim.sim.road import Corridor
 
@@ -349,6 +352,7 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
     safety = kw.pop("safety", True)
     grid = _safety_grid(name, grid or GridConfig(), safety, kw.pop("collision_margin", None))
     grid = _model_grid(name, grid, kw.pop("ego_margin_weight", None))
+    grid = _crossing_grid(name, grid, kw.pop("lane_change_speed", None))
     rss = _safety_layer(name, safety, kw.pop("rss_human_brake", None))
     if not safety and name in QLK_PLANNERS:
         kw["delta"] = None
@@ -402,6 +406,20 @@ def _model_grid(name: str, grid: GridConfig, margin_weight: float | None) -> Gri
     return replace(grid, ego_margin_weight=float(margin_weight))
 
 
+def _crossing_grid(name: str, grid: GridConfig, speed: str | None) -> GridConfig:
+    """``grid`` with the ego's ``lane_change_speed`` (ql-k planners only: ValueError for
+    another, or for a value not in LANE_CHANGE_SPEEDS)."""
+    if speed is None:
+        return grid
+    if name not in QLK_PLANNERS:
+        raise ValueError(f"planner {name}: option lane_change_speed is not available")
+    if speed not in LANE_CHANGE_SPEEDS:
+        raise ValueError(
+            f"lane_change_speed: must be one of {', '.join(LANE_CHANGE_SPEEDS)}, got {speed!r}"
+        )
+    return replace(grid, lane_change_speed=speed)
+
+
 def _option_classes(name: str) -> tuple[type, ...]:
     """The dataclasses whose fields are the options of planner ``name``."""
     if name in QLK_PLANNERS:
@@ -448,6 +466,7 @@ def planner_options(name: str) -> dict[str, Any]:
         out.pop("phi", None)
     if name in QLK_PLANNERS:
         out["ego_margin_weight"] = float
+        out["lane_change_speed"] = str
     if name in SAFETY_PLANNERS:
         out["safety"] = bool
         out["collision_margin"] = float
@@ -499,7 +518,18 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             _safety_layer(name, kw.get("safety", True), kw["rss_human_brake"])
         except ValueError as exc:
             raise PlannerOptionError("rss_human_brake", str(exc)) from exc
-    grid_options = ("safety", "collision_margin", "rss_human_brake", "ego_margin_weight")
+    if "lane_change_speed" in kw:
+        try:
+            _crossing_grid(name, GridConfig(), kw["lane_change_speed"])
+        except ValueError as exc:
+            raise PlannerOptionError("lane_change_speed", str(exc)) from exc
+    grid_options = (
+        "safety",
+        "collision_margin",
+        "rss_human_brake",
+        "ego_margin_weight",
+        "lane_change_speed",
+    )
     kw = {k: v for k, v in kw.items() if k not in grid_options}
     try:
         if name in QLK_PLANNERS:

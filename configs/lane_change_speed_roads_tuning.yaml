@@ -1,0 +1,24 @@
+# Tuning (seeds 1018+): the ego's speed over its lane-change step (GridConfig
+# lane_change_speed, a planner option): "keep" (the default: the speed it signalled at)
+# or "match" (toward the target lane's stream, v_des, by up to the grid's accel / brake
+# steps), in the ego's search, the humans' model of it and the episode's controller.
+# Issue 33: on the on-ramps and the lane drop the ego crossed at 68 % of the stream's
+# speed (onramp_50) and the human behind it braked 2.5-3.5 m/s^2 where sumo-lc's braked
+# 0.1-1.1. Yielding humans on even seeds.
+name: lane_change_speed_roads_tuning
+out: results/tuning/lane_change_speed/roads
+runs_file: runs.csv
+scenarios:
+  - sumo_scenarios/onramp_100.sumocfg
+  - sumo_scenarios/lane_drop.sumocfg
+  - sumo_scenarios/onramp_50.sumocfg
+planners:
+  - qlk
+  - {name: qlk, label: qlk-lcmatch, kwargs: {lane_change_speed: match}}
+  - sumo-lc
+budget: {rollouts: 86000, equivalent_seconds: 1.0}
+budgeted_planners: [qlk, qlk-lcmatch]
+seeds: {first: 1018, count: 40}
+yielding: even-seeds
+max_time: 60.0
+run_on: 5.0

@@ -1,5 +1,5 @@
 # Tuning (seeds 1000+): the ego's speed over its lane-change step (GridConfig
-# lane_change_speed: "keep", the default, or "match" toward the stream's) on Table II's
+# lane_change_speed: "keep", the default, or "match": up toward the stream's) on Table II's
 # and the interaction protocol's roads, where the stream is slower than the ego
 # (lane_change_speed_roads_tuning: the roads where it is faster). Yielding humans on
 # even seeds.
@@ -16,8 +16,10 @@ scenarios:
 planners:
   - qlk
   - {name: qlk, label: qlk-lcmatch, kwargs: {lane_change_speed: match}}
+  - qlk-noig
+  - {name: qlk-noig, label: qlk-noig-lcmatch, kwargs: {lane_change_speed: match}}
 budget: {rollouts: 86000, equivalent_seconds: 1.0}
-budgeted_planners: [qlk, qlk-lcmatch]
+budgeted_planners: [qlk, qlk-lcmatch, qlk-noig, qlk-noig-lcmatch]
 seeds: {first: 1000, count: 20}
 yielding: even-seeds
 max_time: 60.0

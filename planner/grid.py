@@ -125,8 +125,9 @@ class GridConfig:
     # just ahead of a human that will not brake (the human's view of a careful ego).
     ego_margin_weight: float = 10.0
     # The ego's speed over a LANE_CHANGE step: "keep" (the speed it signalled at) or
-    # "match" (toward v_des, the target lane's stream, by up to ego_accel_step /
-    # ego_brake_step speed steps, as a driver adjusts to the lane it moves into). The
+    # "match" (an ego slower than the target lane's stream speeds up toward it by up to
+    # ego_accel_step, as a driver does who moves into a faster lane; the stream is the
+    # root's in a search, the human's in the level-k pair game, v_des where unknown). The
     # other actions past the nudge go on with the crossing at their own speed change.
     lane_change_speed: str = "keep"
     # Human reward per step: -human_speed_weight * |v - v_des| / v_des, minus the headway
@@ -171,12 +172,15 @@ class GridConfig:
         """Speed change (speed steps per decision) of each ego action index (EgoAction order)."""
         return (self.ego_accel_step, -self.ego_brake_step, 0, 0, 0)
 
-    def ego_speed_change(self, action: int, v: int) -> int:
+    def ego_speed_change(self, action: int, v: int, stream_v: int = -1) -> int:
         """Speed change (speed steps) of ego ``action`` from speed ``v`` (speed steps) by an
-        ego that has not merged: :attr:`ego_dv`, but toward ``v_des`` for a LANE_CHANGE
-        when ``lane_change_speed`` is "match"."""
+        ego that has not merged: :attr:`ego_dv`; under ``lane_change_speed`` "match", a
+        LANE_CHANGE from below the target lane's stream speed ``stream_v`` (speed steps;
+        -1: unknown, then ``v_des``) speeds up toward it by up to ``ego_accel_step``
+        (it never slows the ego)."""
         if action == EgoAction.LANE_CHANGE and self.lane_change_speed == "match":
-            return min(max(self.v_des - v, -self.ego_brake_step), self.ego_accel_step)
+            target = stream_v if stream_v >= 0 else self.v_des
+            return min(max(target - v, 0), self.ego_accel_step)
         return self.ego_dv[action]
 
     @property
@@ -893,6 +897,7 @@ def step_raw(
     human_actions: Sequence[int],
     rss: SafetyConfig | None = None,
     rss_min_closing: float = -math.inf,
+    stream_v: int = -1,
 ) -> tuple[int, int, int, int, tuple[int, ...], tuple[int, ...], float, bool, bool, bool]:
     """Advance the grid one decision period (tuple form, for the search hot path).
 
@@ -906,14 +911,15 @@ def step_raw(
     on past the nudge while the ego's body is still in its own lane is aborted toward the
     nudge (as INDICATE) where a target-lane human is closer than its RSS gap at the
     step's start (:func:`crossing_conflict`, with ``rss_min_closing`` m/s), as the layer
-    aborts it in SUMO.
+    aborts it in SUMO. ``stream_v``: the target lane's stream speed (speed steps, -1
+    unknown) a matching lane change speeds up toward (:meth:`GridConfig.ego_speed_change`).
     """
     L = cfg.contact_cells
     vmax = cfg.v_max
     if ego_lat >= cfg.merge_units:  # a merged ego drives on toward v_des
         dv = (cfg.v_des > ego_v) - (cfg.v_des < ego_v)
     else:
-        dv = cfg.ego_speed_change(ego_action, ego_v)
+        dv = cfg.ego_speed_change(ego_action, ego_v, stream_v)
     v1 = min(max(ego_v + dv, 0), vmax)
     x1 = ego_x + v1
     lat1 = lateral_target(cfg, ego_lat, ego_action, v1)
@@ -970,6 +976,7 @@ def step(
     humans: tuple[Human, ...],
     ego_action: int,
     human_actions: tuple[int, ...],
+    stream_v: int = -1,
 ) -> StepOutcome:
     """Advance the grid one decision period; see :func:`step_raw`."""
     x1, v1, lat1, d1, nx, nv, reward, collision, merged, failed = step_raw(
@@ -983,6 +990,7 @@ def step(
         tuple(h.lane for h in humans),
         ego_action,
         tuple(human_actions),
+        stream_v=stream_v,
     )
     new_humans = tuple(Human(h.vid, x, v, h.lane) for h, x, v in zip(humans, nx, nv, strict=True))
     return StepOutcome(x1, v1, lat1, d1, new_humans, reward, collision, merged, failed)
@@ -1016,8 +1024,21 @@ def step_named(
     hlane: tuple[int, ...],
     ego_action: int,
     human_actions: tuple[int, ...],
+    stream_v: int = -1,
 ) -> RawStep:
     """:func:`step_raw` with its result named (:class:`RawStep`)."""
     return RawStep(
-        *step_raw(cfg, ego_x, ego_v, ego_lat, obstacle_d, hx, hv, hlane, ego_action, human_actions)
+        *step_raw(
+            cfg,
+            ego_x,
+            ego_v,
+            ego_lat,
+            obstacle_d,
+            hx,
+            hv,
+            hlane,
+            ego_action,
+            human_actions,
+            stream_v=stream_v,
+        )
     )

@@ -396,6 +396,7 @@ class MCTS:
         self._far: tuple[tuple[int, int], ...] = ()  # the state's sensed, in the tree's frame
         self._far_tails: tuple[int, int, int] = (-1, -1, 0)  # grid.sensed_tails of the state
         self._match_v = -1  # the forecast leaf's target speed (MctsConfig.forecast_match)
+        self._stream_v = -1  # the root's target-lane stream speed (GridConfig.lane_change_speed)
         self._opp: tuple[int, ...] = ()
         self._pending: _Node | None = None
         self._groups = bl.k_groups(policies.thetas)
@@ -440,6 +441,8 @@ class MCTS:
             self._far_tails = sensed_tails(self.grid, state)
         match = self.cfg.forecast_match and self.cfg.gap_forecast > 0
         self._match_v = stream_speed(state) if match else -1
+        self._stream_v = stream_speed(state)  # a matching lane change's target (a reused
+        # subtree keeps the transitions of the search that grew it)
         if reused:
             root.beliefs = tuple(beliefs[v] for v in opponents)
             root.entropies = self._entropies(root.beliefs)
@@ -773,6 +776,7 @@ class MCTS:
             acts,
             self._rss,
             self._rss_closing,
+            self._stream_v,
         )
 
     def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:

@@ -100,8 +100,9 @@ _BATCH_SECONDS = 0.001
     IP_MATCH_SLOW,
     IP_COURTESY_OVERLAP,
     IP_LC_MATCH,
+    IP_LC_V,
     IP_SIZE,
-) = range(36)
+) = range(37)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -391,7 +392,8 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
         vdes = ip[IP_VDES]
         dv = (1 if vdes > ev else 0) - (1 if vdes < ev else 0)
     elif a == _LANE_CHANGE and ip[IP_LC_MATCH] != 0:  # GridConfig.ego_speed_change
-        dv = min(max(ip[IP_VDES] - ev, m.ego_dv[1]), m.ego_dv[0])
+        stream = ip[IP_LC_V] if ip[IP_LC_V] >= 0 else ip[IP_VDES]
+        dv = min(max(stream - ev, 0), m.ego_dv[0])
     else:
         dv = m.ego_dv[a]
     v1 = min(max(ev + dv, 0), vmax)
@@ -1170,6 +1172,8 @@ class CompiledMCTS:
             )
         match = self.cfg.forecast_match and self.cfg.gap_forecast > 0
         m.ip[IP_MATCH_V] = stream_speed(state) if match else -1
+        m.ip[IP_LC_V] = stream_speed(state)  # a matching lane change's target (a reused
+        # subtree keeps the transitions of the search that grew it, as in the Python engine)
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]
         root_entropies(m, t, root)
@@ -1280,6 +1284,7 @@ class CompiledMCTS:
         ip[IP_MATCH_SLOW] = cfg.forecast_slow
         ip[IP_COURTESY_OVERLAP] = cfg.courtesy_overlap
         ip[IP_LC_MATCH] = grid.lane_change_speed == "match"
+        ip[IP_LC_V] = -1  # set per search (the root's stream speed)
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

@@ -170,7 +170,9 @@ def pair_step(
         ve1, lat1, moved = ve, lat, np.zeros_like(ve)
     else:
         if a_e == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
-            own = np.clip(cfg.v_des - ve, -cfg.ego_brake_step, cfg.ego_accel_step)
+            # GridConfig.ego_speed_change with the pair's human as the stream (v_des if absent)
+            stream = np.where(absent, cfg.v_des, hv)
+            own = np.clip(stream - ve, 0, cfg.ego_accel_step)
         else:
             own = np.full_like(ve, cfg.ego_dv[a_e])
         dv = np.where(merged0, np.sign(cfg.v_des - ve), own)

@@ -158,11 +158,14 @@ def apply(
     return pid
 
 
-def next_targets(targets: Targets, action: EgoAction, ego_lat: int, cfg: GridConfig) -> Targets:
+def next_targets(
+    targets: Targets, action: EgoAction, ego_lat: int, cfg: GridConfig, stream_v: int = -1
+) -> Targets:
     """Controller targets after an ego action, as the grid moves the ego from its observed
     offset ``ego_lat`` (grid units): speed up or down by the grid's steps
     (``cfg.ego_dv``, speed steps of ``cfg.speed_unit`` m/s); a nudge; a lane change (at
-    the speed held, or toward the stream's under ``cfg.lane_change_speed`` "match"),
+    the speed held, or under ``cfg.lane_change_speed`` "match" speeding up toward the
+    target lane's stream speed ``stream_v``, speed steps, -1 unknown: ``v_des``),
     which past the nudge goes on under every action but INDICATE, which aborts it back to
     the nudge while the body is still in its own lane (``planner.grid.lateral_target``).
     Otherwise the ego holds the offset the grid sees (a lane change that a standing ego
@@ -172,7 +175,9 @@ def next_targets(targets: Targets, action: EgoAction, ego_lat: int, cfg: GridCon
         speed = min(max(speed + cfg.mps(cfg.ego_dv[action]), 0.0), cfg.mps(float(cfg.v_max)))
     elif action == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
         v = min(max(round(cfg.steps(speed)), 0), cfg.v_max)
-        speed = float(cfg.mps(min(max(v + cfg.ego_speed_change(action, v), 0), cfg.v_max)))
+        dv = cfg.ego_speed_change(action, v, stream_v)
+        if dv > 0:
+            speed = float(cfg.mps(min(v + dv, cfg.v_max)))
     if action == EgoAction.INDICATE and abortable(cfg, ego_lat):
         lateral = cfg.nudge
     elif action == EgoAction.LANE_CHANGE or ego_lat > cfg.nudge_units:

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from planner.decision import DecisionInfo
-from planner.grid import EgoAction, GridConfig, GridState
+from planner.grid import EgoAction, GridConfig, GridState, stream_speed
 from planner.outcome import Outcome
 from qlk_cosim.sim import control, safety
 from qlk_cosim.sim.drivers import (
@@ -344,7 +344,9 @@ class Episode:
         info = replace(decision.info, planner_time=planner_time)
         self.action = EgoAction(decision.action) if self.drives_ego else None
         if self.action is not None:
-            self.targets = control.next_targets(self.targets, self.action, state.ego_lat, grid)
+            self.targets = control.next_targets(
+                self.targets, self.action, state.ego_lat, grid, stream_speed(state)
+            )
         for drv in self.drivers:
             drv.on_decision(state, self.rng)
         tally.decisions += 1

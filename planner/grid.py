@@ -61,9 +61,10 @@ HUMAN_ACTIONS: tuple[HumanAction, ...] = tuple(HumanAction)
 #: GridConfig.cells_to_merge where the ego cannot merge.
 UNREACHABLE = 1 << 30
 
-#: GridConfig.lane_change_speed values: keep the speed over a LANE_CHANGE step, or move
-#: it toward the stream's (v_des).
-LANE_CHANGE_SPEEDS: tuple[str, ...] = ("keep", "match")
+#: GridConfig.lane_change_speed values: keep the speed over a LANE_CHANGE step; speed a
+#: slower ego up toward the stream's, in its search, its controller and the humans' model
+#: of it; or in its search and controller only (the humans' model, the Q tables, as keep).
+LANE_CHANGE_SPEEDS: tuple[str, ...] = ("keep", "match", "match-search")
 #: Speed change (m/s per step) of each human action index (the ego's: GridConfig.ego_dv).
 HUMAN_DV: tuple[int, ...] = (1, -1, 0)
 
@@ -127,8 +128,9 @@ class GridConfig:
     # The ego's speed over a LANE_CHANGE step: "keep" (the speed it signalled at) or
     # "match" (an ego slower than the target lane's stream speeds up toward it by up to
     # ego_accel_step, as a driver does who moves into a faster lane; the stream is the
-    # root's in a search, the human's in the level-k pair game, v_des where unknown). The
-    # other actions past the nudge go on with the crossing at their own speed change.
+    # root's in a search, the human's in the level-k pair game, v_des where unknown), or
+    # "match-search" (so in the ego's search and controller; the level-k models as keep).
+    # The other actions past the nudge go on with the crossing at their own speed change.
     lane_change_speed: str = "keep"
     # Human reward per step: -human_speed_weight * |v - v_des| / v_des, minus the headway
     # penalty, minus human_comfort_weight per speed step of change. The ego does not know
@@ -172,13 +174,19 @@ class GridConfig:
         """Speed change (speed steps per decision) of each ego action index (EgoAction order)."""
         return (self.ego_accel_step, -self.ego_brake_step, 0, 0, 0)
 
+    @property
+    def ego_matches(self) -> bool:
+        """Whether the ego's own lane change speeds up toward the stream (its search and
+        controller: ``lane_change_speed`` "match" or "match-search")."""
+        return self.lane_change_speed != "keep"
+
     def ego_speed_change(self, action: int, v: int, stream_v: int = -1) -> int:
         """Speed change (speed steps) of ego ``action`` from speed ``v`` (speed steps) by an
         ego that has not merged: :attr:`ego_dv`; under ``lane_change_speed`` "match", a
         LANE_CHANGE from below the target lane's stream speed ``stream_v`` (speed steps;
         -1: unknown, then ``v_des``) speeds up toward it by up to ``ego_accel_step``
         (it never slows the ego)."""
-        if action == EgoAction.LANE_CHANGE and self.lane_change_speed == "match":
+        if action == EgoAction.LANE_CHANGE and self.ego_matches:
             target = stream_v if stream_v >= 0 else self.v_des
             return min(max(target - v, 0), self.ego_accel_step)
         return self.ego_dv[action]

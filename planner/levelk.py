@@ -190,8 +190,8 @@ def build_tables(
 def cache_key(cfg: GridConfig, k_max: int) -> str:
     """Hash of everything the tables depend on."""
     fields = asdict(cfg)
-    if fields["lane_change_speed"] == "keep":  # the key of the tables built before the field
-        del fields["lane_change_speed"]
+    if fields["lane_change_speed"] in ("keep", "match-search"):  # the tables of keep (their
+        del fields["lane_change_speed"]  # key from before the field)
     blob = json.dumps({"cfg": fields, "k_max": k_max, "v": MODEL_VERSION}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 

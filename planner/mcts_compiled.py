@@ -1283,7 +1283,7 @@ class CompiledMCTS:
         ip[IP_MATCH_EITHER] = cfg.forecast_either
         ip[IP_MATCH_SLOW] = cfg.forecast_slow
         ip[IP_COURTESY_OVERLAP] = cfg.courtesy_overlap
-        ip[IP_LC_MATCH] = grid.lane_change_speed == "match"
+        ip[IP_LC_MATCH] = grid.ego_matches
         ip[IP_LC_V] = -1  # set per search (the root's stream speed)
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma

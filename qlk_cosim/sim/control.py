@@ -173,7 +173,7 @@ def next_targets(
     speed = targets.speed
     if action in (EgoAction.ACCEL, EgoAction.DECEL):
         speed = min(max(speed + cfg.mps(cfg.ego_dv[action]), 0.0), cfg.mps(float(cfg.v_max)))
-    elif action == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
+    elif action == EgoAction.LANE_CHANGE and cfg.ego_matches:
         v = min(max(round(cfg.steps(speed)), 0), cfg.v_max)
         dv = cfg.ego_speed_change(action, v, stream_v)
         if dv > 0:

@@ -15,7 +15,7 @@ from test_mcts_engines import BELIEFS, CONFIGS, GATE, STATES, _pair, _same
 from planner.budget import Budget
 from planner.decision import Decision, DecisionInfo
 from planner.grid import EgoAction, GridConfig, GridState, HumanAction, step
-from planner.levelk import QTables, load_or_build
+from planner.levelk import QTables, cache_key, load_or_build
 from planner.opponents import select_opponents
 from planner.pairspace import PairSpace, pair_step
 from qlk_cosim.sim import control
@@ -52,10 +52,18 @@ def test_a_matching_lane_change_speeds_a_slower_ego_up_toward_the_stream() -> No
         assert _after(MATCH, 4, action, 9) == _after(keep, 4, action, 9)
 
 
+def test_match_search_matches_the_egos_lane_change_on_the_humans_model_of_keep() -> None:
+    search = GridConfig(lane_change_speed="match-search")
+    assert cache_key(search, 2) == cache_key(GridConfig(), 2) != cache_key(MATCH, 2)
+    assert _after(search, 1, EgoAction.LANE_CHANGE, 8) == _after(MATCH, 1, EgoAction.LANE_CHANGE, 8)
+    assert search.ego_matches and MATCH.ego_matches and not GridConfig().ego_matches
+
+
 def test_an_unknown_lane_change_speed_is_refused_by_name() -> None:
     with pytest.raises(ValueError, match="lane_change_speed"):
         GridConfig(lane_change_speed="faster")
-    with pytest.raises(PlannerOptionError, match="lane_change_speed: must be one of keep, match"):
+    why = "lane_change_speed: must be one of keep, match, match-search"
+    with pytest.raises(PlannerOptionError, match=why):
         check_planner_kwargs("qlk", {"lane_change_speed": "faster"})
     with pytest.raises(PlannerOptionError, match="lane_change_speed"):
         check_planner_kwargs("cv-mpc", {"lane_change_speed": "match"})
@@ -153,13 +161,14 @@ def test_in_sumo_a_slow_ego_crosses_faster_under_match(tmp_path: Path) -> None:
     path = copy_scenario(tmp_path, "one_vehicle", drop="h[0-9]")
     grid = grid_config_for(load_scenario(path))
     cfg = EpisodeConfig(trace=True, max_time=20.0)
-    crossing = {}
+    crossing: dict[str, float] = {}
     for mode in ("keep", "match"):
         planner = _CruiseThenChange(replace(grid, lane_change_speed=mode))
         r = run(path, planner, mode, 0, cfg).episode
         assert r.outcome == "merge"
         first = next(i for i, row in enumerate(r.trace) if row["action"] == "LANE_CHANGE")
         assert r.trace[first]["ego_speed"] < 3.5
+        assert r.merge_speed is not None
         crossing[mode] = r.merge_speed
     assert crossing["keep"] < 3.5
     assert crossing["match"] > crossing["keep"] + 1.0

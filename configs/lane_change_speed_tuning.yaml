@@ -18,9 +18,8 @@ planners:
   - {name: qlk, label: qlk-lcmatch, kwargs: {lane_change_speed: match}}
   - {name: qlk, label: qlk-lcsearch, kwargs: {lane_change_speed: match-search}}
   - qlk-noig
-  - {name: qlk-noig, label: qlk-noig-lcmatch, kwargs: {lane_change_speed: match}}
 budget: {rollouts: 86000, equivalent_seconds: 1.0}
-budgeted_planners: [qlk, qlk-lcmatch, qlk-lcsearch, qlk-noig, qlk-noig-lcmatch]
+budgeted_planners: [qlk, qlk-lcmatch, qlk-lcsearch, qlk-noig]
 seeds: {first: 1000, count: 20}
 yielding: even-seeds
 max_time: 60.0

@@ -180,6 +180,15 @@ class GridConfig:
         controller: ``lane_change_speed`` "match" or "match-search")."""
         return self.lane_change_speed != "keep"
 
+    def lateral_speed(self, action: int, v: int, v1: int) -> int:
+        """The forward speed (speed steps) that sets the ego's lateral reach over a step
+        from ``v`` to ``v1``: ``v1``, but a matching LANE_CHANGE's speed-up counts from
+        the step's start (a car cannot move sideways on speed it has not yet gained; a
+        standing ego cannot start a lane change)."""
+        if action == EgoAction.LANE_CHANGE and self.ego_matches:
+            return min(v, v1)
+        return v1
+
     def ego_speed_change(self, action: int, v: int, stream_v: int = -1) -> int:
         """Speed change (speed steps) of ego ``action`` from speed ``v`` (speed steps) by an
         ego that has not merged: :attr:`ego_dv`; under ``lane_change_speed`` "match", a
@@ -274,7 +283,8 @@ class GridConfig:
                         continue
                     for a in EgoAction:
                         v1 = min(max(v + self.ego_speed_change(a, v), 0), self.v_max)
-                        if (lateral_target(self, lat, a, v1), v1) in reached:
+                        lat1 = lateral_target(self, lat, a, self.lateral_speed(a, v, v1))
+                        if (lat1, v1) in reached:
                             best[lat][v] = steps
                             frontier.append((lat, v))
                             break
@@ -313,7 +323,7 @@ class GridConfig:
                         continue
                     for a in EgoAction:
                         v1 = min(max(v + self.ego_speed_change(a, v), 0), self.v_max)
-                        lat1 = lateral_target(self, lat, a, v1)
+                        lat1 = lateral_target(self, lat, a, self.lateral_speed(a, v, v1))
                         if lat1 >= self.merge_units:
                             found = min(found, c)
                             continue
@@ -930,7 +940,8 @@ def step_raw(
         dv = cfg.ego_speed_change(ego_action, ego_v, stream_v)
     v1 = min(max(ego_v + dv, 0), vmax)
     x1 = ego_x + v1
-    lat1 = lateral_target(cfg, ego_lat, ego_action, v1)
+    v_lat = v1 if ego_lat >= cfg.merge_units else cfg.lateral_speed(ego_action, ego_v, v1)
+    lat1 = lateral_target(cfg, ego_lat, ego_action, v_lat)
     if (
         rss is not None
         and lat1 > cfg.nudge_units
@@ -938,8 +949,8 @@ def step_raw(
         and ego_lat * cfg.lat_unit < cfg.y_leave_ego
         and crossing_conflict(cfg, rss, ego_x, ego_v, hx, hv, hlane, rss_min_closing)
     ):
-        lat1 = lateral_target(cfg, ego_lat, EgoAction.INDICATE, v1)
-    rate = lateral_rate(cfg, ego_lat, lat1, v1)
+        lat1 = lateral_target(cfg, ego_lat, EgoAction.INDICATE, v_lat)
+    rate = lateral_rate(cfg, ego_lat, lat1, v_lat)
     tau_in, tau_out = lane_intervals(cfg, ego_lat, lat1, rate)
     d1 = obstacle_d - (x1 - ego_x)
     # Obstacle: static in lane 0; collision if the ego's front passes its rear there.

@@ -398,7 +398,10 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
         dv = m.ego_dv[a]
     v1 = min(max(ev + dv, 0), vmax)
     x1 = ex + m.moved[v1]
-    lat1 = m.lat_next[elat, a, v1]
+    v_lat = v1  # GridConfig.lateral_speed
+    if elat < merge and a == _LANE_CHANGE and ip[IP_LC_MATCH] != 0:
+        v_lat = min(ev, v1)
+    lat1 = m.lat_next[elat, a, v_lat]
     lat_unit = fp[FP_LAT_UNIT]
     if (
         ip[IP_RSS] != 0
@@ -407,8 +410,8 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
         and elat * lat_unit < fp[FP_Y_OUT]
         and _rss_conflict(m, ex, ev, hx, hv)
     ):
-        lat1 = m.lat_next[elat, _INDICATE, v1]
-    rate = max(m.lat_reach[v1], abs(lat1 - elat) * lat_unit)
+        lat1 = m.lat_next[elat, _INDICATE, v_lat]
+    rate = max(m.lat_reach[v_lat], abs(lat1 - elat) * lat_unit)
     y0 = elat * lat_unit
     y1 = lat1 * lat_unit
     y_in = fp[FP_Y_IN]

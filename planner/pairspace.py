@@ -168,6 +168,7 @@ def pair_step(
     merged0 = lat >= cfg.merge_units
     if ego_static:
         ve1, lat1, moved = ve, lat, np.zeros_like(ve)
+        v_lat = ve1
     else:
         if a_e == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
             # GridConfig.ego_speed_change with the pair's human as the stream (v_des if absent)
@@ -183,7 +184,10 @@ def pair_step(
                 for y in range(lat.max() + 1)
             ]
         )
-        lat1 = table[lat, ve1]
+        v_lat = ve1  # GridConfig.lateral_speed
+        if a_e == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
+            v_lat = np.where(merged0, ve1, np.minimum(ve, ve1))
+        lat1 = table[lat, v_lat]
         moved = ve1  # cells: one speed step covers one cell per period
     if human_static:
         hv1, hmoved = hv, np.zeros_like(hv)
@@ -192,7 +196,7 @@ def pair_step(
         hmoved = hv1
     d1 = d - moved
     rel1 = rel + hmoved - moved
-    tau_in, tau_out = _lane_tau(cfg, lat, lat1, ve1)
+    tau_in, tau_out = _lane_tau(cfg, lat, lat1, v_lat)
     hit_obstacle = (~merged0) & _overlap(d, d1, 0.0, tau_out, -np.inf, 0.0)
     hit_human = (~absent) & _overlap(rel, rel1, tau_in, 1.0, -cfg.contact_cells, cfg.contact_cells)
     collision = hit_obstacle | hit_human

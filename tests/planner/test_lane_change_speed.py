@@ -52,6 +52,21 @@ def test_a_matching_lane_change_speeds_a_slower_ego_up_toward_the_stream() -> No
         assert _after(MATCH, 4, action, 9) == _after(keep, 4, action, 9)
 
 
+def test_a_matching_lane_change_moves_sideways_on_the_speed_it_had() -> None:
+    keep = GridConfig()
+    nudge = MATCH.nudge_units
+
+    def lat_after(cfg: GridConfig, v: int) -> int:
+        return step(cfg, 0, v, nudge, 60, (), EgoAction.LANE_CHANGE, (), 8).ego_lat
+
+    # a standing ego cannot start it, though the step speeds it up to 3
+    assert lat_after(MATCH, 0) == nudge and _after(MATCH, 0, EgoAction.LANE_CHANGE, 8) == 3
+    # from 2 (to 5): the reach of 2, as under keep
+    assert lat_after(MATCH, 2) == lat_after(keep, 2) < lat_after(keep, 5)
+    # the reach tables follow: from rest it needs as many steps to merge as under keep
+    assert MATCH.steps_to_merge[nudge][0] == keep.steps_to_merge[nudge][0]
+
+
 def test_match_search_matches_the_egos_lane_change_on_the_humans_model_of_keep() -> None:
     search = GridConfig(lane_change_speed="match-search")
     assert cache_key(search, 2) == cache_key(GridConfig(), 2) != cache_key(MATCH, 2)
@@ -100,15 +115,24 @@ def test_in_the_pair_game_a_matching_ego_speeds_up_toward_the_human() -> None:
         "absent": np.array([False, False, True, False]),
     }
     out = pair_step(space, comp, EgoAction.LANE_CHANGE, HumanAction.KEEP)
+    assert out["lat1"][0] > nudge  # moving: the lane change starts
     # the human's 8 (+3, the accel step), its 3, v_des 5 where it is absent, never slower
     assert list(out["ve1"]) == [5, 3, 5, 7]
+    # sideways on the speed it had at the step's start, as under keep
     keep = pair_step(PairSpace.build(GridConfig()), comp, EgoAction.LANE_CHANGE, HumanAction.KEEP)
+    assert list(out["lat1"]) == list(keep["lat1"])
     assert list(keep["ve1"]) == list(ve)
 
 
 @pytest.mark.parametrize(
     "state",
-    ["one, nudged", "two", "fast beside a slower stream", "slow beside a faster stream"],
+    [
+        "one, nudged",
+        "one, from rest",
+        "two",
+        "fast beside a slower stream",
+        "slow beside a faster stream",
+    ],
 )
 @pytest.mark.parametrize("config", ["default", "lane changes aborted where the RSS gap is short"])
 def test_engines_build_the_same_tree_when_the_lane_change_matches_the_stream(

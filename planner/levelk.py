@@ -187,11 +187,18 @@ def build_tables(
     return QTables(cfg, k_max, space, tuple(q_h), tuple(q_e), time.perf_counter() - t0)
 
 
+#: Version of GridConfig.lane_change_speed "match"'s dynamics in the pair game, in its
+#: tables' key (an earlier form's tables under the same config are not these).
+LANE_CHANGE_RULE = 3
+
+
 def cache_key(cfg: GridConfig, k_max: int) -> str:
     """Hash of everything the tables depend on."""
     fields = asdict(cfg)
     if fields["lane_change_speed"] in ("keep", "match-search"):  # the tables of keep (their
         del fields["lane_change_speed"]  # key from before the field)
+    else:  # the rule of a matching lane change: its ego speeds up toward the pair's human,
+        fields["lane_change_rule"] = LANE_CHANGE_RULE  # sideways on its speed before
     blob = json.dumps({"cfg": fields, "k_max": k_max, "v": MODEL_VERSION}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 

@@ -12,6 +12,7 @@ import pytest
 from cosim_helpers import SCENARIOS, copy_scenario
 from test_mcts_engines import BELIEFS, CONFIGS, GATE, STATES, _pair, _same
 
+from planner import levelk
 from planner.budget import Budget
 from planner.decision import Decision, DecisionInfo
 from planner.grid import EgoAction, GridConfig, GridState, HumanAction, step
@@ -72,6 +73,16 @@ def test_match_search_matches_the_egos_lane_change_on_the_humans_model_of_keep()
     assert cache_key(search, 2) == cache_key(GridConfig(), 2) != cache_key(MATCH, 2)
     assert _after(search, 1, EgoAction.LANE_CHANGE, 8) == _after(MATCH, 1, EgoAction.LANE_CHANGE, 8)
     assert search.ego_matches and MATCH.ego_matches and not GridConfig().ego_matches
+
+
+def test_the_match_tables_key_names_the_version_of_their_rule(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # tables of an earlier form of the rule, under the same config, are not loaded
+    before = cache_key(MATCH, 2)
+    monkeypatch.setattr(levelk, "LANE_CHANGE_RULE", levelk.LANE_CHANGE_RULE - 1)
+    assert cache_key(MATCH, 2) != before
+    assert cache_key(GridConfig(), 2) == cache_key(GridConfig(lane_change_speed="match-search"), 2)
 
 
 def test_an_unknown_lane_change_speed_is_refused_by_name() -> None:

@@ -26,8 +26,9 @@ planner's episodes and, for the ql-k planners, the grid's prediction of it
 cost of an ego cutting in short of a human's safe gap, a parameter of the humans' model
 (their Q tables; in belief runs also of the simulated ql-k humans), not of the scenario;
 and ``lane_change_speed`` (``GridConfig.lane_change_speed``: "keep" the speed over the
-lane-change step, or "match" it toward the stream's), the ego's own dynamics in its search,
-in the humans' model of it and in the episode's controller.
+lane-change step; "match": an ego slower than the stream speeds up toward it, in its
+search, in the humans' model of it and in the episode's controller; "match-search": in its
+search and controller only).
 """
 
 from __future__ import annotations

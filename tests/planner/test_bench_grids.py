@@ -15,3 +15,14 @@ def test_rollout_rate_is_measured_on_the_tables_own_grid():
     state = GridState(2, 0, 10, (Human("a", -4, 2), Human("b", 5, 3)))
     rates = rollouts_per_second(tables, (state,), 200, repeats=1)
     assert len(rates) == 1 and rates[0] > 0
+
+
+def test_tree_growth_counts_the_nodes_a_decision_created():
+    from bench.tree_growth import growth
+    from planner.mcts import MctsConfig
+
+    tables = build_tables(SMALL, 2)
+    state = GridState(2, 0, 10, (Human("a", -4, 2), Human("b", 5, 3)))
+    rate, per_rollout = growth(tables, state, MctsConfig(), 300)
+    # at least the root; at most one new node per step of each rollout (horizon 4)
+    assert rate > 0 and 1 / 300 <= per_rollout <= 4 + 1 / 300

@@ -174,7 +174,7 @@ class GridConfig:
         """Speed change (speed steps per decision) of each ego action index (EgoAction order)."""
         return (self.ego_accel_step, -self.ego_brake_step, 0, 0, 0)
 
-    @property
+    @cached_property
     def ego_matches(self) -> bool:
         """Whether the ego's own lane change speeds up toward the stream (its search and
         controller: ``lane_change_speed`` "match" or "match-search")."""
@@ -934,13 +934,17 @@ def step_raw(
     """
     L = cfg.contact_cells
     vmax = cfg.v_max
+    matching = False  # a matching lane change (GridConfig.ego_speed_change, lateral_speed)
     if ego_lat >= cfg.merge_units:  # a merged ego drives on toward v_des
         dv = (cfg.v_des > ego_v) - (cfg.v_des < ego_v)
-    else:
+    elif ego_action == EgoAction.LANE_CHANGE and cfg.ego_matches:
+        matching = True
         dv = cfg.ego_speed_change(ego_action, ego_v, stream_v)
+    else:
+        dv = cfg.ego_dv[ego_action]
     v1 = min(max(ego_v + dv, 0), vmax)
     x1 = ego_x + v1
-    v_lat = v1 if ego_lat >= cfg.merge_units else cfg.lateral_speed(ego_action, ego_v, v1)
+    v_lat = min(ego_v, v1) if matching else v1
     lat1 = lateral_target(cfg, ego_lat, ego_action, v_lat)
     if (
         rss is not None

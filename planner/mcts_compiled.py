@@ -388,19 +388,18 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
     fp = m.fp
     merge = ip[IP_MERGE]
     vmax = ip[IP_VMAX]
+    matching = False  # a matching lane change (GridConfig.ego_speed_change, lateral_speed)
     if elat >= merge:
         vdes = ip[IP_VDES]
         dv = (1 if vdes > ev else 0) - (1 if vdes < ev else 0)
-    elif a == _LANE_CHANGE and ip[IP_LC_MATCH] != 0:  # GridConfig.ego_speed_change
-        stream = ip[IP_LC_V] if ip[IP_LC_V] >= 0 else ip[IP_VDES]
-        dv = min(max(stream - ev, 0), m.ego_dv[0])
+    elif a == _LANE_CHANGE and ip[IP_LC_MATCH] != 0:
+        matching = True
+        dv = min(max(ip[IP_LC_V] - ev, 0), m.ego_dv[0])
     else:
         dv = m.ego_dv[a]
     v1 = min(max(ev + dv, 0), vmax)
     x1 = ex + m.moved[v1]
-    v_lat = v1  # GridConfig.lateral_speed
-    if elat < merge and a == _LANE_CHANGE and ip[IP_LC_MATCH] != 0:
-        v_lat = min(ev, v1)
+    v_lat = min(ev, v1) if matching else v1
     lat1 = m.lat_next[elat, a, v_lat]
     lat_unit = fp[FP_LAT_UNIT]
     if (
@@ -1175,8 +1174,10 @@ class CompiledMCTS:
             )
         match = self.cfg.forecast_match and self.cfg.gap_forecast > 0
         m.ip[IP_MATCH_V] = stream_speed(state) if match else -1
-        m.ip[IP_LC_V] = stream_speed(state)  # a matching lane change's target (a reused
-        # subtree keeps the transitions of the search that grew it, as in the Python engine)
+        # a matching lane change's target, v_des where the lane is empty (a reused subtree
+        # keeps the transitions of the search that grew it, as in the Python engine)
+        stream = stream_speed(state)
+        m.ip[IP_LC_V] = stream if stream >= 0 else self.grid.v_des
         for j, v in enumerate(opponents):
             t.bel[root, j] = beliefs[v]
         root_entropies(m, t, root)
@@ -1287,7 +1288,7 @@ class CompiledMCTS:
         ip[IP_MATCH_SLOW] = cfg.forecast_slow
         ip[IP_COURTESY_OVERLAP] = cfg.courtesy_overlap
         ip[IP_LC_MATCH] = grid.ego_matches
-        ip[IP_LC_V] = -1  # set per search (the root's stream speed)
+        ip[IP_LC_V] = grid.v_des  # set per search (the root's stream speed)
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct

@@ -166,12 +166,13 @@ def pair_step(
     cfg = space.cfg
     lat, ve, rel, hv, d, absent = (comp[k] for k in ("lat", "ve", "rel", "hv", "d", "absent"))
     merged0 = lat >= cfg.merge_units
+    # a matching lane change (GridConfig.ego_speed_change, lateral_speed) of the pair's ego
+    matching = a_e == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match"
     if ego_static:
         ve1, lat1, moved = ve, lat, np.zeros_like(ve)
         v_lat = ve1
     else:
-        if a_e == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
-            # GridConfig.ego_speed_change with the pair's human as the stream (v_des if absent)
+        if matching:  # the pair's human as the stream (v_des if absent)
             stream = np.where(absent, cfg.v_des, hv)
             own = np.clip(stream - ve, 0, cfg.ego_accel_step)
         else:
@@ -184,9 +185,7 @@ def pair_step(
                 for y in range(lat.max() + 1)
             ]
         )
-        v_lat = ve1  # GridConfig.lateral_speed
-        if a_e == EgoAction.LANE_CHANGE and cfg.lane_change_speed == "match":
-            v_lat = np.where(merged0, ve1, np.minimum(ve, ve1))
+        v_lat = np.where(merged0, ve1, np.minimum(ve, ve1)) if matching else ve1
         lat1 = table[lat, v_lat]
         moved = ve1  # cells: one speed step covers one cell per period
     if human_static:

@@ -266,8 +266,8 @@ class Episode:
         self.make_drivers = make_drivers
         self.place = place
         self.grid = grid_config_for(scenario, self.cfg.grid)
-        _check_planner_grid(planner, self.grid, scenario)
-        if (planned_on := planner_grid(planner)) is not None:  # the controller's crossing
+        if (planned_on := _check_planner_grid(planner, self.grid, scenario)) is not None:
+            # the controller's lane change is the planner's
             self.grid = replace(self.grid, lane_change_speed=planned_on.lane_change_speed)
         self.draw = draw(scenario, seed, self.cfg.yielding)
         self.rng = np.random.default_rng([seed, 1])  # human policies' sampling
@@ -484,13 +484,15 @@ class Episode:
         )
 
 
-def _check_planner_grid(planner: Planner, grid: GridConfig, scenario: Scenario) -> None:
-    """ValueError unless ``planner`` plans on the scenario's grid (its collision margin
-    is its own choice: safety false -> 0; so are its model of the humans'
-    ``ego_margin_weight`` and its ``lane_change_speed``)."""
+def _check_planner_grid(
+    planner: Planner, grid: GridConfig, scenario: Scenario
+) -> GridConfig | None:
+    """The grid ``planner`` plans on (None if it has none); ValueError unless that is the
+    scenario's grid (its collision margin is its own choice: safety false -> 0; so are its
+    model of the humans' ``ego_margin_weight`` and its ``lane_change_speed``)."""
     planned_on = planner_grid(planner)
     if planned_on is None:
-        return
+        return None
     own = replace(
         planned_on,
         collision_margin=grid.collision_margin,
@@ -502,6 +504,7 @@ def _check_planner_grid(planner: Planner, grid: GridConfig, scenario: Scenario) 
             f"{scenario.sumocfg.name}: the planner's grid config differs from the scenario's "
             "(build it with make_planner(..., grid=grid_config_for(scenario)))"
         )
+    return planned_on
 
 
 def run_episode(

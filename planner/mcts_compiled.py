@@ -60,6 +60,17 @@ _KEEP_H = 2
 _BLOCK = 4096
 _REFILL_AT = 4000
 _N_BLOCKS = 16
+#: Slots of the search's memos (powers of two; ``_Memo``). A search's new nodes repeat
+#: few states (onramp_50 at 86,000 rollouts: 40,253 leaves at depth H in 2,149 states),
+#: and a forecast leaf is a function of the node's state and the search's constants, an
+#: opponent's policy rows one of its pair-state index and the tables: each is computed
+#: once per state and kept in a direct-mapped slot (a colliding state replaces it), so
+#: the values, and the tree, are those computed without the memo.
+_MEMO_SLOTS = 1 << 15
+_ROWS_SLOTS = 1 << 13
+_HASH_MASK = (1 << 40) - 1
+_HASH_MUL = 1000003
+_FIB = 2654435769  # 2^32 / golden ratio: Fibonacci hashing of pair-state indices
 #: Wall time (s) a batch of rollouts aims at under a seconds budget.
 _BATCH_SECONDS = 0.001
 
@@ -140,8 +151,9 @@ _BATCH_SECONDS = 0.001
 ) = range(32)
 # Integer columns of a node (``_Tree.ints``).
 C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
-# Search state (``_Tree.state``): nodes in use, current uniform block and index, root.
-S_COUNT, S_BLOCK, S_UI, S_ROOT = range(4)
+# Search state (``_Tree.state``): nodes in use, current uniform block and index, root,
+# the search's number (the forecast memo's stamp).
+S_COUNT, S_BLOCK, S_UI, S_ROOT, S_GEN = range(5)
 
 #: The model: parameters and lookup tables (read-only in the compiled code).
 _Model = namedtuple(
@@ -185,7 +197,21 @@ _Tree = namedtuple(
         "cums",  # float64[N, n_opp, 2]: cumulative ACCEL, ACCEL+DECEL probabilities
         "leafv",  # float64[N]: the node's leaf value in this search (nan: not yet computed)
         "ubuf",  # float64[_N_BLOCKS, _BLOCK]
-        "state",  # int64[4]
+        "state",  # int64[5]
+    ],
+)
+#: The fields of ``_Tree`` held per node (moved by compaction, copied when it grows).
+_NODE_FIELDS = _Tree._fields[:-2]
+#: The search's memos (not per node): forecast leaves by node state, valid for the
+#: search that stamped them; policy rows by pair-state index, valid for the tables.
+_Memo = namedtuple(
+    "_Memo",
+    [
+        "key",  # int32[_MEMO_SLOTS, 4 + 2 n_humans]: (ex, ev, elat, d, hx..., hv...)
+        "val",  # float64[_MEMO_SLOTS]: the forecast leaf value of that state
+        "stamp",  # int64[_MEMO_SLOTS]: the search (S_GEN) that wrote the slot
+        "rkey",  # int64[_ROWS_SLOTS]: the pair-state index of a slot's rows (-1: none)
+        "rval",  # float64[_ROWS_SLOTS, n_theta, 3]: _policy_rows of that index
     ],
 )
 
@@ -245,11 +271,10 @@ def _need_table(fp, n_v):
     return out
 
 
-@njit(cache=True)
-def _conflict(m, rel, ev, v):
+@njit(cache=True, inline="always")
+def _conflict(fp, need, rel, ev, v):
     """planner.grid.human_conflict (the same arithmetic in the same order), its RSS gaps
-    looked up in ``m.need``."""
-    fp = m.fp
+    looked up in ``need`` (``_Model.need``)."""
     c = fp[FP_CELL]
     car = fp[FP_CAR_LENGTH]
     su = fp[FP_SPEED_UNIT]
@@ -258,44 +283,40 @@ def _conflict(m, rel, ev, v):
     if ahead >= 0:
         if ev * su - v * su < fp[FP_RSS_MIN_CLOSING]:
             return False
-        return ahead < m.need[0, ev, v] + fp[FP_RSS_MARGIN]
+        return ahead < need[0, ev, v] + fp[FP_RSS_MARGIN]
     elif behind >= 0:
         if v * su - ev * su < fp[FP_RSS_MIN_CLOSING]:
             return False
-        return behind < m.need[1, ev, v] + fp[FP_RSS_MARGIN]
+        return behind < need[1, ev, v] + fp[FP_RSS_MARGIN]
     return True
 
 
-@njit(cache=True)
-def _rss_conflict(m, ex, ev, hx, hv):
-    """planner.grid.crossing_conflict (the same arithmetic in the same order)."""
-    return _rss_conflict_at(m, ex, ev, hx, hv, 0)
+@njit(cache=True, inline="always")
+def _rss_conflict(fp, need, lanes, moved, ex, ev, hx, hv):
+    """planner.grid.crossing_conflict (the same arithmetic in the same order); the
+    ``_Model`` arrays it reads are passed one by one (the kernels below too: numba counts
+    a reference to every array of a tuple it binds, per call)."""
+    return _rss_conflict_moved(fp, need, lanes, moved, ex, ev, hx, hv, 0)
 
 
-@njit(cache=True)
-def _rss_conflict_at(m, ex, ev, hx, hv, shift):
-    """_rss_conflict with every vehicle moved on ``shift`` periods at its speed."""
-    return _rss_conflict_moved(m, ex + m.moved[ev] * shift, ev, hx, hv, shift)
-
-
-@njit(cache=True)
-def _rss_conflict_moved(m, ex1, ev, hx, hv, shift):
+@njit(cache=True, inline="always")
+def _rss_conflict_moved(fp, need, lanes, moved, ex1, ev, hx, hv, shift):
     """_rss_conflict with the ego at ``ex1`` and every human moved on ``shift`` periods at
     its speed."""
     for i in range(hx.shape[0]):
-        if m.lanes[i] == 1 and _conflict(m, (hx[i] + m.moved[hv[i]] * shift) - ex1, ev, hv[i]):
+        if lanes[i] == 1 and _conflict(fp, need, (hx[i] + moved[hv[i]] * shift) - ex1, ev, hv[i]):
             return True
     return False
 
 
-@njit(cache=True)
-def _tail_conflict(m, rel0, ev, v, h, direction):
+@njit(cache=True, inline="always")
+def _tail_conflict(fp, need, rel0, ev, v, h, direction):
     """planner.grid._tail_conflict."""
     j0 = rel0 // h if direction < 0 else (-rel0) // h
     if j0 < 1:
         j0 = 1
     for j in range(j0 - 1, j0 + 2):
-        if j >= 1 and _conflict(m, rel0 + direction * h * j, ev, v):
+        if j >= 1 and _conflict(fp, need, rel0 + direction * h * j, ev, v):
             return True
     return False
 
@@ -330,6 +351,9 @@ def _forecast_leaf_to(m, t, node, bound, match_v):
     hx = t.hx[node]
     hv = t.hv[node]
     fp = m.fp
+    need = m.need
+    lanes = m.lanes
+    moved = m.moved
     if elat * fp[FP_LAT_UNIT] >= fp[FP_Y_OUT]:
         return bound
     steps = m.ip[IP_FORECAST]
@@ -348,24 +372,24 @@ def _forecast_leaf_to(m, t, node, bound, match_v):
         if d - gone - fp[FP_D_FAIL] < m.room[elat, ev]:
             return acc + g * fp[FP_FAIL_R]
         ex1 = ex + gone
-        blocked = _rss_conflict_moved(m, ex1, ev, hx, hv, k)
+        blocked = _rss_conflict_moved(fp, need, lanes, moved, ex1, ev, hx, hv, k)
         if not blocked and rear >= 0:
             rel0 = (hx[rear] + m.moved[hv[rear]] * k) - ex1
-            blocked = _tail_conflict(m, rel0, ev, hv[rear], h, -1)
+            blocked = _tail_conflict(fp, need, rel0, ev, hv[rear], h, -1)
         if not blocked and front >= 0:
             rel0 = (hx[front] + m.moved[hv[front]] * k) - ex1
-            blocked = _tail_conflict(m, rel0, ev, hv[front], h, 1)
+            blocked = _tail_conflict(fp, need, rel0, ev, hv[front], h, 1)
         for j in range(m.far_x.shape[0]):
             if blocked:
                 break
             fv = m.far_v[j]
             rel = (m.far_x[j] + m.moved[fv] * (m.ip[IP_H] + k)) - ex1
-            blocked = _conflict(m, rel, ev, fv)
+            blocked = _conflict(fp, need, rel, ev, fv)
         for j, direction in ((m.ip[IP_FAR_REAR], -1), (m.ip[IP_FAR_FRONT], 1)):
             if not blocked and j >= 0:
                 fv = m.far_v[j]
                 rel0 = (m.far_x[j] + m.moved[fv] * (m.ip[IP_H] + k)) - ex1
-                blocked = _tail_conflict(m, rel0, ev, fv, m.ip[IP_FAR_H], direction)
+                blocked = _tail_conflict(fp, need, rel0, ev, fv, m.ip[IP_FAR_H], direction)
         if k == steps or not blocked:
             return acc + g * bound
         if ev < top:
@@ -381,11 +405,29 @@ def _forecast_leaf_to(m, t, node, bound, match_v):
 
 
 @njit(cache=True)
-def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
+def _step(
+    ip,
+    fp,
+    ego_dv,
+    human_dv,
+    moved,
+    lat_next,
+    lat_reach,
+    lanes,
+    need,
+    ex,
+    ev,
+    elat,
+    d,
+    hx,
+    hv,
+    a,
+    acts,
+    nhx,
+    nhv,
+):
     """grid.step_raw into ``nhx``/``nhv``; returns (x1, v1, lat1, d1, reward, collision,
-    merged, failed)."""
-    ip = m.ip
-    fp = m.fp
+    merged, failed); the ``_Model`` arrays it reads passed one by one."""
     merge = ip[IP_MERGE]
     vmax = ip[IP_VMAX]
     matching = False  # a matching lane change (GridConfig.ego_speed_change, lateral_speed)
@@ -394,23 +436,23 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
         dv = (1 if vdes > ev else 0) - (1 if vdes < ev else 0)
     elif a == _LANE_CHANGE and ip[IP_LC_MATCH] != 0:
         matching = True
-        dv = min(max(ip[IP_LC_V] - ev, 0), m.ego_dv[0])
+        dv = min(max(ip[IP_LC_V] - ev, 0), ego_dv[0])
     else:
-        dv = m.ego_dv[a]
+        dv = ego_dv[a]
     v1 = min(max(ev + dv, 0), vmax)
-    x1 = ex + m.moved[v1]
+    x1 = ex + moved[v1]
     v_lat = min(ev, v1) if matching else v1
-    lat1 = m.lat_next[elat, a, v_lat]
+    lat1 = lat_next[elat, a, v_lat]
     lat_unit = fp[FP_LAT_UNIT]
     if (
         ip[IP_RSS] != 0
         and lat1 > ip[IP_NUDGE]
         and lat1 > elat
         and elat * lat_unit < fp[FP_Y_OUT]
-        and _rss_conflict(m, ex, ev, hx, hv)
+        and _rss_conflict(fp, need, lanes, moved, ex, ev, hx, hv)
     ):
-        lat1 = m.lat_next[elat, _INDICATE, v_lat]
-    rate = max(m.lat_reach[v_lat], abs(lat1 - elat) * lat_unit)
+        lat1 = lat_next[elat, _INDICATE, v_lat]
+    rate = max(lat_reach[v_lat], abs(lat1 - elat) * lat_unit)
     y0 = elat * lat_unit
     y1 = lat1 * lat_unit
     y_in = fp[FP_Y_IN]
@@ -431,10 +473,10 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
     collision = elat < merge and tau_out > 0.0 and _overlap_in(d, d1, 0.0, tau_out, -np.inf, 0.0)
     big_l = fp[FP_CONTACT]
     for i in range(hx.shape[0]):
-        v2 = min(max(hv[i] + m.human_dv[acts[i]], 0), vmax)
-        x2 = hx[i] + m.moved[v2]
+        v2 = min(max(hv[i] + human_dv[acts[i]], 0), vmax)
+        x2 = hx[i] + moved[v2]
         if not collision:
-            if m.lanes[i] == 1:
+            if lanes[i] == 1:
                 collision = _overlap_in(hx[i] - ex, x2 - x1, tau_in, 1.0, -big_l, big_l)
             else:
                 collision = _overlap_in(hx[i] - ex, x2 - x1, 0.0, tau_out, -big_l, big_l)
@@ -455,12 +497,11 @@ def _step(m, ex, ev, elat, d, hx, hv, a, acts, nhx, nhv):
     return x1, v1, lat1, d1, reward, collision, merged, failed
 
 
-@njit(cache=True)
-def _pair_index(m, lat, ve, rel, hv, d):
+@njit(cache=True, inline="always")
+def _pair_index(ip, lat_lookup, lat, ve, rel, hv, d):
     """PairSpace.index."""
-    ip = m.ip
-    n_look = m.lat_lookup.shape[0]
-    li = m.lat_lookup[min(max(lat, 0), n_look - 1)]
+    n_look = lat_lookup.shape[0]
+    li = lat_lookup[min(max(lat, 0), n_look - 1)]
     n_v = ip[IP_NV]
     ve = min(max(ve, 0), n_v - 1)
     hv = min(max(hv, 0), n_v - 1)
@@ -471,21 +512,21 @@ def _pair_index(m, lat, ve, rel, hv, d):
     return (((li * n_v + ve) * ip[IP_NREL] + ri) * n_v + hv) * n_d + di
 
 
-@njit(cache=True)
-def _policy_rows(m, index, rows):
+@njit(cache=True, inline="always")
+def _policy_rows(ip, qh, lams, index, rows):
     """PolicyTable.rows into ``rows`` (n_theta, 3): quantal_row per (k, lambda)."""
-    n_lam = m.ip[IP_NLAM]
-    for k in range(m.qh.shape[0]):
-        q0 = np.float64(m.qh[k, index, 0])
-        q1 = np.float64(m.qh[k, index, 1])
-        q2 = np.float64(m.qh[k, index, 2])
+    n_lam = ip[IP_NLAM]
+    for k in range(qh.shape[0]):
+        q0 = np.float64(qh[k, index, 0])
+        q1 = np.float64(qh[k, index, 1])
+        q2 = np.float64(qh[k, index, 2])
         top = q0
         if q1 > top:
             top = q1
         if q2 > top:
             top = q2
         for j in range(n_lam):
-            lam = m.lams[j]
+            lam = lams[j]
             e0 = math.exp(lam * (q0 - top))
             e1 = math.exp(lam * (q1 - top))
             e2 = math.exp(lam * (q2 - top))
@@ -496,62 +537,69 @@ def _policy_rows(m, index, rows):
             rows[th, 2] = e2 / s
 
 
-@njit(cache=True)
-def _opp_index(m, t, node, j):
+@njit(cache=True, inline="always")
+def _opp_index(ip, lat_lookup, opp, ints, hx, hv, node, j):
     """The pair-state index of opponent ``j`` with the ego at ``node``."""
-    i = m.opp[j]
-    ints = t.ints
+    i = opp[j]
     return _pair_index(
-        m,
+        ip,
+        lat_lookup,
         ints[node, C_ELAT],
         ints[node, C_EV],
-        t.hx[node, i] - ints[node, C_EX],
-        t.hv[node, i],
+        hx[node, i] - ints[node, C_EX],
+        hv[node, i],
         ints[node, C_D],
     )
 
 
-@njit(cache=True)
-def _node_rows(m, t, node, j, rows):
-    """The policy rows of opponent ``j`` at ``node``."""
-    _policy_rows(m, _opp_index(m, t, node, j), rows)
+@njit(cache=True, inline="always")
+def _node_rows(ip, lat_lookup, opp, qh, lams, ints, hx, hv, rkey, rval, node, j):
+    """The policy rows (n_theta, 3) of opponent ``j`` at ``node``: a view of their memo
+    slot (``_Memo.rkey``, ``rval``), valid until the next call."""
+    index = _opp_index(ip, lat_lookup, opp, ints, hx, hv, node, j)
+    s = ((index * _FIB) >> 20) & (rkey.shape[0] - 1)
+    rows = rval[s]
+    if rkey[s] != index:
+        _policy_rows(ip, qh, lams, index, rows)
+        rkey[s] = index
+    return rows
 
 
-@njit(cache=True)
-def _opponent_cums(m, t, node, rows):
+@njit(cache=True, inline="always")
+def _opponent_cums(ip, lat_lookup, opp, qh, lams, ints, hx, hv, bel, cums, rkey, rval, node):
     """MCTS._opponent_rows: the belief-weighted action distribution of each opponent."""
-    n_theta = m.ip[IP_NTHETA]
-    for j in range(m.ip[IP_NOPP]):
-        _node_rows(m, t, node, j, rows)
+    n_theta = ip[IP_NTHETA]
+    for j in range(ip[IP_NOPP]):
+        rows = _node_rows(ip, lat_lookup, opp, qh, lams, ints, hx, hv, rkey, rval, node, j)
         p0 = 0.0
         p1 = 0.0
         for th in range(n_theta):
-            p0 += t.bel[node, j, th] * rows[th, 0]
+            p0 += bel[node, j, th] * rows[th, 0]
         for th in range(n_theta):
-            p1 += t.bel[node, j, th] * rows[th, 1]
-        t.cums[node, j, 0] = p0
-        t.cums[node, j, 1] = p0 + p1
-    t.ints[node, C_CUMS] = 1
+            p1 += bel[node, j, th] * rows[th, 1]
+        cums[node, j, 0] = p0
+        cums[node, j, 1] = p0 + p1
+    ints[node, C_CUMS] = 1
 
 
-@njit(cache=True)
-def _k_entropy(m, bel, node, j, acc):
+@njit(cache=True, inline="always")
+def _k_entropy(ip, fp, theta_group, bel, node, j, acc):
     """belief.k_entropy of ``bel[node, j]`` times the info scale (``acc``: scratch)."""
-    n_groups = m.ip[IP_NGROUPS]
+    n_groups = ip[IP_NGROUPS]
     if n_groups < 2:
         return 0.0
     acc[:] = 0.0
-    for th in range(m.ip[IP_NTHETA]):
-        acc[m.theta_group[th]] += bel[node, j, th]
+    for th in range(ip[IP_NTHETA]):
+        acc[theta_group[th]] += bel[node, j, th]
     h = 0.0
     for g in range(n_groups):
         p = acc[g]
         if p > 0:
             h -= p * math.log(p)
-    return h / math.log(n_groups) * m.fp[FP_SCALE]
+    return h / math.log(n_groups) * fp[FP_SCALE]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _update(bel, parent, child, j, rows, action, floor):
     """belief.update of ``bel[parent, j]`` into ``bel[child, j]`` (min_prob 1e-6)."""
     n = bel.shape[2]
@@ -574,9 +622,9 @@ def _update(bel, parent, child, j, rows, action, floor):
         bel[child, j, th] = bel[child, j, th] / total2
 
 
-@njit(cache=True)
-def _init_node(t, node, r, term, coll):
-    ints = t.ints
+@njit(cache=True, inline="always")
+def _init_node(ints, na, q, uns, child, rs, leafv, node, r, term, coll):
+    """A fresh node (the ``_Tree`` arrays it writes passed one by one)."""
     ints[node, C_TERM] = term
     ints[node, C_COLL] = coll
     ints[node, C_HIT] = 0
@@ -584,12 +632,13 @@ def _init_node(t, node, r, term, coll):
     ints[node, C_NUNS] = 5
     ints[node, C_CUMS] = 0
     for a in range(5):
-        t.na[node, a] = 0
-        t.q[node, a] = 0.0
-        t.uns[node, a] = a
-    t.child[node, :] = -1
-    t.r[node] = r
-    t.leafv[node] = np.nan
+        na[node, a] = 0
+        q[node, a] = 0.0
+        uns[node, a] = a
+    for k in range(child.shape[1]):
+        child[node, k] = -1
+    rs[node] = r
+    leafv[node] = np.nan
 
 
 @njit(cache=True)
@@ -620,7 +669,7 @@ def _node_weight(m, t, node, acc):
     n_a = m.qe.shape[2]
     best = 0.0
     for j in range(m.ip[IP_NOPP]):
-        idx = _opp_index(m, t, node, j)
+        idx = _opp_index(m.ip, m.lat_lookup, m.opp, t.ints, t.hx, t.hv, node, j)
         _k_marginal(m, t, node, j, acc)
         informed = 0.0
         for k in range(m.ip[IP_NGROUPS]):
@@ -644,7 +693,8 @@ def _pair_leaf(m, t, node, acc):
     worst = math.inf
     for j in range(m.ip[IP_NOPP]):
         _k_marginal(m, t, node, j, acc)
-        mixed = _mixed_value(m, _opp_index(m, t, node, j), acc)
+        idx = _opp_index(m.ip, m.lat_lookup, m.opp, t.ints, t.hx, t.hv, node, j)
+        mixed = _mixed_value(m, idx, acc)
         if mixed < worst:
             worst = mixed
     return worst
@@ -679,179 +729,92 @@ def _forced_braking(m, ex, ev, hx, hv):
     return min(b, FORCED_BRAKING_CAP)
 
 
-@njit(cache=True)
-def _expand(m, t, node, a, oa, acts, rows, acc):
-    """MCTS._expand: a new child of ``node`` under (a, oa); returns its index."""
-    ip = m.ip
-    fp = m.fp
-    n_opp = ip[IP_NOPP]
-    st = t.state
-    c = st[S_COUNT]
-    st[S_COUNT] = c + 1
-    acts[:] = _KEEP_H
-    for j in range(n_opp):
-        acts[m.opp[j]] = oa[j]
-    ints = t.ints
-    ex = ints[node, C_EX]
-    ev = ints[node, C_EV]
-    elat = ints[node, C_ELAT]
-    x1, v1, lat1, d1, reward, collision, merged, failed = _step(
-        m, ex, ev, elat, ints[node, C_D], t.hx[node], t.hv[node], a, acts, t.hx[c], t.hv[c]
-    )
-    ints[c, C_EX] = x1
-    ints[c, C_EV] = v1
-    ints[c, C_ELAT] = lat1
-    ints[c, C_D] = d1
-    floor = fp[FP_FLOOR]
-    gated = ip[IP_GATE] != 0
-    ego_ok = True
-    if gated:
-        if max(elat, lat1) < ip[IP_NUDGE]:
-            ego_ok = False
-        elif ip[IP_GATE_OVERLAP] != 0:
-            ego_ok = lat1 * fp[FP_LAT_UNIT] <= fp[FP_Y_IN]
-        else:
-            ego_ok = elat < ip[IP_MERGE]
-    car = fp[FP_CAR_LENGTH]
-    for j in range(n_opp):
-        upd = ego_ok
-        if gated and ego_ok:
-            i = m.opp[j]
-            x = t.hx[node, i] - ex
-            near = x < car if ip[IP_GATE_ALONGSIDE] != 0 else x <= -car
-            upd = near and (ip[IP_GATE_SLOWER] != 0 or t.hv[node, i] >= ev)
-        if upd:
-            _node_rows(m, t, node, j, rows)
-            _update(t.bel, node, c, j, rows, oa[j], floor)
-        else:
-            t.bel[c, j, :] = t.bel[node, j, :]
-    s0 = 0.0
-    s1 = 0.0
-    for j in range(n_opp):
-        e = _k_entropy(m, t.bel, c, j, acc)
-        t.ent[c, j] = e
-        s0 += t.ent[node, j]
-        s1 += e
-    gain = s0 - s1
-    if ip[IP_NODE_VPI] != 0:
-        gain = _node_weight(m, t, node, acc) * gain
-    r = reward + fp[FP_PHI] * gain
-    if fp[FP_COURTESY] > 0.0 and elat < ip[IP_MERGE]:
-        if ip[IP_COURTESY_OVERLAP] != 0:
-            charged = lat1 * fp[FP_LAT_UNIT] > fp[FP_Y_IN]
-        else:
-            charged = lat1 >= ip[IP_NUDGE]
-        if charged:
-            b = _forced_braking(m, x1, v1, t.hx[c], t.hv[c])
-            r -= fp[FP_COURTESY] * max(b - fp[FP_COURTESY_FREE], 0.0)
-    _init_node(t, c, r, 1 if (collision or merged or failed) else 0, 1 if collision else 0)
-    return c
+@njit(cache=True, inline="always")
+def _memo_slot(key, stamp, gen, ints, hx, hv, node):
+    """The slot of ``node``'s state in the forecast memo (``_Memo.key``, ``stamp``), and
+    whether it holds that state's value from search ``gen``."""
+    n = hx.shape[1]
+    h = np.int64(ints[node, C_EX]) & _HASH_MASK
+    h = (h * _HASH_MUL + ints[node, C_EV]) & _HASH_MASK
+    h = (h * _HASH_MUL + ints[node, C_ELAT]) & _HASH_MASK
+    h = (h * _HASH_MUL + ints[node, C_D]) & _HASH_MASK
+    for i in range(n):
+        h = (h * _HASH_MUL + hx[node, i]) & _HASH_MASK
+        h = (h * _HASH_MUL + hv[node, i]) & _HASH_MASK
+    s = (h ^ (h >> 17)) & (stamp.shape[0] - 1)
+    if stamp[s] != gen:
+        return s, False
+    if (
+        key[s, 0] != ints[node, C_EX]
+        or key[s, 1] != ints[node, C_EV]
+        or key[s, 2] != ints[node, C_ELAT]
+        or key[s, 3] != ints[node, C_D]
+    ):
+        return s, False
+    for i in range(n):
+        if key[s, 4 + i] != hx[node, i] or key[s, 4 + n + i] != hv[node, i]:
+            return s, False
+    return s, True
+
+
+@njit(cache=True, inline="always")
+def _memo_put(key, val, stamp, gen, ints, hx, hv, node, s, value):
+    """Keep ``value`` as the forecast leaf of ``node``'s state in slot ``s``."""
+    key[s, 0] = ints[node, C_EX]
+    key[s, 1] = ints[node, C_EV]
+    key[s, 2] = ints[node, C_ELAT]
+    key[s, 3] = ints[node, C_D]
+    n = hx.shape[1]
+    for i in range(n):
+        key[s, 4 + i] = hx[node, i]
+        key[s, 4 + n + i] = hv[node, i]
+    val[s] = value
+    stamp[s] = gen
 
 
 @njit(cache=True)
-def _rollout(m, t, path, path_a, oa, acts, rows, acc):
-    """MCTS._rollout from the root."""
+def run_rollouts(m, t, fm, count):
+    """Up to ``count`` rollouts (MCTS._rollout from the root, each in the loop's body: a
+    kernel of its own would count references to every model and tree array per call);
+    returns how many ran (fewer when the node pool or the uniform blocks could run out in
+    the next one: the caller makes room)."""
     ip = m.ip
     fp = m.fp
     horizon = ip[IP_H]
     n_opp = ip[IP_NOPP]
     n_joint = ip[IP_NJOINT]
     c_uct = fp[FP_C]
-    st = t.state
     ints = t.ints
     ubuf = t.ubuf
-    node = st[S_ROOT]
-    depth = 0
-    while depth < horizon and ints[node, C_TERM] == 0:
-        if st[S_UI] >= _REFILL_AT:
-            st[S_BLOCK] += 1
-            st[S_UI] = 0
-        blk = st[S_BLOCK]
-        nu = ints[node, C_NUNS]
-        if nu > 0:
-            j = int(ubuf[blk, st[S_UI]] * nu)
-            st[S_UI] += 1
-            a = t.uns[node, j]
-            for k in range(j, nu - 1):
-                t.uns[node, k] = t.uns[node, k + 1]
-            ints[node, C_NUNS] = nu - 1
-        else:
-            logn = math.log(ints[node, C_VISITS])
-            a = 0
-            best = -np.inf
-            for k in range(_N_EGO):
-                s = t.q[node, k] + c_uct * math.sqrt(logn / t.na[node, k])
-                if s > best:
-                    best = s
-                    a = k
-        if ints[node, C_CUMS] == 0:
-            _opponent_cums(m, t, node, rows)
-        code = 0
-        for j in range(n_opp):
-            x = ubuf[blk, st[S_UI]]
-            st[S_UI] += 1
-            if x < t.cums[node, j, 0]:
-                o = 0
-            elif x < t.cums[node, j, 1]:
-                o = 1
-            else:
-                o = 2
-            oa[j] = o
-            code = code * 3 + o
-        key = a * n_joint + code
-        child = t.child[node, key]
-        if child < 0:
-            child = _expand(m, t, node, a, oa, acts, rows, acc)
-            t.child[node, key] = child
-        path[depth] = node
-        path_a[depth] = a
-        node = child
-        depth += 1
-    path[depth] = node
-    ret = 0.0
-    if depth == horizon and ints[node, C_TERM] == 0:
-        # a function of the node's state and this search's constants: computed once per
-        # node and search (``search`` clears the memo)
-        ret = t.leafv[node]
-        if math.isnan(ret):
-            ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
-            if ip[IP_RSS] != 0 and ip[IP_FORECAST] > 0:
-                ret = _forecast_leaf(m, t, node, ret)
-            t.leafv[node] = ret
-        if ip[IP_PAIR_LEAF] != 0:
-            ret = min(ret, _pair_leaf(m, t, node, acc))
-    elif ints[node, C_COLL] != 0:
-        ret = fp[FP_LAGR]
-        for i in range(depth):
-            ints[path[i], C_HIT] |= 1 << path_a[i]
-    gamma = fp[FP_GAMMA]
-    for i in range(depth - 1, -1, -1):
-        n = path[i]
-        a = path_a[i]
-        ret = t.r[path[i + 1]] + gamma * ret
-        ints[n, C_VISITS] += 1
-        k = t.na[n, a] + 1
-        t.na[n, a] = k
-        t.q[n, a] += (ret - t.q[n, a]) / k
-        if ip[IP_MAXB] == 1 or (ip[IP_MAXB] == 2 and i == 1):
-            ret = -np.inf
-            for b in range(_N_EGO):
-                if t.na[n, b] > 0 and t.q[n, b] > ret:
-                    ret = t.q[n, b]
-
-
-@njit(cache=True)
-def run_rollouts(m, t, count):
-    """Up to ``count`` rollouts; returns how many ran (fewer when the node pool or the
-    uniform blocks could run out in the next one: the caller makes room)."""
-    ip = m.ip
-    horizon = ip[IP_H]
-    n_opp = ip[IP_NOPP]
+    uns = t.uns
+    q = t.q
+    na = t.na
+    cums = t.cums
+    children = t.child
+    rs = t.r
+    leafv = t.leafv
+    hx = t.hx
+    hv = t.hv
+    bel = t.bel
+    ent = t.ent
+    rkey = fm.rkey
+    rval = fm.rval
+    opp = m.opp
+    lat_lookup = m.lat_lookup
+    qh = m.qh
+    lams = m.lams
+    theta_group = m.theta_group
+    ego_dv = m.ego_dv
+    human_dv = m.human_dv
+    moved = m.moved
+    lat_next = m.lat_next
+    lat_reach = m.lat_reach
+    lanes = m.lanes
+    need = m.need
     path = np.empty(horizon + 1, np.int64)
     path_a = np.empty(horizon + 1, np.int64)
     oa = np.empty(max(n_opp, 1), np.int64)
     acts = np.empty(max(ip[IP_NH], 1), np.int64)
-    rows = np.empty((ip[IP_NTHETA], 3), np.float64)
     acc = np.empty(max(ip[IP_NGROUPS], 1), np.float64)
     st = t.state
     cap = t.ints.shape[0]
@@ -860,7 +823,172 @@ def run_rollouts(m, t, count):
     while done < count:
         if st[S_COUNT] + horizon > cap or st[S_BLOCK] + horizon + 1 >= n_blocks:
             break
-        _rollout(m, t, path, path_a, oa, acts, rows, acc)
+        node = st[S_ROOT]
+        depth = 0
+        while depth < horizon and ints[node, C_TERM] == 0:
+            if st[S_UI] >= _REFILL_AT:
+                st[S_BLOCK] += 1
+                st[S_UI] = 0
+            blk = st[S_BLOCK]
+            nu = ints[node, C_NUNS]
+            if nu > 0:
+                j = int(ubuf[blk, st[S_UI]] * nu)
+                st[S_UI] += 1
+                a = uns[node, j]
+                for k in range(j, nu - 1):
+                    uns[node, k] = uns[node, k + 1]
+                ints[node, C_NUNS] = nu - 1
+            else:
+                logn = math.log(ints[node, C_VISITS])
+                a = 0
+                best = -np.inf
+                for k in range(_N_EGO):
+                    s = q[node, k] + c_uct * math.sqrt(logn / na[node, k])
+                    if s > best:
+                        best = s
+                        a = k
+            if ints[node, C_CUMS] == 0:
+                _opponent_cums(
+                    ip, lat_lookup, opp, qh, lams, ints, hx, hv, bel, cums, rkey, rval, node
+                )
+            code = 0
+            for j in range(n_opp):
+                x = ubuf[blk, st[S_UI]]
+                st[S_UI] += 1
+                if x < cums[node, j, 0]:
+                    o = 0
+                elif x < cums[node, j, 1]:
+                    o = 1
+                else:
+                    o = 2
+                oa[j] = o
+                code = code * 3 + o
+            key = a * n_joint + code
+            child = children[node, key]
+            if child < 0:  # MCTS._expand: a new child under (a, oa)
+                c = st[S_COUNT]
+                st[S_COUNT] = c + 1
+                acts[:] = _KEEP_H
+                for j in range(n_opp):
+                    acts[opp[j]] = oa[j]
+                ex = ints[node, C_EX]
+                ev = ints[node, C_EV]
+                elat = ints[node, C_ELAT]
+                x1, v1, lat1, d1, reward, collision, merged, failed = _step(
+                    ip,
+                    fp,
+                    ego_dv,
+                    human_dv,
+                    moved,
+                    lat_next,
+                    lat_reach,
+                    lanes,
+                    need,
+                    ex,
+                    ev,
+                    elat,
+                    ints[node, C_D],
+                    hx[node],
+                    hv[node],
+                    a,
+                    acts,
+                    hx[c],
+                    hv[c],
+                )
+                ints[c, C_EX] = x1
+                ints[c, C_EV] = v1
+                ints[c, C_ELAT] = lat1
+                ints[c, C_D] = d1
+                floor = fp[FP_FLOOR]
+                gated = ip[IP_GATE] != 0
+                ego_ok = True
+                if gated:
+                    if max(elat, lat1) < ip[IP_NUDGE]:
+                        ego_ok = False
+                    elif ip[IP_GATE_OVERLAP] != 0:
+                        ego_ok = lat1 * fp[FP_LAT_UNIT] <= fp[FP_Y_IN]
+                    else:
+                        ego_ok = elat < ip[IP_MERGE]
+                car = fp[FP_CAR_LENGTH]
+                for j in range(n_opp):
+                    upd = ego_ok
+                    if gated and ego_ok:
+                        i = opp[j]
+                        dx = hx[node, i] - ex
+                        near = dx < car if ip[IP_GATE_ALONGSIDE] != 0 else dx <= -car
+                        upd = near and (ip[IP_GATE_SLOWER] != 0 or hv[node, i] >= ev)
+                    if upd:
+                        rows = _node_rows(
+                            ip, lat_lookup, opp, qh, lams, ints, hx, hv, rkey, rval, node, j
+                        )
+                        _update(bel, node, c, j, rows, oa[j], floor)
+                    else:
+                        for th in range(bel.shape[2]):
+                            bel[c, j, th] = bel[node, j, th]
+                s0 = 0.0
+                s1 = 0.0
+                for j in range(n_opp):
+                    e = _k_entropy(ip, fp, theta_group, bel, c, j, acc)
+                    ent[c, j] = e
+                    s0 += ent[node, j]
+                    s1 += e
+                gain = s0 - s1
+                if ip[IP_NODE_VPI] != 0:
+                    gain = _node_weight(m, t, node, acc) * gain
+                r = reward + fp[FP_PHI] * gain
+                if fp[FP_COURTESY] > 0.0 and elat < ip[IP_MERGE]:
+                    if ip[IP_COURTESY_OVERLAP] != 0:
+                        charged = lat1 * fp[FP_LAT_UNIT] > fp[FP_Y_IN]
+                    else:
+                        charged = lat1 >= ip[IP_NUDGE]
+                    if charged:
+                        brake = _forced_braking(m, x1, v1, hx[c], hv[c])
+                        r -= fp[FP_COURTESY] * max(brake - fp[FP_COURTESY_FREE], 0.0)
+                term = 1 if (collision or merged or failed) else 0
+                _init_node(ints, na, q, uns, children, rs, leafv, c, r, term, 1 if collision else 0)
+                child = c
+                children[node, key] = child
+            path[depth] = node
+            path_a[depth] = a
+            node = child
+            depth += 1
+        path[depth] = node
+        ret = 0.0
+        if depth == horizon and ints[node, C_TERM] == 0:
+            # a function of the node's state and this search's constants: computed once per
+            # node and search (``search`` clears the memo)
+            ret = leafv[node]
+            if math.isnan(ret):
+                ret = m.leaf[ints[node, C_ELAT], ints[node, C_EV]]
+                if ip[IP_RSS] != 0 and ip[IP_FORECAST] > 0:
+                    gen = st[S_GEN]
+                    ms, hit = _memo_slot(fm.key, fm.stamp, gen, ints, hx, hv, node)
+                    if hit:
+                        ret = fm.val[ms]
+                    else:
+                        ret = _forecast_leaf(m, t, node, ret)
+                        _memo_put(fm.key, fm.val, fm.stamp, gen, ints, hx, hv, node, ms, ret)
+                leafv[node] = ret
+            if ip[IP_PAIR_LEAF] != 0:
+                ret = min(ret, _pair_leaf(m, t, node, acc))
+        elif ints[node, C_COLL] != 0:
+            ret = fp[FP_LAGR]
+            for i in range(depth):
+                ints[path[i], C_HIT] |= 1 << path_a[i]
+        gamma = fp[FP_GAMMA]
+        for i in range(depth - 1, -1, -1):
+            n = path[i]
+            a = path_a[i]
+            ret = rs[path[i + 1]] + gamma * ret
+            ints[n, C_VISITS] += 1
+            k = na[n, a] + 1
+            na[n, a] = k
+            q[n, a] += (ret - q[n, a]) / k
+            if ip[IP_MAXB] == 1 or (ip[IP_MAXB] == 2 and i == 1):
+                ret = -np.inf
+                for b in range(_N_EGO):
+                    if na[n, b] > 0 and q[n, b] > ret:
+                        ret = q[n, b]
         done += 1
     return done
 
@@ -870,7 +998,7 @@ def root_entropies(m, t, node):
     """Entropies of the beliefs at ``node`` (after the caller wrote them)."""
     acc = np.empty(max(m.ip[IP_NGROUPS], 1), np.float64)
     for j in range(m.ip[IP_NOPP]):
-        t.ent[node, j] = _k_entropy(m, t.bel, node, j, acc)
+        t.ent[node, j] = _k_entropy(m.ip, m.fp, m.theta_group, t.bel, node, j, acc)
 
 
 @njit(cache=True)
@@ -910,7 +1038,15 @@ def _step_risk(m, t, node, a):
             acts[m.opp[j]] = (code // div) % 3
             div //= 3
         out = _step(
-            m,
+            m.ip,
+            m.fp,
+            m.ego_dv,
+            m.human_dv,
+            m.moved,
+            m.lat_next,
+            m.lat_reach,
+            m.lanes,
+            m.need,
             ints[node, C_EX],
             ints[node, C_EV],
             ints[node, C_ELAT],
@@ -1030,7 +1166,7 @@ def compact(t, keep):
 
 # --------------------------------------------------------------------- Python side
 def _new_tree(capacity: int, n_humans: int, n_opp: int, n_theta: int, ubuf, state) -> _Tree:
-    """An empty pool (uninitialised: ``_init_node`` and ``_expand`` write every field a
+    """An empty pool (uninitialised: ``_init_node`` and an expansion write every field a
     node uses, the cumulative probabilities once its flag says so)."""
     n_joint = 3**n_opp
     return _Tree(
@@ -1051,11 +1187,22 @@ def _new_tree(capacity: int, n_humans: int, n_opp: int, n_theta: int, ubuf, stat
     )
 
 
+def _new_memo(n_humans: int, n_theta: int) -> _Memo:
+    """Empty memos (no slot stamped by a search: searches count from 1)."""
+    return _Memo(
+        np.empty((_MEMO_SLOTS, 4 + 2 * n_humans), np.int32),
+        np.empty(_MEMO_SLOTS, np.float64),
+        np.zeros(_MEMO_SLOTS, np.int64),
+        np.full(_ROWS_SLOTS, -1, np.int64),
+        np.empty((_ROWS_SLOTS, n_theta, 3), np.float64),
+    )
+
+
 def _grown(t: _Tree, capacity: int) -> _Tree:
     """``t`` with a pool of ``capacity`` nodes (the nodes in use copied)."""
     n = int(t.state[S_COUNT])
     out = _new_tree(capacity, t.hx.shape[1], t.bel.shape[1], t.bel.shape[2], t.ubuf, t.state)
-    for name in _Tree._fields[:-2]:
+    for name in _NODE_FIELDS:
         getattr(out, name)[:n] = getattr(t, name)[:n]
     return out
 
@@ -1128,9 +1275,10 @@ class CompiledMCTS:
         self._ubuf = np.empty((n_blocks, _BLOCK), np.float64)
         for b in range(n_blocks):
             self._ubuf[b] = self.rng.random(_BLOCK)
-        self._state = np.zeros(4, np.int64)
+        self._state = np.zeros(5, np.int64)
         self._model: _Model | None = None
         self._tree: _Tree | None = None
+        self._memo = _new_memo(0, len(policies.thetas))
         self._has_root = False
         self._ids: tuple[str, ...] = ()
         self._lanes: tuple[int, ...] = ()
@@ -1185,6 +1333,7 @@ class CompiledMCTS:
         # vehicles): cleared (a reused root is a level down, so its leaves are new nodes
         # anyway; this keeps the memo right if reuse ever keeps a root)
         t.leafv[: int(t.state[S_COUNT])] = np.nan
+        t.state[S_GEN] += 1  # and the forecast memo (its slots stamped by an earlier one)
         deadline = None if budget.seconds is None else t0 + budget.seconds
         left = budget.rollouts
         done = 0
@@ -1195,7 +1344,7 @@ class CompiledMCTS:
             # a rollout budget alone runs in one call (it returns early to make room)
             want = left if deadline is None else batch if left is None else min(batch, left)
             tb = clock()
-            got = run_rollouts(m, t, want)
+            got = run_rollouts(m, t, self._memo, want)
             if got < want:
                 if deadline is not None and clock() + self._room_seconds() >= deadline:
                     break  # making room would overrun the time budget
@@ -1368,9 +1517,12 @@ class CompiledMCTS:
             cap = self.initial_capacity if t is None else t.ints.shape[0]
             t = _new_tree(cap, n_h, n_opp, n_theta, self._ubuf, self._state)
             self._tree = t
+            # the forecast memo's keys have the new number of humans; the rows stay valid
+            fresh = _new_memo(n_h, 0)
+            self._memo = fresh._replace(rkey=self._memo.rkey, rval=self._memo.rval)
         self._state[S_COUNT] = 1
         self._state[S_ROOT] = 0
-        _init_node(t, 0, 0.0, 0, 0)
+        _init_node(t.ints, t.na, t.q, t.uns, t.child, t.r, t.leafv, 0, 0.0, 0, 0)
         t.ints[0, C_EX] = 0
         t.ints[0, C_EV] = state.ego_v
         t.ints[0, C_ELAT] = state.ego_lat
@@ -1418,7 +1570,7 @@ class CompiledMCTS:
         count = int(t.state[S_COUNT])
         if count + self.cfg.horizon * self.room_rollouts <= t.ints.shape[0]:
             return 0.0
-        per_node = sum(getattr(t, f)[0].nbytes for f in _Tree._fields[:-2])
+        per_node = sum(getattr(t, f)[0].nbytes for f in _NODE_FIELDS)
         return count * per_node / 0.5e9
 
     def _make_room(self) -> None:

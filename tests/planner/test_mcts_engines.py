@@ -280,8 +280,8 @@ def test_compiled_search_whose_pool_fills_goes_on_to_its_time_budget(
     now = [0.0]
     rollouts = mc.run_rollouts
 
-    def counted(m, t, want):
-        got = rollouts(m, t, want)
+    def counted(m, t, fm, want):
+        got = rollouts(m, t, fm, want)
         now[0] += got * 1e-5
         return got
 
@@ -337,3 +337,29 @@ def test_compaction_moves_each_nodes_memoised_leaf_value_with_it(tables: QTables
     t.state[mc.S_ROOT] = new_root
     assert mc.compact(t, np.empty(t.ints.shape[0], np.int64)) == len(kept)
     assert t.leafv[: len(kept)].tolist() == [float(n) for n in kept]
+
+
+@pytest.mark.parametrize("slots", [2, None], ids=["two slots", "default size"])
+def test_engines_agree_when_the_compiled_memos_collide_or_outlive_a_search(
+    tables: QTables, monkeypatch: pytest.MonkeyPatch, slots: int | None
+) -> None:
+    # The compiled search keeps forecast leaves by node state (valid for one search: the
+    # sensed vehicles and the stream speed change between searches) and policy rows by
+    # pair-state index. With two slots each, nearly every look-up collides with another
+    # state, so a slot must be checked against its whole key; at the default size, leaf
+    # states recur across the episode's searches, so a slot must be of this search.
+    if slots is not None:
+        monkeypatch.setattr(mc, "_MEMO_SLOTS", slots)
+        monkeypatch.setattr(mc, "_ROWS_SLOTS", slots)
+    for seed in range(3):
+        runs = []
+        for engine in ("python", "compiled"):
+            mcts = MctsConfig(engine=engine, gap_forecast=12, forecast_match=seed > 0)
+            cfg = PlannerConfig(mcts=mcts, budget=Budget(rollouts=900))
+            planner = QlkPlanner(cfg, seed=seed, tables=tables)
+            runs.append(_episode(planner, tables, seed, sensed=((-30, 3), (-22, 4), (26, 2))))
+        assert len(runs[0]) == len(runs[1]) >= 3
+        for a, b in zip(*runs, strict=True):
+            assert a[0] == b[0] and a[1] == b[1] and a[4] == b[4]
+            assert np.array_equal(a[2], b[2], equal_nan=True)
+            assert np.array_equal(a[3], b[3], equal_nan=True)

@@ -79,7 +79,7 @@ def python_engine_note(rows: Iterable[Row]) -> str:
         f"Budgets are rollouts per decision. The protocol's T ({said}) is the time the "
         f"Python search engine took for them on the measuring machine (about "
         f"{PYTHON_ENGINE_RATE:,} rollouts/s); the compiled engine, the default, runs about "
-        "1.4 M rollouts/s there (results/rate/README.md). The seconds per decision these "
+        "9.6 M rollouts/s there (results/rate/README.md). The seconds per decision these "
         "runs took are the planner's measured time."
     )
 

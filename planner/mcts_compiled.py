@@ -292,11 +292,15 @@ def _conflict(fp, need, rel, ev, v):
 
 
 @njit(cache=True, inline="always")
-def _rss_conflict(fp, need, lanes, moved, ex, ev, hx, hv):
-    """planner.grid.crossing_conflict (the same arithmetic in the same order); the
-    ``_Model`` arrays it reads are passed one by one (the kernels below too: numba counts
-    a reference to every array of a tuple it binds, per call)."""
-    return _rss_conflict_moved(fp, need, lanes, moved, ex, ev, hx, hv, 0)
+def _rss_conflict(fp, need, lanes, ex, ev, hx, hv, row):
+    """planner.grid.crossing_conflict (the same arithmetic in the same order) of the
+    humans in row ``row`` of ``hx``/``hv``; the ``_Model`` arrays it reads are passed one
+    by one, and rows by index (the kernels below too: numba counts a reference to every
+    array of a tuple it binds and to every view it makes)."""
+    for i in range(hx.shape[1]):
+        if lanes[i] == 1 and _conflict(fp, need, hx[row, i] - ex, ev, hv[row, i]):
+            return True
+    return False
 
 
 @njit(cache=True, inline="always")
@@ -421,12 +425,15 @@ def _step(
     d,
     hx,
     hv,
+    row,
     a,
     acts,
     nhx,
     nhv,
+    nrow,
 ):
-    """grid.step_raw into ``nhx``/``nhv``; returns (x1, v1, lat1, d1, reward, collision,
+    """grid.step_raw of the humans in row ``row`` of ``hx``/``hv`` into row ``nrow`` of
+    ``nhx``/``nhv``; returns (x1, v1, lat1, d1, reward, collision,
     merged, failed); the ``_Model`` arrays it reads passed one by one."""
     merge = ip[IP_MERGE]
     vmax = ip[IP_VMAX]
@@ -449,7 +456,7 @@ def _step(
         and lat1 > ip[IP_NUDGE]
         and lat1 > elat
         and elat * lat_unit < fp[FP_Y_OUT]
-        and _rss_conflict(fp, need, lanes, moved, ex, ev, hx, hv)
+        and _rss_conflict(fp, need, lanes, ex, ev, hx, hv, row)
     ):
         lat1 = lat_next[elat, _INDICATE, v_lat]
     rate = max(lat_reach[v_lat], abs(lat1 - elat) * lat_unit)
@@ -472,16 +479,16 @@ def _step(
     d1 = d - (x1 - ex)
     collision = elat < merge and tau_out > 0.0 and _overlap_in(d, d1, 0.0, tau_out, -np.inf, 0.0)
     big_l = fp[FP_CONTACT]
-    for i in range(hx.shape[0]):
-        v2 = min(max(hv[i] + human_dv[acts[i]], 0), vmax)
-        x2 = hx[i] + moved[v2]
+    for i in range(hx.shape[1]):
+        v2 = min(max(hv[row, i] + human_dv[acts[i]], 0), vmax)
+        x2 = hx[row, i] + moved[v2]
         if not collision:
             if lanes[i] == 1:
-                collision = _overlap_in(hx[i] - ex, x2 - x1, tau_in, 1.0, -big_l, big_l)
+                collision = _overlap_in(hx[row, i] - ex, x2 - x1, tau_in, 1.0, -big_l, big_l)
             else:
-                collision = _overlap_in(hx[i] - ex, x2 - x1, 0.0, tau_out, -big_l, big_l)
-        nhx[i] = x2
-        nhv[i] = v2
+                collision = _overlap_in(hx[row, i] - ex, x2 - x1, 0.0, tau_out, -big_l, big_l)
+        nhx[nrow, i] = x2
+        nhv[nrow, i] = v2
     merged = lat1 >= merge
     failed = (not merged) and (not collision) and d1 < fp[FP_D_FAIL]
     if elat >= merge:
@@ -513,8 +520,8 @@ def _pair_index(ip, lat_lookup, lat, ve, rel, hv, d):
 
 
 @njit(cache=True, inline="always")
-def _policy_rows(ip, qh, lams, index, rows):
-    """PolicyTable.rows into ``rows`` (n_theta, 3): quantal_row per (k, lambda)."""
+def _policy_rows(ip, qh, lams, index, rows, s):
+    """PolicyTable.rows into ``rows[s]`` (n_theta, 3): quantal_row per (k, lambda)."""
     n_lam = ip[IP_NLAM]
     for k in range(qh.shape[0]):
         q0 = np.float64(qh[k, index, 0])
@@ -530,11 +537,11 @@ def _policy_rows(ip, qh, lams, index, rows):
             e0 = math.exp(lam * (q0 - top))
             e1 = math.exp(lam * (q1 - top))
             e2 = math.exp(lam * (q2 - top))
-            s = 0.0 + e0 + e1 + e2
+            total = 0.0 + e0 + e1 + e2
             th = k * n_lam + j
-            rows[th, 0] = e0 / s
-            rows[th, 1] = e1 / s
-            rows[th, 2] = e2 / s
+            rows[s, th, 0] = e0 / total
+            rows[s, th, 1] = e1 / total
+            rows[s, th, 2] = e2 / total
 
 
 @njit(cache=True, inline="always")
@@ -554,15 +561,14 @@ def _opp_index(ip, lat_lookup, opp, ints, hx, hv, node, j):
 
 @njit(cache=True, inline="always")
 def _node_rows(ip, lat_lookup, opp, qh, lams, ints, hx, hv, rkey, rval, node, j):
-    """The policy rows (n_theta, 3) of opponent ``j`` at ``node``: a view of their memo
-    slot (``_Memo.rkey``, ``rval``), valid until the next call."""
+    """The slot of ``rval`` (``_Memo``) that holds the policy rows (n_theta, 3) of
+    opponent ``j`` at ``node``, valid until the next call."""
     index = _opp_index(ip, lat_lookup, opp, ints, hx, hv, node, j)
     s = ((index * _FIB) >> 20) & (rkey.shape[0] - 1)
-    rows = rval[s]
     if rkey[s] != index:
-        _policy_rows(ip, qh, lams, index, rows)
+        _policy_rows(ip, qh, lams, index, rval, s)
         rkey[s] = index
-    return rows
+    return s
 
 
 @njit(cache=True, inline="always")
@@ -570,13 +576,13 @@ def _opponent_cums(ip, lat_lookup, opp, qh, lams, ints, hx, hv, bel, cums, rkey,
     """MCTS._opponent_rows: the belief-weighted action distribution of each opponent."""
     n_theta = ip[IP_NTHETA]
     for j in range(ip[IP_NOPP]):
-        rows = _node_rows(ip, lat_lookup, opp, qh, lams, ints, hx, hv, rkey, rval, node, j)
+        s = _node_rows(ip, lat_lookup, opp, qh, lams, ints, hx, hv, rkey, rval, node, j)
         p0 = 0.0
         p1 = 0.0
         for th in range(n_theta):
-            p0 += bel[node, j, th] * rows[th, 0]
+            p0 += bel[node, j, th] * rval[s, th, 0]
         for th in range(n_theta):
-            p1 += bel[node, j, th] * rows[th, 1]
+            p1 += bel[node, j, th] * rval[s, th, 1]
         cums[node, j, 0] = p0
         cums[node, j, 1] = p0 + p1
     ints[node, C_CUMS] = 1
@@ -588,7 +594,8 @@ def _k_entropy(ip, fp, theta_group, bel, node, j, acc):
     n_groups = ip[IP_NGROUPS]
     if n_groups < 2:
         return 0.0
-    acc[:] = 0.0
+    for g in range(acc.shape[0]):
+        acc[g] = 0.0
     for th in range(ip[IP_NTHETA]):
         acc[theta_group[th]] += bel[node, j, th]
     h = 0.0
@@ -600,13 +607,13 @@ def _k_entropy(ip, fp, theta_group, bel, node, j, acc):
 
 
 @njit(cache=True, inline="always")
-def _update(bel, parent, child, j, rows, action, floor):
+def _update(bel, parent, child, j, rows, s, action, floor):
     """belief.update of ``bel[parent, j]`` into ``bel[child, j]`` (min_prob 1e-6)."""
     n = bel.shape[2]
     lik_floor = floor / 3
     total = 0.0
     for th in range(n):
-        p = bel[parent, j, th] * ((1.0 - floor) * rows[th, action] + lik_floor)
+        p = bel[parent, j, th] * ((1.0 - floor) * rows[s, th, action] + lik_floor)
         bel[child, j, th] = p
         total += p
     if not total > 0 or math.isnan(total):
@@ -888,12 +895,14 @@ def run_rollouts(m, t, fm, count):
                     ev,
                     elat,
                     ints[node, C_D],
-                    hx[node],
-                    hv[node],
+                    hx,
+                    hv,
+                    node,
                     a,
                     acts,
-                    hx[c],
-                    hv[c],
+                    hx,
+                    hv,
+                    c,
                 )
                 ints[c, C_EX] = x1
                 ints[c, C_EV] = v1
@@ -918,10 +927,10 @@ def run_rollouts(m, t, fm, count):
                         near = dx < car if ip[IP_GATE_ALONGSIDE] != 0 else dx <= -car
                         upd = near and (ip[IP_GATE_SLOWER] != 0 or hv[node, i] >= ev)
                     if upd:
-                        rows = _node_rows(
+                        slot = _node_rows(
                             ip, lat_lookup, opp, qh, lams, ints, hx, hv, rkey, rval, node, j
                         )
-                        _update(bel, node, c, j, rows, oa[j], floor)
+                        _update(bel, node, c, j, rval, slot, oa[j], floor)
                     else:
                         for th in range(bel.shape[2]):
                             bel[c, j, th] = bel[node, j, th]
@@ -1025,8 +1034,8 @@ def _step_risk(m, t, node, a):
     nh = m.ip[IP_NH]
     acts = np.empty(max(nh, 1), np.int64)
     acts[:] = _KEEP_H
-    nhx = np.empty(max(nh, 1), np.int32)
-    nhv = np.empty(max(nh, 1), np.int32)
+    nhx = np.empty((1, max(nh, 1)), np.int32)
+    nhv = np.empty((1, max(nh, 1)), np.int32)
     ints = t.ints
     total = 0.0
     for code in range(m.ip[IP_NJOINT]):
@@ -1051,12 +1060,14 @@ def _step_risk(m, t, node, a):
             ints[node, C_EV],
             ints[node, C_ELAT],
             ints[node, C_D],
-            t.hx[node],
-            t.hv[node],
+            t.hx,
+            t.hv,
+            node,
             a,
             acts,
             nhx,
             nhv,
+            0,
         )
         if out[5]:
             total += p

@@ -26,3 +26,12 @@ def test_tree_growth_counts_the_nodes_a_decision_created():
     rate, per_rollout = growth(tables, state, MctsConfig(), 300)
     # at least the root; at most one new node per step of each rollout (horizon 4)
     assert rate > 0 and 1 / 300 <= per_rollout <= 4 + 1 / 300
+
+
+def test_engine_ab_loads_a_revisions_engine_beside_the_working_trees():
+    import planner.mcts_compiled as working
+    from bench.engine_ab import base_engine
+
+    base = base_engine("HEAD")
+    assert base is not working and base.__name__.startswith("planner._mcts_compiled_")
+    assert hasattr(base, "CompiledMCTS") and base.CompiledMCTS is not working.CompiledMCTS

@@ -18,6 +18,15 @@ insertion order (the risk pass sums over them in that order). After a reused roo
 pool is compacted only when it is full. Rollouts run in compiled batches; a seconds
 budget is checked between batches, each sized to about 1 ms.
 
+Memos (``_Memo``): a forecast leaf is computed once per node state and search, an
+opponent's policy rows once per pair-state index; a memo returns the value it would
+compute, so the tree is unchanged. Reference counts: numba counts a reference to every
+array of a tuple a kernel binds (per call, and per binding of an inlined kernel) and to
+every view it makes, and those counts once took most of a search's time; so a rollout and
+its expansion run in ``run_rollouts``' loop on arrays taken out of ``_Model`` / ``_Tree``
+once per batch, the kernels in that loop take the arrays they read and index rows
+instead of slicing them, and the small ones are inlined (``inline="always"``).
+
 The compiled functions are cached on disk (``cache=True``): the first process compiles
 them (seconds), later ones load them.
 """

@@ -106,14 +106,21 @@ def _raise_interrupt(signum: int, frame: object) -> None:
 
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
-    """Cancel pending runs and end the pool's own worker processes (by their pids)."""
+    """Cancel pending runs and end the pool's own worker processes (by their pids), then
+    wait for the pool's manager thread: one still closing its wake-up pipe when the
+    interpreter exits races the exit hook of ``concurrent.futures``, which then writes to
+    the closed pipe and prints a traceback ("Bad file descriptor") after our own one-line
+    error (seen once in a clean-clone run of the suite on a busy machine)."""
     procs = list((getattr(pool, "_processes", None) or {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
             p.terminate()
     for p in procs:
         p.join(timeout=5)
+    if manager is not None:
+        manager.join(timeout=5)
 
 
 def pending(specs: Iterable[RunSpec], done_ids: set[str]) -> list[RunSpec]:

@@ -142,29 +142,43 @@ def fresh_process_first_decision(cache_dir: str | None = None) -> dict[str, floa
     return {"extra_s": imp + first - statistics.mean(later), "later_s": statistics.mean(later)}
 
 
-def road_grids(rollouts: int = 20000, protocol_rollouts: int = 86000) -> list[str]:
-    """One line per distinct grid of the committed scenarios (``sumo_scenarios/``): its
-    units and size, the Q tables' build (s, 0 if cached) and largest table (MB), the
-    compiled engine's rollouts/s with 2 opponents and the wall time of a decision at the
-    protocols' rollout budget."""
-    from planner.pairspace import PairSpace
-    from qlk_cosim.sim.geometry import grid_config_for, table_bytes
+def committed_grids() -> dict[GridConfig, list[str]]:
+    """Each distinct grid of the committed scenarios (``sumo_scenarios/``) and the names of
+    the scenarios on it."""
+    from qlk_cosim.sim.geometry import grid_config_for
     from qlk_cosim.sim.scenario import load_scenario
 
     root = Path(__file__).resolve().parent.parent / "sumo_scenarios"
     grids: dict[GridConfig, list[str]] = {}
     for f in sorted(root.glob("*.sumocfg")):
         grids.setdefault(grid_config_for(load_scenario(f)), []).append(f.stem)
+    return grids
+
+
+def two_opponent_states(g: GridConfig) -> dict[str, GridState]:
+    """The benchmark's two 2-opponent states on grid ``g``: the ego in its lane far from
+    the obstacle, and at the nudge half-way to it, the humans at the road's speed."""
+    v = g.v_des
+    return {
+        "in lane, far": GridState(v, 0, g.d_max, (Human("a", -6, v), Human("b", 7, v))),
+        "at the nudge": GridState(v, 1, g.d_max // 2, (Human("a", -4, v), Human("b", 8, v))),
+    }
+
+
+def road_grids(rollouts: int = 20000, protocol_rollouts: int = 86000) -> list[str]:
+    """One line per distinct grid of the committed scenarios (``sumo_scenarios/``): its
+    units and size, the Q tables' build (s, 0 if cached) and largest table (MB), the
+    compiled engine's rollouts/s with 2 opponents and the wall time of a decision at the
+    protocols' rollout budget."""
+    from planner.pairspace import PairSpace
+    from qlk_cosim.sim.geometry import table_bytes
+
     lines = []
-    for g, names in grids.items():
+    for g, names in committed_grids().items():
         t0 = time.perf_counter()
         tables = load_or_build(g, 2)
         built = time.perf_counter() - t0
-        v = g.v_des
-        two = (
-            GridState(v, 0, g.d_max, (Human("a", -6, v), Human("b", 7, v))),
-            GridState(v, 1, g.d_max // 2, (Human("a", -4, v), Human("b", 8, v))),
-        )
+        two = tuple(two_opponent_states(g).values())
         rates = rollouts_per_second(tables, two, rollouts)
         contact = rollouts_per_second(tables, two, rollouts, mcts=CONTACT)
         cfg = PlannerConfig(grid=g, budget=Budget(rollouts=protocol_rollouts))

@@ -64,10 +64,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
     import planner.mcts_compiled as new
+    from bench.bench_planner import committed_grids, two_opponent_states
     from planner import belief as bl
     from planner.agent import PlannerConfig
     from planner.budget import Budget
-    from planner.grid import GridConfig, GridState, Human
     from planner.levelk import load_or_build
     from planner.policy import PolicyTable
     from qlk_cosim.sim.geometry import grid_config_for
@@ -76,10 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     base = base_engine(args.base)
     folder = ROOT / "sumo_scenarios"
     if args.scenarios == "all":
-        grids: dict[GridConfig, str] = {}
-        for f in sorted(folder.glob("*.sumocfg")):
-            grids.setdefault(grid_config_for(load_scenario(f)), f.stem)
-        names = list(grids.values())
+        names = [on[0] for on in committed_grids().values()]
     else:
         names = args.scenarios.split(",")
     print(f"base {args.base} against the working tree, {args.rollouts:,} rollouts per search")
@@ -88,12 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         tables = load_or_build(g, 2)
         cfg = PlannerConfig(grid=tables.cfg)
         policies = PolicyTable(tables, cfg.lambdas)
-        v = g.v_des
-        states = {
-            "in lane, far": GridState(v, 0, g.d_max, (Human("a", -6, v), Human("b", 7, v))),
-            "at the nudge": GridState(v, 1, g.d_max // 2, (Human("a", -4, v), Human("b", 8, v))),
-        }
-        for label, state in states.items():
+        for label, state in two_opponent_states(g).items():
             times: dict[ModuleType, list[float]] = {base: [], new: []}
             for i in range(args.pairs + 1):  # pair 0 warms up (loads or compiles)
                 seen = {}

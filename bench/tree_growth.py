@@ -15,11 +15,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
+from bench.bench_planner import committed_grids, two_opponent_states
 from planner.agent import PlannerConfig, QlkPlanner
 from planner.budget import Budget
-from planner.grid import GridConfig, GridState, Human
+from planner.grid import GridState
 from planner.levelk import load_or_build
 from planner.mcts import MctsConfig
 from planner.mcts_compiled import S_COUNT, CompiledMCTS
@@ -46,20 +46,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m bench.tree_growth", description=__doc__)
     ap.add_argument("--rollouts", type=int, default=20000, help="per decision (default 20000)")
     args = ap.parse_args(argv)
-    from qlk_cosim.sim.geometry import grid_config_for
-    from qlk_cosim.sim.scenario import load_scenario
-
-    root = Path(__file__).resolve().parent.parent / "sumo_scenarios"
-    grids: dict[GridConfig, list[str]] = {}
-    for f in sorted(root.glob("*.sumocfg")):
-        grids.setdefault(grid_config_for(load_scenario(f)), []).append(f.stem)
-    for g, names in grids.items():
+    for g, names in committed_grids().items():
         tables = load_or_build(g, 2)
-        v = g.v_des
-        states = {
-            "in lane, far": GridState(v, 0, g.d_max, (Human("a", -6, v), Human("b", 7, v))),
-            "at the nudge": GridState(v, 1, g.d_max // 2, (Human("a", -4, v), Human("b", 8, v))),
-        }
+        states = two_opponent_states(g)
         print(f"{', '.join(names)} ({g.speed_unit:g} m/s steps, {g.cell:g} m cells):")
         for sname, s in states.items():
             cells = []

@@ -1207,14 +1207,15 @@ def _new_tree(capacity: int, n_humans: int, n_opp: int, n_theta: int, ubuf, stat
     )
 
 
-def _new_memo(n_humans: int, n_theta: int) -> _Memo:
-    """Empty memos (no slot stamped by a search: searches count from 1)."""
+def _new_memo(n_humans: int, n_theta: int, rows: _Memo | None = None) -> _Memo:
+    """An empty forecast memo (no slot stamped by a search: searches count from 1) for
+    ``n_humans``, with the policy rows of ``rows`` (valid for the tables) or empty ones."""
     return _Memo(
         np.empty((_MEMO_SLOTS, 4 + 2 * n_humans), np.int32),
         np.empty(_MEMO_SLOTS, np.float64),
         np.zeros(_MEMO_SLOTS, np.int64),
-        np.full(_ROWS_SLOTS, -1, np.int64),
-        np.empty((_ROWS_SLOTS, n_theta, 3), np.float64),
+        np.full(_ROWS_SLOTS, -1, np.int64) if rows is None else rows.rkey,
+        np.empty((_ROWS_SLOTS, n_theta, 3), np.float64) if rows is None else rows.rval,
     )
 
 
@@ -1538,8 +1539,7 @@ class CompiledMCTS:
             t = _new_tree(cap, n_h, n_opp, n_theta, self._ubuf, self._state)
             self._tree = t
             # the forecast memo's keys have the new number of humans; the rows stay valid
-            fresh = _new_memo(n_h, 0)
-            self._memo = fresh._replace(rkey=self._memo.rkey, rval=self._memo.rval)
+            self._memo = _new_memo(n_h, n_theta, self._memo)
         self._state[S_COUNT] = 1
         self._state[S_ROOT] = 0
         _init_node(t.ints, t.na, t.q, t.uns, t.child, t.r, t.leafv, 0, 0.0, 0, 0)

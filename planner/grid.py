@@ -34,7 +34,7 @@ from functools import cached_property
 from typing import Any, NamedTuple
 
 from planner.fields import check_fields
-from planner.rss import SafetyConfig, rss_gap
+from planner.rss import SafetyConfig, rear_need, rss_gap
 
 
 class EgoAction(IntEnum):
@@ -579,14 +579,7 @@ def human_conflict(
     elif behind >= 0:
         if vh - ve < min_closing:
             return False
-        need = rss_gap(
-            vh + dv,
-            max(ve - dv, 0.0),
-            rss.human_reaction,
-            rss.human_accel,
-            rss.human_brake,
-            rss.ego_brake,
-        )
+        need = rear_need(rss, vh + dv, max(ve - dv, 0.0))
         gap = behind
     else:
         return True  # alongside

@@ -156,8 +156,10 @@ _BATCH_SECONDS = 0.001
     FP_STANDSTILL,
     FP_COURTESY_HEADWAY,
     FP_COURTESY_ACCEL,
+    FP_RSS_FOLLOWER_GAP,
+    FP_RSS_FOLLOWER_HEADWAY,
     FP_SIZE,
-) = range(32)
+) = range(34)
 # Integer columns of a node (``_Tree.ints``).
 C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
 # Search state (``_Tree.state``): nodes in use, current uniform block and index, root,
@@ -252,8 +254,8 @@ def _rss_gap(v_rear, v_front, rho, accel, b_rear, b_front):
 @njit(cache=True)
 def _need_table(fp, n_v):
     """The RSS gaps grid.human_conflict needs, per (ego speed step, human speed step): [0] the
-    ego's behind a human ahead of it, [1] a human's behind the ego (m); the same
-    arithmetic, done once per model instead of once per check."""
+    ego's behind a human ahead of it, [1] a human's behind the ego (m; planner.rss.rear_need);
+    the same arithmetic, done once per model instead of once per check."""
     out = np.empty((2, n_v, n_v), np.float64)
     su = fp[FP_SPEED_UNIT]
     dv = fp[FP_RSS_DV]
@@ -269,7 +271,7 @@ def _need_table(fp, n_v):
                 fp[FP_RSS_EGO_BRAKE],
                 fp[FP_RSS_LEAD_BRAKE],
             )
-            out[1, ev, v] = _rss_gap(
+            rear = _rss_gap(
                 vh + dv,
                 max(ve - dv, 0.0),
                 fp[FP_RSS_HUMAN_REACTION],
@@ -277,6 +279,8 @@ def _need_table(fp, n_v):
                 fp[FP_RSS_HUMAN_BRAKE],
                 fp[FP_RSS_EGO_BRAKE],
             )
+            floor = fp[FP_RSS_FOLLOWER_GAP] + fp[FP_RSS_FOLLOWER_HEADWAY] * (vh + dv)
+            out[1, ev, v] = max(rear, floor)
     return out
 
 
@@ -1486,6 +1490,8 @@ class CompiledMCTS:
         fp[FP_RSS_HUMAN_BRAKE] = rss.human_brake
         fp[FP_RSS_MARGIN] = rss.margin + rss.rounding * 0.5 * grid.cell
         fp[FP_RSS_DV] = rss.rounding * 0.5 * grid.speed_unit
+        fp[FP_RSS_FOLLOWER_GAP] = rss.follower_gap
+        fp[FP_RSS_FOLLOWER_HEADWAY] = rss.follower_headway
         fp[FP_RSS_MIN_CLOSING] = cfg.min_closing
         fp[FP_COURTESY] = cfg.courtesy
         fp[FP_COURTESY_FREE] = cfg.courtesy_free

@@ -28,7 +28,13 @@ class SafetyConfig:
     (SUMO's humans react within their 0.1 s action step; two more steps of margin).
     ``margin`` is added to every safe gap; a lane change aborted in a decision period
     resumes only with ``hysteresis`` more. Tuned on seeds 1000-1019 (results/history/README.md):
-    0.5 s / 0.2 s / 0.5 m aborted so many lane changes that merges took 30 % longer."""
+    0.5 s / 0.2 s / 0.5 m aborted so many lane changes that merges took 30 % longer.
+
+    ``follower_gap`` (m) and ``follower_headway`` (s): a floor on the gap a human behind
+    needs, ``follower_gap + follower_headway * v_human``, whatever RSS gives. RSS lets the
+    ego cut in a margin ahead of a slower human, but SUMO's car-following humans keep
+    their vType's minGap (2.5 m in the scenarios) plus about tau * v, and brake hard
+    inside it even while the ego pulls away (issue 33). 0 and 0: RSS alone."""
 
     ego_reaction: float = 0.1
     ego_brake: float = 5.0
@@ -38,6 +44,8 @@ class SafetyConfig:
     human_brake: float = 4.0
     margin: float = 0.3
     hysteresis: float = 0.5
+    follower_gap: float = 0.0
+    follower_headway: float = 0.0
     # The grid's allowance for its own rounding (planner.grid.human_conflict; set from
     # MctsConfig.rss_rounding; the co-simulation's layer measures real gaps and ignores
     # it): this fraction of half a cell comes off every gap, and of half a speed step goes
@@ -58,6 +66,8 @@ class SafetyConfig:
                 "margin": self.margin >= 0,
                 "hysteresis": self.hysteresis >= 0,
                 "rounding": self.rounding >= 0,
+                "follower_gap": self.follower_gap >= 0,
+                "follower_headway": self.follower_headway >= 0,
             },
         )
 
@@ -71,3 +81,13 @@ def rss_gap(
     stop_rear = v * v / (2 * b_rear)
     d = v_rear * rho + 0.5 * accel * rho * rho + stop_rear - v_front * v_front / (2 * b_front)
     return max(d, 0.0)
+
+
+def rear_need(cfg: SafetyConfig, v_human: float, v_ego: float) -> float:
+    """Gap (m, before ``cfg.margin``) a target-lane human at ``v_human`` behind an ego at
+    ``v_ego`` (m/s) needs: its RSS gap, at least ``cfg.follower_gap + cfg.follower_headway
+    * v_human``."""
+    rss = rss_gap(
+        v_human, v_ego, cfg.human_reaction, cfg.human_accel, cfg.human_brake, cfg.ego_brake
+    )
+    return max(rss, cfg.follower_gap + cfg.follower_headway * v_human)

@@ -26,6 +26,8 @@ OPTION_BOUNDS: dict[str, tuple[float, float, str]] = {
     "collision_margin": (0.0, 5.0, "m"),
     "ego_margin_weight": (0.0, 1000.0, "per step"),
     "rss_human_brake": (0.5, 10.0, "m/s^2"),
+    "rss_follower_gap": (0.0, 20.0, "m"),
+    "rss_follower_headway": (0.0, 5.0, "s"),
     "rss_min_closing": (0.0, 60.0, "m/s"),
     "gap_forecast": (0, 200, "periods"),
     "courtesy": (0.0, 100.0, "periods per m/s^2"),

@@ -21,7 +21,9 @@ layer and the chance constraint left as they are, to measure what each part cost
 ``rss_human_brake`` (m/s^2, default the layer's 4): the braking the layer counts on from a
 human behind the ego's lane change (``SafetyConfig.human_brake``), for the layer of the
 planner's episodes and, for the ql-k planners, the grid's prediction of it
-(``MctsConfig.rss``, with ``rss_abort``). The ql-k planners also take
+(``MctsConfig.rss``, with ``rss_abort``); likewise ``rss_follower_gap`` (m) and
+``rss_follower_headway`` (s, default 0 and 0): the gap a human behind keeps at least,
+``SafetyConfig.follower_gap + follower_headway * its speed``. The ql-k planners also take
 ``ego_margin_weight`` (``GridConfig.ego_margin_weight``, per step): the level-k models'
 cost of an ego cutting in short of a human's safe gap, a parameter of the humans' model
 (their Q tables; in belief runs also of the simulated ql-k humans), not of the scenario;
@@ -172,7 +174,7 @@ def safety_on(planner: object) -> bool:
 
 
 def safety_config_of(planner: object) -> SafetyConfig | None:
-    """The safety layer's parameters ``planner`` carries (its option ``rss_human_brake``);
+    """The safety layer's parameters ``planner`` carries (its options RSS_OPTIONS);
     None: the episode's own."""
     return getattr(planner, "safety_config", None)
 
@@ -330,6 +332,14 @@ def _factories() -> dict[str, Callable[..., Planner]]:
 #: Planners that take the option ``safety`` (every one the episode drives).
 SAFETY_PLANNERS = ("qlk", "qlk-noig", "keep-lane", "always-merge", "scripted", "cv-mpc", "nnmpc")
 
+#: Planner options that set the safety layer's parameters (and, for the ql-k planners, the
+#: grid's prediction of the layer): option -> ``SafetyConfig`` field.
+RSS_OPTIONS = {
+    "rss_human_brake": "human_brake",
+    "rss_follower_gap": "follower_gap",
+    "rss_follower_headway": "follower_headway",
+}
+
 #: Planners that take a search budget (``budget``, a :class:`planner.budget.Budget`) and hold
 #: beliefs over the humans' levels.
 QLK_PLANNERS = ("qlk", "qlk-noig")
@@ -354,7 +364,7 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
     grid = _safety_grid(name, grid or GridConfig(), safety, kw.pop("collision_margin", None))
     grid = _model_grid(name, grid, kw.pop("ego_margin_weight", None))
     grid = _crossing_grid(name, grid, kw.pop("lane_change_speed", None))
-    rss = _safety_layer(name, safety, kw.pop("rss_human_brake", None))
+    rss = _safety_layer(name, safety, {k: kw.pop(k) for k in RSS_OPTIONS if k in kw})
     if not safety and name in QLK_PLANNERS:
         kw["delta"] = None
         # no layer to predict: the grid's lane change goes as its contact test lets it
@@ -370,17 +380,18 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
     return planner
 
 
-def _safety_layer(name: str, safety: bool, human_brake: float | None) -> SafetyConfig | None:
-    """The safety layer's parameters that ``rss_human_brake`` (m/s^2: the braking the layer
-    counts on from a human behind the ego's lane change) gives planner ``name``; None for
-    the default layer. ValueError for a planner without the layer or with ``safety`` false."""
-    if human_brake is None:
+def _safety_layer(name: str, safety: bool, given: dict[str, Any]) -> SafetyConfig | None:
+    """The safety layer's parameters that the options ``given`` (:data:`RSS_OPTIONS`) give
+    planner ``name``; None for the default layer. ValueError for a planner without the
+    layer or with ``safety`` false."""
+    if not given:
         return None
+    key = next(iter(given))
     if name not in SAFETY_PLANNERS:
-        raise ValueError(f"planner {name}: option rss_human_brake is not available")
+        raise ValueError(f"planner {name}: option {key} is not available")
     if not safety:
-        raise ValueError(f"planner {name}: rss_human_brake with safety false (no layer)")
-    return SafetyConfig(human_brake=float(human_brake))
+        raise ValueError(f"planner {name}: {key} with safety false (no layer)")
+    return SafetyConfig(**{RSS_OPTIONS[k]: float(v) for k, v in given.items()})
 
 
 def _safety_grid(name: str, grid: GridConfig, safety: bool, margin: float | None) -> GridConfig:
@@ -471,7 +482,7 @@ def planner_options(name: str) -> dict[str, Any]:
     if name in SAFETY_PLANNERS:
         out["safety"] = bool
         out["collision_margin"] = float
-        out["rss_human_brake"] = float
+        out.update({k: float for k in RSS_OPTIONS})
     return out
 
 
@@ -514,11 +525,12 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             _safety_grid(name, GridConfig(), kw.get("safety", True), kw["collision_margin"])
         except ValueError as exc:
             raise PlannerOptionError("collision_margin", str(exc)) from exc
-    if "rss_human_brake" in kw:
-        try:
-            _safety_layer(name, kw.get("safety", True), kw["rss_human_brake"])
-        except ValueError as exc:
-            raise PlannerOptionError("rss_human_brake", str(exc)) from exc
+    for key in RSS_OPTIONS:
+        if key in kw:
+            try:
+                _safety_layer(name, kw.get("safety", True), {key: kw[key]})
+            except ValueError as exc:
+                raise PlannerOptionError(key, str(exc)) from exc
     if "lane_change_speed" in kw:
         try:
             _crossing_grid(name, GridConfig(), kw["lane_change_speed"])
@@ -527,7 +539,7 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
     grid_options = (
         "safety",
         "collision_margin",
-        "rss_human_brake",
+        *RSS_OPTIONS,
         "ego_margin_weight",
         "lane_change_speed",
     )

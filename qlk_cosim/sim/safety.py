@@ -17,8 +17,9 @@ plus a standstill ``margin``. Two rules use it:
   at ``ego_brake``.
 - **Lane change**: while the ego crosses and its body has not yet left its own lane,
   every target-lane vehicle must keep the RSS gap: one ahead with the ego as rear car,
-  one behind with the human as rear car (``human_reaction``, ``human_brake``), one
-  alongside always fails. On a failure the lane change is aborted: the lateral target
+  one behind with the human as rear car (``human_reaction``, ``human_brake``; at least
+  ``follower_gap + follower_headway * v``, ``planner.rss.rear_need``), one alongside
+  always fails. On a failure the lane change is aborted: the lateral target
   becomes the nudge offset (held if the ego is not past it yet), and the episode makes
   the planner see the ego at the nudge at its next decision (``clamp_state``). Once the
   body has left its lane the change is finished (going back would not help).
@@ -29,7 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from planner.grid import GridConfig, GridState
-from planner.rss import SafetyConfig, rss_gap
+from planner.rss import SafetyConfig, rear_need, rss_gap
 from qlk_cosim.sim.mapping import Observation, VehicleObs
 
 __all__ = ["SafetyConfig", "rss_gap"]  # kept here too: the layer's parameters and gap
@@ -104,14 +105,7 @@ def _too_close(ego: VehicleObs, h: VehicleObs, cfg: SafetyConfig, extra: float) 
         need = rss_gap(ego.speed, h.speed, cfg.ego_reaction, 0.0, cfg.ego_brake, cfg.lead_brake_max)
         gap = ahead
     elif behind >= 0:
-        need = rss_gap(
-            h.speed,
-            ego.speed,
-            cfg.human_reaction,
-            cfg.human_accel,
-            cfg.human_brake,
-            cfg.ego_brake,
-        )
+        need = rear_need(cfg, h.speed, ego.speed)
         gap = behind
     else:
         return True  # alongside

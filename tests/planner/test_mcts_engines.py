@@ -26,6 +26,7 @@ from planner.mcts import MCTS, MctsConfig
 from planner.mcts_compiled import CompiledMCTS, make_tree
 from planner.opponents import select_opponents
 from planner.policy import PolicyTable, human_policy
+from planner.rss import SafetyConfig
 from planner.voi import VOI_MODES
 
 STATES = {
@@ -84,6 +85,9 @@ CONFIGS = {
         rss_abort=True, gap_forecast=12, forecast_match=False
     ),
     "RSS checks allow for the rounding": MctsConfig(rss_rounding=1.0),
+    "a follower keeps its own gap behind the ego": MctsConfig(
+        rss=SafetyConfig(follower_gap=2.5, follower_headway=0.5), rss_rounding=0.5
+    ),
     "forecast's ego speeds up to the stream": MctsConfig(gap_forecast=12, forecast_either=False),
     "the better of the matching and the constant-speed forecasts": MctsConfig(gap_forecast=12),
     "the matching forecast slows a faster ego too": MctsConfig(gap_forecast=12, forecast_slow=True),

@@ -22,7 +22,7 @@ from planner.grid import (
     stream_tails,
 )
 from planner.mcts import MctsConfig
-from planner.rss import SafetyConfig
+from planner.rss import SafetyConfig, rear_need
 from qlk_cosim.sim.mapping import Observation, VehicleObs
 from qlk_cosim.sim.safety import lane_change_conflict
 
@@ -38,6 +38,8 @@ FAST = GridConfig(
     ego_brake_step=1,
 )
 RSS = SafetyConfig()
+#: A follower that keeps its vType's minGap (2.5 m) plus 0.5 s of headway behind the ego.
+FOLLOW = SafetyConfig(follower_gap=2.5, follower_headway=0.5)
 
 
 def _lane_change(cfg: GridConfig, ego_v: int, human_x: int, human_v: int, rss) -> int:
@@ -66,6 +68,24 @@ def test_lane_change_ahead_of_a_much_faster_human_is_aborted_to_the_nudge() -> N
 def test_the_same_lane_change_goes_once_the_ego_nearly_matches_the_stream() -> None:
     # At 18 m/s the human 36 m behind needs ~29 m: the crossing goes on.
     assert _lane_change(FAST, 6, -12, 7, RSS) >= FAST.merge_units
+
+
+def test_rear_need_is_at_least_the_gap_a_follower_keeps_itself() -> None:
+    # A human at 4 m/s behind an ego at 8 m/s: RSS needs no gap, the follower 2.5 + 2 m.
+    assert rear_need(RSS, 4.0, 8.0) == 0.0
+    assert rear_need(FOLLOW, 4.0, 8.0) == pytest.approx(4.5)
+    # A human closing in fast: its RSS gap is the larger.
+    assert rear_need(FOLLOW, 20.0, 8.0) == rear_need(RSS, 20.0, 8.0) > 4.5 + 10.0
+
+
+def test_cut_in_just_ahead_of_a_slower_human_waits_for_the_gap_it_keeps() -> None:
+    # The lane drop's cut-in (issue 33): the ego at 8 m/s, a human at 4 m/s whose front
+    # is 7 m behind the ego's (2 m of bumper gap). RSS lets it go; the follower's own gap
+    # (4.5 m) does not, until the ego is 10 m ahead.
+    cfg = GridConfig()
+    assert _lane_change(cfg, 8, -7, 4, RSS) >= cfg.merge_units
+    assert _lane_change(cfg, 8, -7, 4, FOLLOW) == cfg.nudge_units
+    assert _lane_change(cfg, 8, -10, 4, FOLLOW) >= cfg.merge_units
 
 
 def test_rounding_allowance_refuses_a_gap_safe_only_on_the_rounded_state() -> None:
@@ -126,24 +146,24 @@ def test_grid_conflict_agrees_with_the_safety_layer_on_the_same_positions() -> N
     # both name a conflict exactly when the other does.
     rng = np.random.default_rng(5)
     agree = conflicts = 0
-    for cfg in (GridConfig(), FAST):
+    for cfg, rss in ((GridConfig(), RSS), (FAST, RSS), (GridConfig(), FOLLOW), (FAST, FOLLOW)):
         for _ in range(400):
             ev = int(rng.integers(0, cfg.v_max + 1))
             n = int(rng.integers(1, 4))
             hx = tuple(int(x) for x in rng.integers(-cfg.window_cells, cfg.window_cells, n))
             hv = tuple(int(v) for v in rng.integers(0, cfg.v_max + 1, n))
             lanes = tuple(int(x) for x in rng.integers(0, 2, n))
-            grid = crossing_conflict(cfg, RSS, 0, ev, hx, hv, lanes)
+            grid = crossing_conflict(cfg, rss, 0, ev, hx, hv, lanes)
             ego = VehicleObs("ego", 0.0, ev * cfg.speed_unit, 0, cfg.nudge, 5.0, 1.8)
             humans = tuple(
                 VehicleObs(f"h{i}", x * cfg.cell, v * cfg.speed_unit, lane, 3.5 * lane, 5.0, 1.8)
                 for i, (x, v, lane) in enumerate(zip(hx, hv, lanes, strict=True))
             )
-            layer = lane_change_conflict(Observation(0.0, ego, humans, ()), 3.5, RSS)
+            layer = lane_change_conflict(Observation(0.0, ego, humans, ()), 3.5, rss)
             agree += grid == (layer is not None)
             conflicts += grid
-    assert agree == 800
-    assert 100 < conflicts < 700
+    assert agree == 1600
+    assert 200 < conflicts < 1400
 
 
 def _forecast(cfg: GridConfig, ego_v: int, obstacle_d: int, hx, hv, bound: float = -2.0) -> float:

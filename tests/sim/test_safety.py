@@ -188,6 +188,39 @@ def test_rss_human_brake_sets_the_layer_and_the_grids_prediction_of_it() -> None
         make_planner("sumo-lc", 0, rss_human_brake=5.0)
 
 
+def test_follower_gap_options_set_the_layer_and_the_grids_prediction_of_it() -> None:
+    kw: dict[str, object] = {"rss_follower_gap": 2.5, "rss_follower_headway": 0.5}
+    want = SafetyConfig(follower_gap=2.5, follower_headway=0.5)
+    p = make_planner("qlk", 0, None, budget=Budget(rollouts=10), **kw)
+    assert isinstance(p, QlkPlanner)
+    assert p.config.mcts.rss == want and safety_config_of(p) == want
+    q = make_planner("cv-mpc", 0, rss_follower_gap=3.0)
+    assert safety_config_of(q) == SafetyConfig(follower_gap=3.0)
+    check_planner_kwargs("qlk-noig", kw)
+    for bad, key in (
+        ({"rss_follower_gap": -1.0}, "rss_follower_gap"),
+        ({"rss_follower_headway": 9.0}, "rss_follower_headway"),
+        ({"rss_follower_headway": 0.5, "safety": False}, "rss_follower_headway"),
+    ):
+        with pytest.raises(PlannerOptionError, match=key):
+            check_planner_kwargs("qlk", bad)
+    with pytest.raises(ValueError, match="rss_follower_gap"):
+        make_planner("sumo-lc", 0, rss_follower_gap=2.5)
+
+
+def test_layer_aborts_a_cut_in_inside_the_gap_a_slower_follower_keeps() -> None:
+    # The ego at 8 m/s, its rear bumper 2 m ahead of a 4 m/s human's front: RSS is met,
+    # the follower's own 2.5 m + 0.5 s x 4 m/s is not.
+    ego = _veh("ego", 100.0, 8.0, 0, GRID.nudge)
+    h = _veh("h", 93.0, 4.0, 1)
+    obs = Observation(0.0, ego, (h,), ())
+    assert lane_change_conflict(obs, 3.5, CFG) is None
+    follow = SafetyConfig(follower_gap=2.5, follower_headway=0.5)
+    assert lane_change_conflict(obs, 3.5, follow) is h
+    far = Observation(0.0, ego, (_veh("h", 90.0, 4.0, 1),), ())
+    assert lane_change_conflict(far, 3.5, follow) is None
+
+
 def test_bad_safety_config_names_the_field() -> None:
     with pytest.raises(ValueError, match="human_brake"):
         SafetyConfig(human_brake=0.0)

@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
+from planner.fields import check_fields
 from planner.grid import EgoAction, GridConfig, abortable
 from qlk_cosim.sim.road import Corridor
 
@@ -29,6 +30,9 @@ class PidGains:
     kp: float = 2.0
     ki: float = 0.1
     kd: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_fields("PidGains", {"kp": self.kp > 0, "ki": self.ki >= 0, "kd": self.kd >= 0})
 
 
 @dataclass(frozen=True)

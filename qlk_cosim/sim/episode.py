@@ -52,6 +52,7 @@ from qlk_cosim.sim.metrics import (
 from qlk_cosim.sim.planners import (
     Planner,
     controls_ego,
+    pid_gains_of,
     planner_grid,
     safety_config_of,
     safety_on,
@@ -285,6 +286,9 @@ class Episode:
             if self.drives_ego and safety_on(planner) and self.cfg.safety is not None
             else None
         )
+        #: The speed controller's gains: the planner's own (its option controller_kp),
+        #: else the episode's.
+        self.pid_gains = pid_gains_of(planner) or self.cfg.pid
         self.tally = _Tally()
         self.guard = _Guard()
         self.targets = control.Targets()
@@ -374,7 +378,7 @@ class Episode:
             g = self._filter if self.guard_cfg is not None else None
             road = self.scenario.road
             self.pid = control.apply(
-                conn, ego, self.targets, self.pid, self.cfg.pid, self.limits, road, self.step, g
+                conn, ego, self.targets, self.pid, self.pid_gains, self.limits, road, self.step, g
             )
             if "abort" in guard.events and not guard.aborted:
                 guard.aborted = guard.retreat = True

@@ -28,6 +28,7 @@ OPTION_BOUNDS: dict[str, tuple[float, float, str]] = {
     "rss_human_brake": (0.5, 10.0, "m/s^2"),
     "rss_follower_gap": (0.0, 20.0, "m"),
     "rss_follower_headway": (0.0, 5.0, "s"),
+    "controller_kp": (0.1, 100.0, "m/s^2 per m/s"),
     "rss_min_closing": (0.0, 60.0, "m/s"),
     "gap_forecast": (0, 200, "periods"),
     "courtesy": (0.0, 100.0, "periods per m/s^2"),

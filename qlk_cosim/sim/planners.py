@@ -23,7 +23,11 @@ human behind the ego's lane change (``SafetyConfig.human_brake``), for the layer
 planner's episodes and, for the ql-k planners, the grid's prediction of it
 (``MctsConfig.rss``, with ``rss_abort``); likewise ``rss_follower_gap`` (m) and
 ``rss_follower_headway`` (s, default 0 and 0): the gap a human behind keeps at least,
-``SafetyConfig.follower_gap + follower_headway * its speed``. The ql-k planners also take
+``SafetyConfig.follower_gap + follower_headway * its speed``. And ``controller_kp``
+(m/s^2 per m/s, default the controller's 2): the speed controller's proportional gain in
+the planner's episodes (``qlk_cosim.sim.control.PidGains.kp``; at 2 the ego reaches about
+2.5 m/s of a 3 m/s speed step within a 1 s period, at 10 the whole step where its accel
+allows). The ql-k planners also take
 ``ego_margin_weight`` (``GridConfig.ego_margin_weight``, per step): the level-k models'
 cost of an ego cutting in short of a human's safe gap, a parameter of the humans' model
 (their Q tables; in belief runs also of the simulated ql-k humans), not of the scenario;
@@ -43,6 +47,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 from planner.decision import Decision, DecisionInfo
 from planner.grid import LANE_CHANGE_SPEEDS, EgoAction, GridConfig, GridState, speed_action
 from planner.rss import SafetyConfig
+from qlk_cosim.sim.control import PidGains
 from qlk_cosim.sim.road import Corridor
 
 __all__ = [
@@ -177,6 +182,12 @@ def safety_config_of(planner: object) -> SafetyConfig | None:
     """The safety layer's parameters ``planner`` carries (its options RSS_OPTIONS);
     None: the episode's own."""
     return getattr(planner, "safety_config", None)
+
+
+def pid_gains_of(planner: object) -> PidGains | None:
+    """The speed controller's gains ``planner`` carries (its option ``controller_kp``);
+    None: the episode's own."""
+    return getattr(planner, "pid_gains", None)
 
 
 def controls_ego(planner: object) -> bool:
@@ -365,6 +376,7 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
     grid = _model_grid(name, grid, kw.pop("ego_margin_weight", None))
     grid = _crossing_grid(name, grid, kw.pop("lane_change_speed", None))
     rss = _safety_layer(name, safety, {k: kw.pop(k) for k in RSS_OPTIONS if k in kw})
+    pid = _controller(name, kw.pop("controller_kp", None))
     if not safety and name in QLK_PLANNERS:
         kw["delta"] = None
         # no layer to predict: the grid's lane change goes as its contact test lets it
@@ -377,7 +389,20 @@ def make_planner(name: str, seed: int, grid: GridConfig | None = None, **kw: Any
         planner.safety = False  # type: ignore[attr-defined]
     if rss is not None:
         planner.safety_config = rss  # type: ignore[attr-defined]
+    if pid is not None:
+        planner.pid_gains = pid  # type: ignore[attr-defined]
     return planner
+
+
+def _controller(name: str, kp: float | None) -> PidGains | None:
+    """The speed controller's gains that ``controller_kp`` (m/s^2 per m/s of speed error)
+    gives planner ``name``; None for the episode's. ValueError for a planner the episode
+    does not drive."""
+    if kp is None:
+        return None
+    if name not in SAFETY_PLANNERS:
+        raise ValueError(f"planner {name}: option controller_kp is not available")
+    return PidGains(kp=float(kp))
 
 
 def _safety_layer(name: str, safety: bool, given: dict[str, Any]) -> SafetyConfig | None:
@@ -483,6 +508,7 @@ def planner_options(name: str) -> dict[str, Any]:
         out["safety"] = bool
         out["collision_margin"] = float
         out.update({k: float for k in RSS_OPTIONS})
+        out["controller_kp"] = float
     return out
 
 
@@ -525,6 +551,11 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
             _safety_grid(name, GridConfig(), kw.get("safety", True), kw["collision_margin"])
         except ValueError as exc:
             raise PlannerOptionError("collision_margin", str(exc)) from exc
+    if "controller_kp" in kw:
+        try:
+            _controller(name, kw["controller_kp"])
+        except ValueError as exc:
+            raise PlannerOptionError("controller_kp", str(exc)) from exc
     for key in RSS_OPTIONS:
         if key in kw:
             try:
@@ -540,6 +571,7 @@ def check_planner_kwargs(name: str, kw: dict[str, Any]) -> None:
         "safety",
         "collision_margin",
         *RSS_OPTIONS,
+        "controller_kp",
         "ego_margin_weight",
         "lane_change_speed",
     )

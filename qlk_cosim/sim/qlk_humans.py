@@ -17,8 +17,15 @@ from planner.grid import GridConfig, GridState
 from planner.levelk import QTables
 from planner.policy import human_policy
 from planner.rss import SafetyConfig
+from qlk_cosim.sim.control import PidGains
 from qlk_cosim.sim.drivers import Driver, QlkDriver
-from qlk_cosim.sim.planners import Decision, planner_grid, safety_config_of, safety_on
+from qlk_cosim.sim.planners import (
+    Decision,
+    pid_gains_of,
+    planner_grid,
+    safety_config_of,
+    safety_on,
+)
 from qlk_cosim.sim.randomize import Draw
 from qlk_cosim.sim.scenario import Scenario
 
@@ -98,6 +105,11 @@ class BeliefRecorder:
     def safety_config(self) -> SafetyConfig | None:
         """The wrapped planner's safety-layer parameters (None: the episode's)."""
         return safety_config_of(self.planner)
+
+    @property
+    def pid_gains(self) -> PidGains | None:
+        """The wrapped planner's speed-controller gains (None: the episode's)."""
+        return pid_gains_of(self.planner)
 
     def act(self, state: GridState) -> Decision:
         now = {h.vid for h in state.humans if h.lane == 1}

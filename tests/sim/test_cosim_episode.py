@@ -129,3 +129,18 @@ def test_a_planners_rss_human_brake_is_the_safety_layer_of_its_episode() -> None
     assert soft.interventions > base.interventions
     assert soft.time_to_merge is not None and base.time_to_merge is not None
     assert soft.time_to_merge > base.time_to_merge
+
+
+def test_a_planners_controller_kp_is_the_speed_controller_of_its_episode() -> None:
+    # From rest the first ACCEL asks for 3 m/s within the 1 s period: the default gain
+    # (2 per s) eases off short of it, a gain of 10 holds the vType's 3 m/s^2 to the end.
+    path = SCENARIOS / "one_vehicle.sumocfg"
+    cfg = EpisodeConfig(trace=True, max_time=3.0)
+
+    def speed_after_one_period(**kw: float) -> float:
+        r = run(path, make_planner("keep-lane", 0, None, **kw), "keep-lane", 0, cfg).episode
+        t0 = r.trace[0]["time"]
+        return max(row["ego_speed"] for row in r.trace if row["time"] <= t0 + 0.95)
+
+    slow, fast = speed_after_one_period(), speed_after_one_period(controller_kp=10.0)
+    assert slow < 2.8 < fast <= 3.0 + 1e-6

@@ -253,3 +253,21 @@ def test_ego_margin_weight_is_a_qlk_option_of_the_humans_model_the_episode_accep
         _check_planner_grid(
             SimpleNamespace(grid=replace(grid, v_max=grid.v_max - 1)), grid, scenario
         )
+
+
+def test_controller_kp_is_an_option_of_every_planner_the_episode_drives() -> None:
+    from qlk_cosim.sim.control import PidGains
+    from qlk_cosim.sim.planners import pid_gains_of
+
+    p = make_planner("qlk", 0, controller_kp=10.0, budget=Budget(rollouts=10))
+    assert isinstance(p, QlkPlanner) and pid_gains_of(p) == PidGains(kp=10.0)
+    assert BeliefRecorder(p).pid_gains == PidGains(kp=10.0)
+    assert pid_gains_of(make_planner("cv-mpc", 0)) is None
+    check_planner_kwargs("nnmpc", {"controller_kp": 5.0})
+    for bad in ({"controller_kp": 0.0}, {"controller_kp": 1000.0}):
+        with pytest.raises(PlannerOptionError, match="controller_kp"):
+            check_planner_kwargs("qlk", bad)
+    with pytest.raises(ValueError, match="controller_kp"):
+        make_planner("sumo-lc", 0, controller_kp=10.0)
+    with pytest.raises(ValueError, match="kp"):
+        PidGains(kp=0.0)

@@ -41,13 +41,17 @@ class VehicleObs:
 @dataclass(frozen=True)
 class Observation:
     """All role vehicles on the corridor at one instant (time s); ``lane_end``: where the
-    ego's lane ends (m, frame), None if it runs on to the route's end."""
+    ego's lane ends (m, frame), None if it runs on to the route's end; ``signal``: the
+    next traffic light on the ego's route as (its stop line's frame position m, the state
+    of the ego's link: SUMO's character, "r" red, "y" yellow, "G" green, ...), None where
+    the route has none ahead (read only on routes with signals, ``Corridor.signals``)."""
 
     time: float
     ego: VehicleObs
     humans: tuple[VehicleObs, ...]
     obstacles: tuple[VehicleObs, ...]
     lane_end: float | None = None
+    signal: tuple[float, str] | None = None
 
 
 class OffRoadError(RuntimeError):
@@ -90,12 +94,19 @@ def observe(conn: Any, scenario: Scenario) -> Observation:
             f"{scenario.sumocfg.name}: the ego {eid} is on lane {conn.vehicle.getLaneID(eid)}, "
             f"off its route's lanes ({' '.join(road.route)})"
         )
+    signal = None
+    if road.signals:
+        ahead = conn.vehicle.getNextTLS(eid)
+        if ahead:
+            _, _, dist, state = ahead[0]
+            signal = (ego.s + float(dist), str(state))
     return Observation(
         time=conn.simulation.getTime(),
         ego=ego,
         humans=obs(scenario.human_ids),
         obstacles=obs(scenario.obstacle_ids),
         lane_end=road.lane_end,
+        signal=signal,
     )
 
 

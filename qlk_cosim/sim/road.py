@@ -96,6 +96,9 @@ class Corridor:
     speed_limit: float
     ego_start_lane: str
     target_start_lane: str
+    #: Whether a traffic light controls a link out of a lane of the route's edges (the
+    #: episode then reads the ego's next signal each step: ``mapping.Observation.signal``).
+    signals: bool = False
 
     @cached_property
     def by_id(self) -> dict[str, LaneSpan]:
@@ -351,6 +354,9 @@ def _build(
         speed_limit=min(sp.speed for sp in chains if not sp.internal and sp.edge_id in route_ids),
         ego_start_lane=first_ego.getID(),
         target_start_lane=first_tgt.getID(),
+        signals=any(
+            c.getTLSID() for e in edges for lane in e.getLanes() for c in lane.getOutgoing()
+        ),
     )
 
 

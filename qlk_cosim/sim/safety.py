@@ -12,9 +12,12 @@ plus a standstill ``margin``. Two rules use it:
 
 - **Following** (every planner the episode drives): a vehicle ahead whose lane the ego's
   body overlaps (the obstacles too) must keep the RSS gap with the ego as the rear car
-  (its reaction is the guard's own: one step plus one of margin). The guard keeps the
-  PID's acceleration if the gap still holds after it, else holds the speed, else brakes
-  at ``ego_brake``.
+  (its reaction is the guard's own: one step plus one of margin). A traffic light on the
+  ego's route that shows red, or yellow while the ego can still stop, is a standing body
+  at its stop line in every lane (:func:`stop_line`): the ego stops for it as SUMO's own
+  drivers do (its speed mode lets it pass signals; the planner's grid does not see them).
+  The guard keeps the PID's acceleration if the gap still holds after it, else holds the
+  speed, else brakes at ``ego_brake``.
 - **Lane change**: while the ego crosses and its body has not yet left its own lane,
   every target-lane vehicle must keep the RSS gap: one ahead with the ego as rear car,
   one behind with the human as rear car (``human_reaction``, ``human_brake``; at least
@@ -61,6 +64,9 @@ def following_accel(
         if o.s - o.length > ego.s - 0.5
         and ((changing and o.lane == 1) or _overlaps_lane(ego.lat, ego.width, o.lane, lane_width))
     ]
+    line = stop_line(obs, cfg)
+    if line is not None:  # a standing body at the stop line, across the lanes
+        leads.append(VehicleObs("signal", line, 0.0, 0, ego.lat, 0.0, 0.0))
     if not leads:
         return accel
 
@@ -77,6 +83,26 @@ def following_accel(
         if holds(a):
             return a
     return max(-cfg.ego_brake, -ego.speed / step)
+
+
+#: SUMO's signal states the ego stops for: red, red-yellow; yellow where it can still stop.
+STOP_STATES = frozenset("rRu")
+YELLOW_STATES = frozenset("yY")
+
+
+def stop_line(obs: Observation, cfg: SafetyConfig) -> float | None:
+    """The frame position (m) of a traffic light's stop line the ego must stop at: its
+    next signal shows red (or red-yellow), or yellow while the ego can still stop before
+    the line braking at ``cfg.ego_brake``; else None (green, or no signal ahead)."""
+    if obs.signal is None:
+        return None
+    line, state = obs.signal
+    if state in STOP_STATES:
+        return line
+    if state in YELLOW_STATES:
+        v = obs.ego.speed
+        return line if v * v / (2 * cfg.ego_brake) + cfg.margin <= line - obs.ego.s else None
+    return None
 
 
 def lane_change_conflict(

@@ -20,7 +20,11 @@ offset is its game lane times that width plus SUMO's own offset from its lane's 
 
 The ego lane *ends* where its chain has no connection onward along the route, or where
 it flows into the same lane as the target chain (a lane drop); :attr:`Corridor.lane_end`
-is that point (m, frame), a reason to merge like a stopped car.
+is that point (m, frame), a reason to merge like a stopped car. Where the *target* chain
+has no connection onward, the corridor (and its ``route``) ends with it
+(:attr:`Corridor.target_end`): a merge must be over before that point, which the
+scenario checks against the ego's reason to merge (an OSM road that narrows again a few
+hundred metres on is usable for the merge before it).
 """
 
 from __future__ import annotations
@@ -76,6 +80,16 @@ class LaneSpan:
 
 
 @dataclass(frozen=True)
+class TargetEnd:
+    """Where the target chain ends: frame position (m), its last lane, and the route's
+    next edge it has no connection onto."""
+
+    s: float
+    lane_id: str
+    next_edge: str
+
+
+@dataclass(frozen=True)
 class Corridor:
     """The road along the ego's route (module doc; lengths m, speeds m/s).
 
@@ -99,6 +113,9 @@ class Corridor:
     #: Whether a traffic light controls a link out of a lane of the route's edges (the
     #: episode then reads the ego's next signal each step: ``mapping.Observation.signal``).
     signals: bool = False
+    #: Where the target lane stops before the route's end (the corridor, and ``route``,
+    #: end there); None: it runs to the route's end.
+    target_end: TargetEnd | None = None
 
     @cached_property
     def by_id(self) -> dict[str, LaneSpan]:
@@ -237,7 +254,8 @@ def build_corridor(
     ``route`` (edge ids) on the network ``net_path``.
 
     ``target``: "left" | "right" (the ego's ``qlk.targetLane``), None to choose: the left
-    neighbour if it continues along the route, else the right one. ``where`` names the
+    neighbour if it continues along the route, else the right one (if neither runs to the
+    route's end, the one that runs the farthest). ``where`` names the
     route file and vehicle in errors. Raises RoadError naming the file and field.
     """
     net = net if net is not None else read_net(net_path)
@@ -262,11 +280,18 @@ def build_corridor(
         )
     sides = _target_sides(first, depart_lane, target, where, nname)
     errors: list[str] = []
+    built: list[Corridor] = []
     for side in sides:
         try:
-            return _build(net, nname, edges, depart_lane, side, where)
+            road = _build(net, nname, edges, depart_lane, side, where)
         except RoadError as exc:
             errors.append(str(exc))
+            continue
+        if road.target_end is None:
+            return road
+        built.append(road)
+    if built:  # no neighbour runs to the route's end: the one that runs on the farthest
+        return max(built, key=lambda r: r.length)
     raise RoadError(errors[0])
 
 
@@ -304,6 +329,7 @@ def _build(
     tgt: Any = first_tgt
     s = 0.0
     lane_end: float | None = None
+    target_end: TargetEnd | None = None
     for i, edge in enumerate(edges):
         ref, ref_game = (ego, EGO) if ego is not None else (tgt, TARGET)
         b.add_edge(edge, ref, ref_game, side, s)
@@ -313,11 +339,11 @@ def _build(
             break
         nxt = edges[i + 1]
         t_conn = _pick(_onward(tgt, nxt), tgt.getIndex())
-        if t_conn is None:
-            raise RoadError(
-                f"{where}: the target lane {tgt.getID()} of {nname} does not continue onto "
-                f"edge {nxt.getID()} of the route: no lane to merge into there"
-            )
+        if t_conn is None:  # the corridor ends with the target lane (module doc)
+            s = end
+            target_end = TargetEnd(end, tgt.getID(), nxt.getID())
+            edges = edges[: i + 1]
+            break
         e_conn = None
         if ego is not None:
             want = t_conn.getToLane().getIndex() - side
@@ -357,6 +383,7 @@ def _build(
         signals=any(
             c.getTLSID() for e in edges for lane in e.getLanes() for c in lane.getOutgoing()
         ),
+        target_end=target_end,
     )
 
 

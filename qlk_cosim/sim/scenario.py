@@ -420,6 +420,9 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
             f"and the ego's lane does not end along its route in {net.name}"
         )
     humans.sort(key=lambda h: -h.depart_s if math.isfinite(h.depart_s) else math.inf)
+    if road.target_end is not None:
+        beyond = set(vehicle_route(ego.path, ego.veh, routes)) - set(road.route)
+        _check_target_end(rou, net.name, road, placed, [o.vid for o in obstacles], beyond)
     try:
         check_positions(placed, ego.vid, [o.vid for o in obstacles])
     except PositionError as exc:
@@ -489,6 +492,41 @@ def _cast(
                 )
             out.append(_Cast(path, veh, vid, tid, tpath, vt, params, role))
     return out
+
+
+def _check_target_end(
+    rou: str,
+    net_name: str,
+    road: Corridor,
+    placed: list[Placed],
+    obstacles: list[str],
+    beyond: set[str],
+) -> None:
+    """ScenarioError unless the ego's reason to merge (its lane's end, the nearest obstacle)
+    comes before the end of the target lane (``road.target_end``); ``beyond``: the ego's
+    route edges past it (an obstacle there stands where there is no lane to merge into)."""
+    end = road.target_end
+    assert end is not None
+    reasons = [road.lane_end] if road.lane_end is not None else []
+    for p in placed:
+        vid = p.veh.get("id", "")
+        if vid in obstacles and p.lane_id.rpartition("_")[0] in beyond:
+            reasons.append(math.inf)
+        elif vid in obstacles and p.game_lane == 0:
+            s = p.s_of(_float(p.veh.get("departPos"), 0.0, f"{p.fname}: {vid} departPos"))
+            if s is not None:
+                reasons.append(s)
+    if reasons and min(reasons) < end.s:
+        return
+    first = min(reasons, default=math.inf)
+    where = (
+        f"{first:.0f} m" if math.isfinite(first) else f"beyond it, on edge {end.next_edge} or later"
+    )
+    raise ScenarioError(
+        f"{rou}: the target lane {end.lane_id} of {net_name} ends at {end.s:.0f} m along the "
+        f"ego's route (no connection onto edge {end.next_edge}), before the ego's reason to "
+        f"merge ({where}): no lane to merge into there"
+    )
 
 
 def _placed(c: _Cast, road: Corridor, network: Any, routes: dict[str, tuple[str, ...]]) -> Placed:

@@ -120,10 +120,56 @@ def test_a_route_the_ego_cannot_merge_on_is_an_error_naming_the_field(
         build_corridor(SCENARIOS / "junction_route.net.xml", route, lane, target, "r.rou.xml")
 
 
-def test_a_target_lane_that_does_not_continue_is_an_error(tmp_path) -> None:
+def test_the_corridor_ends_where_its_target_lane_ends() -> None:
     # the ego on the lane drop's left lane, told to merge right into the lane that ends
-    with pytest.raises(RoadError, match=r"target lane before_0 .* does not continue"):
-        build_corridor(SCENARIOS / "lane_drop.net.xml", ("before", "after"), 1, "right", "r")
+    road = build_corridor(SCENARIOS / "lane_drop.net.xml", ("before", "after"), 1, "right", "r")
+    end = road.target_end
+    assert end is not None and (end.lane_id, end.next_edge) == ("before_0", "after")
+    assert road.route == ("before",) and road.length == pytest.approx(end.s)
+    assert road.span("after_0") is None and road.lane_end is None
+    # a neighbour that runs to the route's end wins the default choice
+    assert (
+        build_corridor(
+            SCENARIOS / "lane_drop.net.xml", ("before", "after"), 0, None, "r"
+        ).target_end
+        is None
+    )
+
+
+def _left_lane_ego(tmp_path: Path, obstacle_lane: str, obstacle_pos: float) -> Path:
+    """The lane drop with the ego on the lane that goes on, told to merge right into the
+    one that ends (the humans on it), and a stopped car at ``obstacle_pos`` m of
+    ``obstacle_lane``."""
+    tmp_path.mkdir()
+    cfg = copy_scenario(tmp_path, "lane_drop")
+    rou = tmp_path / "lane_drop.rou.xml"
+    edit_file(rou, 'departLane="0" departPos="150.00"', "EGO_LANE")
+    edit_file(rou, 'departLane="1"', 'departLane="0"')
+    edit_file(rou, "EGO_LANE", 'departLane="1" departPos="150.00"')
+    ego_role = '<param key="qlk.role" value="ego"/>'
+    edit_file(rou, ego_role, ego_role + '<param key="qlk.targetLane" value="right"/>', 1)
+    edge, _, index = obstacle_lane.rpartition("_")
+    edit_file(
+        rou,
+        '<route id="r" edges="before after"/>',
+        f'<route id="r" edges="before after"/><route id="o" edges="{edge}"/>'
+        f'<vehicle id="stopped" type="stopped_car_type" route="o" depart="0" '
+        f'departLane="{index}" departPos="{obstacle_pos}">'
+        f'<stop lane="{obstacle_lane}" endPos="{obstacle_pos}" duration="100000" '
+        f'parking="false"/></vehicle>',
+    )
+    return cfg
+
+
+def test_a_merge_into_a_lane_that_ends_later_is_refused_only_past_its_end(tmp_path) -> None:
+    ok = load_scenario(_left_lane_ego(tmp_path / "a", "before_1", 220.0))
+    assert ok.road.target_end is not None and ok.road.route == ("before",)
+    with pytest.raises(
+        ScenarioError,
+        match=r"target lane before_0 .* ends at 246 m .*"
+        r"before the ego's reason to merge \(beyond it, on edge after",
+    ):
+        load_scenario(_left_lane_ego(tmp_path / "b", "after_0", 50.0))
 
 
 def test_a_scenario_without_an_obstacle_on_a_lane_that_runs_on_is_refused(tmp_path) -> None:
@@ -220,3 +266,10 @@ def test_the_ego_moves_smoothly_through_the_junctions_of_its_route() -> None:
     assert max(xs) > 349.3  # through the bend (b), junction n2, c and junction j into d
     for i in range(len(xs) - 1):
         assert xs[i + 1] - xs[i] == pytest.approx(0.05 * (speeds[i] + speeds[i + 1]), abs=0.05)
+
+
+@pytest.mark.sumo
+def test_the_ego_merges_into_a_lane_that_ends_after_its_reason_to_merge(tmp_path) -> None:
+    cfg = _left_lane_ego(tmp_path / "s", "before_1", 220.0)
+    r = run(cfg, make_planner("scripted", 0), "scripted", 0, EpisodeConfig(run_on=5.0)).episode
+    assert (r.outcome, r.collision) == ("merge", False)

@@ -295,6 +295,10 @@ class Episode:
         self.pid = control.PidState()
         self.action: EgoAction | None = None
         self.k = 0  # SUMO steps since the start
+        self.k0 = 0  # the step decisions count from (the end of a lead-in)
+        #: The ego is on its lead-in (``Corridor.lead_in``): SUMO's own car-following
+        #: drives it, in its lane, until it reaches the corridor's first edge.
+        self.leading = False
 
     # ------------------------------------------------------------------ the steps
     def start(self) -> None:
@@ -303,10 +307,15 @@ class Episode:
         conn, sc, ego = self.conn, self.scenario, self.scenario.ego_id
         self.wall0 = time.perf_counter()
         self.t0 = insert_all(conn, sc)
-        if self.handover is None:
-            control.take_over(conn, ego)
-        else:
+        lead_in = sc.road.lead_in
+        if self.handover is not None:
             self.handover.setup(conn, ego, sc.road)
+        elif lead_in is not None and observe(conn, sc).ego.s < lead_in:
+            self.leading = True  # SUMO's own speed model (insert_all held it), no lane changes
+            conn.vehicle.setSpeedMode(ego, 31)
+            conn.vehicle.setLaneChangeMode(ego, 0)
+        else:
+            control.take_over(conn, ego)
         conn.vehicle.setAcceleration(ego, 0.0, self.step)  # hold the ego while humans are placed
         if self.place:
             place_humans(conn, sc, self.draw)
@@ -328,10 +337,14 @@ class Episode:
     def decide(self) -> DecisionInfo | None:
         """At a decision step: the planner's action on the grid state, the controller's
         new targets, the drivers' decisions; the decision's info (None between)."""
-        if self.k % self.per_decision:
+        if (self.k - self.k0) % self.per_decision:
             return None
         grid, guard, tally = self.grid, self.guard, self.tally
         state: GridState = to_grid(self.obs, grid)
+        if self.leading:  # no decision yet: the humans' drivers go on deciding
+            for drv in self.drivers:
+                drv.on_decision(state, self.rng)
+            return None
         if guard.retreat and state.ego_lat <= grid.nudge_units:
             guard.retreat = False
         if guard.retreat:  # tell the planner: the aborted lane change is not committed
@@ -374,6 +387,8 @@ class Episode:
         guard.events = ()
         if self.handover is not None:
             self.handover.before_step(conn, ego, self.obs.ego.speed)
+        elif self.leading:
+            pass  # SUMO drives the ego along its lead-in
         else:
             g = self._filter if self.guard_cfg is not None else None
             road = self.scenario.road
@@ -395,9 +410,22 @@ class Episode:
         self.conn.simulationStep()
         self.k += 1
         self.obs = observe(self.conn, self.scenario)
+        lead_in = self.scenario.road.lead_in
+        if self.leading and lead_in is not None and self.obs.ego.s >= lead_in:
+            self._end_lead_in()
         if self.cfg.trace:
             row = TraceRow(self.obs, self.action, info, "+".join(self.guard.events))
             self.tally.trace.append(row)
+
+    def _end_lead_in(self) -> None:
+        """The ego reached the corridor's first edge: the controller takes it over at its
+        own speed, and the planner decides at once."""
+        self.leading = False
+        control.take_over(self.conn, self.scenario.ego_id)
+        v0 = min(max(round(self.grid.steps(self.obs.ego.speed)), 0), self.grid.v_max)
+        self.targets = replace(self.targets, speed=float(self.grid.mps(v0)), lateral=0.0)
+        self.pid = control.PidState()
+        self.k0 = self.k
 
     def score(self) -> bool:
         """Metrics after the step; True when the episode is over."""

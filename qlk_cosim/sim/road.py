@@ -116,6 +116,11 @@ class Corridor:
     #: Where the target lane stops before the route's end (the corridor, and ``route``,
     #: end there); None: it runs to the route's end.
     target_end: TargetEnd | None = None
+    #: Where the ego's *lead-in* ends (m, frame; None: it departs beside its target lane):
+    #: an ego departing on a lane without a neighbour (an on-ramp before its acceleration
+    #: lane) drives its route's first edges up to the first one where its lane has one;
+    #: ``route`` and the frame start there, the lead-in lanes are ego-chain spans before it.
+    lead_in: float | None = None
 
     @cached_property
     def by_id(self) -> dict[str, LaneSpan]:
@@ -278,12 +283,16 @@ def build_corridor(
             f"{where} departLane: {depart_lane} is not a lane of edge {first.getID()} "
             f"({n} lanes in {nname})"
         )
+    lead = _lead_in(edges, depart_lane, target)
+    if lead:  # the corridor starts where the ego's lane first has a neighbour
+        edges = edges[len(lead) :]
+        first, depart_lane = edges[0], lead[-1][1].getToLane().getIndex()
     sides = _target_sides(first, depart_lane, target, where, nname)
     errors: list[str] = []
     built: list[Corridor] = []
     for side in sides:
         try:
-            road = _build(net, nname, edges, depart_lane, side, where)
+            road = _build(net, nname, edges, depart_lane, side, where, lead)
         except RoadError as exc:
             errors.append(str(exc))
             continue
@@ -293,6 +302,29 @@ def build_corridor(
     if built:  # no neighbour runs to the route's end: the one that runs on the farthest
         return max(built, key=lambda r: r.length)
     raise RoadError(errors[0])
+
+
+def _lead_in(edges: list[Any], depart_lane: int, target: str | None) -> list[tuple[Any, Any]]:
+    """The ego's lanes before the first route edge where its lane has a neighbour (on the
+    side ``target`` names, else either): (lane, its connection onward), in driving order;
+    empty where the depart lane has one (or never gets one: the caller names the error)."""
+
+    def beside(lane: Any) -> bool:
+        i, n = lane.getIndex(), lane.getEdge().getLaneNumber()
+        have = {"left": i + 1 < n, "right": i >= 1}
+        return have[target] if target in have else any(have.values())
+
+    lane = edges[0].getLane(depart_lane)
+    chain: list[tuple[Any, Any]] = []
+    for nxt in edges[1:]:
+        if beside(lane):
+            return chain
+        conn = _pick(_onward(lane, nxt), lane.getIndex())
+        if conn is None:
+            return []
+        chain.append((lane, conn))
+        lane = conn.getToLane()
+    return chain if beside(lane) else []
 
 
 def _target_sides(
@@ -320,7 +352,13 @@ def _target_sides(
 
 
 def _build(
-    net: Any, nname: str, edges: list[Any], depart_lane: int, side: int, where: str
+    net: Any,
+    nname: str,
+    edges: list[Any],
+    depart_lane: int,
+    side: int,
+    where: str,
+    lead: Sequence[tuple[Any, Any]] = (),
 ) -> Corridor:
     b = _Builder(net=net, spans={})
     first_ego: Any = edges[0].getLane(depart_lane)
@@ -365,7 +403,15 @@ def _build(
         s = end + gap
         ego = e_conn.getToLane() if e_conn is not None else None
         tgt = t_conn.getToLane()
-    _upstream(b, first_ego, EGO, 0.0)
+    start, first_lane = 0.0, first_ego
+    for lane, conn in reversed(lead):  # the ego's lead-in lanes, back from the corridor
+        vias = _via_lanes(net, conn)
+        via_len = sum(v.getLength() for v in vias)
+        b.add_vias(vias, EGO, start - via_len, via_len)
+        start -= via_len + lane.getLength()
+        b.add(lane, EGO, start, 1.0)
+        first_lane = lane
+    _upstream(b, first_lane, EGO, start)
     _upstream(b, first_tgt, TARGET, 0.0)
     chains = [sp for sp in b.spans.values() if sp.game_lane in (EGO, TARGET)]
     route_ids = {e.getID() for e in edges}
@@ -384,6 +430,7 @@ def _build(
             c.getTLSID() for e in edges for lane in e.getLanes() for c in lane.getOutgoing()
         ),
         target_end=target_end,
+        lead_in=0.0 if lead else None,
     )
 
 

@@ -110,7 +110,7 @@ def _netconvert(folder: Path, stem: str, out: Path) -> None:
         (("a",), 2, None, "departLane: 2 is not a lane of edge a (2 lanes"),
         (("a",), 1, "left", "qlk.targetLane: no lane to the left of lane 1 on edge a"),
         (("a",), 0, "up", "qlk.targetLane: 'up' not in ('left', 'right')"),
-        (("side", "d"), 0, None, "edge side of junction_route.net.xml has no lane beside"),
+        (("side",), 0, None, "edge side of junction_route.net.xml has no lane beside"),
     ],
 )
 def test_a_route_the_ego_cannot_merge_on_is_an_error_naming_the_field(
@@ -273,3 +273,44 @@ def test_the_ego_merges_into_a_lane_that_ends_after_its_reason_to_merge(tmp_path
     cfg = _left_lane_ego(tmp_path / "s", "before_1", 220.0)
     r = run(cfg, make_planner("scripted", 0), "scripted", 0, EpisodeConfig(run_on=5.0)).episode
     assert (r.outcome, r.collision) == ("merge", False)
+
+
+def test_an_ego_on_the_ramp_leads_in_to_the_corridor_where_its_lane_gets_a_neighbour() -> None:
+    net = SCENARIOS / "onramp_50.net.xml"
+    road = build_corridor(net, ("ramp", "acc", "hw_out"), 0, None, "r")
+    assert road.lead_in == 0.0 and road.route == ("acc", "hw_out")
+    assert road.ego_start_lane == "acc_0" and road.target_start_lane == "acc_1"
+    ramp = road.span("ramp_0")
+    assert ramp is not None and ramp.game_lane == 0 and ramp.start + ramp.length < 0.0
+    assert build_corridor(net, ("acc", "hw_out"), 0, None, "r").lead_in is None
+    # a one-lane side road into a two-lane one leads in too
+    side = build_corridor(SCENARIOS / "junction_route.net.xml", ("side", "d"), 0, None, "r")
+    assert side.lead_in == 0.0 and side.route == ("d",)
+    with pytest.raises(RoadError, match="no lane to merge into"):
+        build_corridor(net, ("ramp",), 0, None, "r")
+
+
+@pytest.mark.sumo
+def test_sumo_drives_the_lead_in_and_the_planner_takes_over_on_the_acceleration_lane(
+    tmp_path,
+) -> None:
+    cfg = copy_scenario(tmp_path, "onramp_50")
+    rou = tmp_path / "onramp_50.rou.xml"
+    edit_file(
+        rou, '<route id="merge" edges="acc hw_out"/>', '<route id="merge" edges="ramp acc hw_out"/>'
+    )
+    edit_file(
+        rou,
+        'route="merge" depart="0" departLane="0" departPos="20.00"',
+        'route="merge" depart="0" departLane="0" departPos="100.00"',
+    )
+    sc = load_scenario(cfg)
+    ramp = sc.road.span("ramp_0")
+    assert ramp is not None
+    r = run(cfg, _planner("scripted", sc), "scripted", 0, EpisodeConfig(trace=True)).episode
+    assert r.collision is False
+    lead = [row for row in r.trace if row["ego_x"] < 0.0]
+    assert lead and all(row["ego_lat"] == 0.0 and row["action"] == "" for row in lead)
+    on_ramp = [row["ego_speed"] for row in lead if row["ego_x"] < ramp.s(ramp.length)]
+    assert max(on_ramp) <= ramp.speed + 1e-6  # SUMO's own speed model, the ramp's limit
+    assert any(row["action"] for row in r.trace if row["ego_x"] >= 0.0)

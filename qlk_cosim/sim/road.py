@@ -260,8 +260,9 @@ def build_corridor(
 
     ``target``: "left" | "right" (the ego's ``qlk.targetLane``), None to choose: the left
     neighbour if it continues along the route, else the right one (if neither runs to the
-    route's end, the one that runs the farthest). ``where`` names the
-    route file and vehicle in errors. Raises RoadError naming the file and field.
+    route's end, the one that runs the farthest). An ego lane without a neighbour on the
+    route's first edges is a lead-in (:attr:`Corridor.lead_in`). ``where`` names the route
+    file and vehicle in errors. Raises RoadError naming the file and field.
     """
     net = net if net is not None else read_net(net_path)
     nname = net_path.name

@@ -421,7 +421,8 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
         )
     humans.sort(key=lambda h: -h.depart_s if math.isfinite(h.depart_s) else math.inf)
     if road.target_end is not None:
-        beyond = set(vehicle_route(ego.path, ego.veh, routes)) - set(road.route)
+        full = vehicle_route(ego.path, ego.veh, routes)
+        beyond = set(full[full.index(road.route[-1]) + 1 :])
         _check_target_end(rou, net.name, road, placed, [o.vid for o in obstacles], beyond)
     try:
         check_positions(placed, ego.vid, [o.vid for o in obstacles])

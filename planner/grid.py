@@ -909,6 +909,7 @@ def step_raw(
     rss: SafetyConfig | None = None,
     rss_min_closing: float = -math.inf,
     stream_v: int = -1,
+    rss_resume: SafetyConfig | None = None,
 ) -> tuple[int, int, int, int, tuple[int, ...], tuple[int, ...], float, bool, bool, bool]:
     """Advance the grid one decision period (tuple form, for the search hot path).
 
@@ -924,6 +925,11 @@ def step_raw(
     step's start (:func:`crossing_conflict`, with ``rss_min_closing`` m/s), as the layer
     aborts it in SUMO. ``stream_v``: the target lane's stream speed (speed steps, -1
     unknown) a matching lane change speeds up toward (:meth:`GridConfig.ego_speed_change`).
+    With ``rss_resume`` (``rss`` with the layer's hysteresis on its margin;
+    ``MctsConfig.rss_resume``) such a lane change whose gap is open at the step's end
+    (every human moved on) is held only for part of the step, as the layer resumes a held
+    one in SUMO when its gap opens: it ends halfway (in lateral units, rounded down) from
+    the nudge to where the step would have taken it.
     """
     L = cfg.contact_cells
     vmax = cfg.v_max
@@ -946,7 +952,13 @@ def step_raw(
         and ego_lat * cfg.lat_unit < cfg.y_leave_ego
         and crossing_conflict(cfg, rss, ego_x, ego_v, hx, hv, hlane, rss_min_closing)
     ):
-        lat1 = lateral_target(cfg, ego_lat, EgoAction.INDICATE, v_lat)
+        held = lateral_target(cfg, ego_lat, EgoAction.INDICATE, v_lat)
+        if rss_resume is not None and not _end_conflict(
+            cfg, rss_resume, x1, v1, hx, hv, hlane, human_actions, rss_min_closing
+        ):
+            lat1 = held + (lat1 - held) // 2
+        else:
+            lat1 = held
     rate = lateral_rate(cfg, ego_lat, lat1, v_lat)
     tau_in, tau_out = lane_intervals(cfg, ego_lat, lat1, rate)
     d1 = obstacle_d - (x1 - ego_x)
@@ -981,6 +993,25 @@ def step_raw(
     else:
         reward = cfg.ego_step_reward
     return x1, v1, lat1, d1, tuple(nx), tuple(nv), reward, collision, merged, failed
+
+
+def _end_conflict(
+    cfg: GridConfig,
+    rss: SafetyConfig,
+    x1: int,
+    v1: int,
+    hx: tuple[int, ...],
+    hv: tuple[int, ...],
+    hlane: tuple[int, ...],
+    human_actions: Sequence[int],
+    min_closing: float,
+) -> bool:
+    """:func:`crossing_conflict` at the end of a step: the ego at ``x1``, ``v1``, every
+    human moved on under its action."""
+    vmax = cfg.v_max
+    nv = tuple(min(max(v + HUMAN_DV[a], 0), vmax) for v, a in zip(hv, human_actions, strict=True))
+    nx = tuple(x + v for x, v in zip(hx, nv, strict=True))
+    return crossing_conflict(cfg, rss, x1, v1, nx, nv, hlane, min_closing)
 
 
 def step(

@@ -149,6 +149,11 @@ class MctsConfig:
     # the grid abort a crossing; slower closings are left to the contact test and the
     # gap filter, as without ``rss_abort``. None: every human within its RSS gap.
     rss_min_closing: float | None = None
+    # With ``rss_abort``: a lane change the grid aborts for a human inside its RSS gap at the
+    # step's start still starts within the step where the gap (with the layer's
+    # hysteresis) is open at its end, as the layer resumes a held lane change in SUMO when
+    # its gap opens (grid.step_raw's ``rss_resume``). False: held for the whole step.
+    rss_resume: bool = False
     # The RSS parameters the grid predicts the safety layer with (``rss_abort``): the
     # layer's own for the planner's episodes (the option ``rss_human_brake`` sets both).
     rss: SafetyConfig = SafetyConfig()
@@ -406,6 +411,11 @@ class MCTS:
         self._max_backup = BACKUPS.index(self.cfg.backup)
         self._rss = self.cfg.grid_rss if self.cfg.rss_abort else None
         self._rss_closing = self.cfg.min_closing
+        self._rss_resume = (
+            replace(self._rss, margin=self._rss.margin + self._rss.hysteresis)
+            if self._rss is not None and self.cfg.rss_resume
+            else None
+        )
         tables = policies.tables
         self._ego_q = tuple(tables.ego[k + 1] for k in range(1, tables.k_max + 1))
         g, step = self.cfg.gamma, grid.ego_step_reward
@@ -777,6 +787,7 @@ class MCTS:
             self._rss,
             self._rss_closing,
             self._stream_v,
+            self._rss_resume,
         )
 
     def _expand(self, node: _Node, a: int, oa: list[int]) -> _Node:

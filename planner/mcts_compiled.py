@@ -121,8 +121,9 @@ _BATCH_SECONDS = 0.001
     IP_COURTESY_OVERLAP,
     IP_LC_MATCH,
     IP_LC_V,
+    IP_RSS_RESUME,
     IP_SIZE,
-) = range(37)
+) = range(38)
 # Float parameters (``_Model.fp``).
 (
     FP_GAMMA,
@@ -158,8 +159,9 @@ _BATCH_SECONDS = 0.001
     FP_COURTESY_ACCEL,
     FP_RSS_FOLLOWER_GAP,
     FP_RSS_FOLLOWER_HEADWAY,
+    FP_RSS_MARGIN_RESUME,
     FP_SIZE,
-) = range(34)
+) = range(35)
 # Integer columns of a node (``_Tree.ints``).
 C_EX, C_EV, C_ELAT, C_D, C_TERM, C_COLL, C_HIT, C_VISITS, C_NUNS, C_CUMS, C_SIZE = range(11)
 # Search state (``_Tree.state``): nodes in use, current uniform block and index, root,
@@ -288,6 +290,12 @@ def _need_table(fp, n_v):
 def _conflict(fp, need, rel, ev, v):
     """planner.grid.human_conflict (the same arithmetic in the same order), its RSS gaps
     looked up in ``need`` (``_Model.need``)."""
+    return _conflict_m(fp, need, rel, ev, v, fp[FP_RSS_MARGIN])
+
+
+@njit(cache=True, inline="always")
+def _conflict_m(fp, need, rel, ev, v, margin):
+    """_conflict with ``margin`` (m) for the RSS margin (and rounding) it adds."""
     c = fp[FP_CELL]
     car = fp[FP_CAR_LENGTH]
     su = fp[FP_SPEED_UNIT]
@@ -296,12 +304,26 @@ def _conflict(fp, need, rel, ev, v):
     if ahead >= 0:
         if ev * su - v * su < fp[FP_RSS_MIN_CLOSING]:
             return False
-        return ahead < need[0, ev, v] + fp[FP_RSS_MARGIN]
+        return ahead < need[0, ev, v] + margin
     elif behind >= 0:
         if v * su - ev * su < fp[FP_RSS_MIN_CLOSING]:
             return False
-        return behind < need[1, ev, v] + fp[FP_RSS_MARGIN]
+        return behind < need[1, ev, v] + margin
     return True
+
+
+@njit(cache=True, inline="always")
+def _end_conflict(fp, need, lanes, human_dv, moved, vmax, x1, v1, hx, hv, row, acts):
+    """planner.grid._end_conflict: _rss_conflict at the end of a step, the ego at ``x1``,
+    ``v1`` and every human of row ``row`` moved on under ``acts``, with the layer's
+    hysteresis on the margin."""
+    for i in range(hx.shape[1]):
+        if lanes[i] == 1:
+            v2 = min(max(hv[row, i] + human_dv[acts[i]], 0), vmax)
+            x2 = hx[row, i] + moved[v2]
+            if _conflict_m(fp, need, x2 - x1, v1, v2, fp[FP_RSS_MARGIN_RESUME]):
+                return True
+    return False
 
 
 @njit(cache=True, inline="always")
@@ -471,7 +493,13 @@ def _step(
         and elat * lat_unit < fp[FP_Y_OUT]
         and _rss_conflict(fp, need, lanes, ex, ev, hx, hv, row)
     ):
-        lat1 = lat_next[elat, _INDICATE, v_lat]
+        held = lat_next[elat, _INDICATE, v_lat]
+        if ip[IP_RSS_RESUME] != 0 and not _end_conflict(
+            fp, need, lanes, human_dv, moved, vmax, x1, v1, hx, hv, row, acts
+        ):
+            lat1 = held + (lat1 - held) // 2
+        else:
+            lat1 = held
     rate = max(lat_reach[v_lat], abs(lat1 - elat) * lat_unit)
     y0 = elat * lat_unit
     y1 = lat1 * lat_unit
@@ -1463,6 +1491,7 @@ class CompiledMCTS:
         ip[IP_COURTESY_OVERLAP] = cfg.courtesy_overlap
         ip[IP_LC_MATCH] = grid.ego_matches
         ip[IP_LC_V] = grid.v_des  # set per search (the root's stream speed)
+        ip[IP_RSS_RESUME] = cfg.rss_resume
         fp = np.zeros(FP_SIZE, np.float64)
         fp[FP_GAMMA] = cfg.gamma
         fp[FP_C] = cfg.c_uct
@@ -1492,6 +1521,7 @@ class CompiledMCTS:
         fp[FP_RSS_DV] = rss.rounding * 0.5 * grid.speed_unit
         fp[FP_RSS_FOLLOWER_GAP] = rss.follower_gap
         fp[FP_RSS_FOLLOWER_HEADWAY] = rss.follower_headway
+        fp[FP_RSS_MARGIN_RESUME] = (rss.margin + rss.hysteresis) + rss.rounding * 0.5 * grid.cell
         fp[FP_RSS_MIN_CLOSING] = cfg.min_closing
         fp[FP_COURTESY] = cfg.courtesy
         fp[FP_COURTESY_FREE] = cfg.courtesy_free

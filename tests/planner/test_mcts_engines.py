@@ -85,6 +85,10 @@ CONFIGS = {
         rss_abort=True, gap_forecast=12, forecast_match=False
     ),
     "RSS checks allow for the rounding": MctsConfig(rss_rounding=1.0),
+    "a held lane change starts within the step once its gap opens": MctsConfig(rss_resume=True),
+    "resumed, with the follower's own gap and the rounding": MctsConfig(
+        rss=SafetyConfig(follower_gap=2.5, follower_headway=0.5), rss_rounding=0.5, rss_resume=True
+    ),
     "a follower keeps its own gap behind the ego": MctsConfig(
         rss=SafetyConfig(follower_gap=2.5, follower_headway=0.5), rss_rounding=0.5
     ),

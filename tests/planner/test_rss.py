@@ -42,7 +42,7 @@ RSS = SafetyConfig()
 FOLLOW = SafetyConfig(follower_gap=2.5, follower_headway=0.5)
 
 
-def _lane_change(cfg: GridConfig, ego_v: int, human_x: int, human_v: int, rss) -> int:
+def _lane_change(cfg: GridConfig, ego_v: int, human_x: int, human_v: int, rss, resume=None) -> int:
     out = step_raw(
         cfg,
         0,
@@ -55,6 +55,7 @@ def _lane_change(cfg: GridConfig, ego_v: int, human_x: int, human_v: int, rss) -
         EgoAction.LANE_CHANGE,
         (2,),
         rss,
+        rss_resume=resume,
     )
     return out[2]
 
@@ -86,6 +87,19 @@ def test_cut_in_just_ahead_of_a_slower_human_waits_for_the_gap_it_keeps() -> Non
     assert _lane_change(cfg, 8, -7, 4, RSS) >= cfg.merge_units
     assert _lane_change(cfg, 8, -7, 4, FOLLOW) == cfg.nudge_units
     assert _lane_change(cfg, 8, -10, 4, FOLLOW) >= cfg.merge_units
+
+
+def test_a_held_lane_change_starts_within_the_step_once_its_gap_opens_with_rss_resume() -> None:
+    # The cut-in above: held at the step's start; at its end the ego is 8 m on, the human 4
+    # (11 m front to front, 6 m of bumper gap >= 4.5 + 0.3 margin + 0.5 hysteresis).
+    cfg = GridConfig()
+    resume = replace(FOLLOW, margin=FOLLOW.margin + FOLLOW.hysteresis)
+    full = _lane_change(cfg, 8, -10, 4, FOLLOW)  # an open gap: the whole step's move
+    assert _lane_change(cfg, 8, -7, 4, FOLLOW) == cfg.nudge_units
+    held = _lane_change(cfg, 8, -7, 4, FOLLOW, resume)
+    assert held == cfg.nudge_units + (full - cfg.nudge_units) // 2 > cfg.nudge_units
+    # 1 m closer the gap is still short at the step's end: held for the whole step
+    assert _lane_change(cfg, 8, -6, 4, FOLLOW, resume) == cfg.nudge_units
 
 
 def test_rounding_allowance_refuses_a_gap_safe_only_on_the_rounded_state() -> None:

@@ -24,7 +24,9 @@ is that point (m, frame), a reason to merge like a stopped car. Where the *targe
 has no connection onward, the corridor (and its ``route``) ends with it
 (:attr:`Corridor.target_end`): a merge must be over before that point, which the
 scenario checks against the ego's reason to merge (an OSM road that narrows again a few
-hundred metres on is usable for the merge before it).
+hundred metres on is usable for the merge before it). Only lanes that allow the ego's
+vClass are neighbours or continuations of the chains: a sidewalk, bike or bus lane is not
+a lane to merge into.
 """
 
 from __future__ import annotations
@@ -254,6 +256,7 @@ def build_corridor(
     target: str | None,
     where: str,
     net: Any | None = None,
+    vclass: str = "passenger",
 ) -> Corridor:
     """The corridor of an ego departing on lane ``depart_lane`` of ``route[0]`` and driving
     ``route`` (edge ids) on the network ``net_path``.
@@ -261,8 +264,11 @@ def build_corridor(
     ``target``: "left" | "right" (the ego's ``qlk.targetLane``), None to choose: the left
     neighbour if it continues along the route, else the right one (if neither runs to the
     route's end, the one that runs the farthest). An ego lane without a neighbour on the
-    route's first edges is a lead-in (:attr:`Corridor.lead_in`). ``where`` names the route
-    file and vehicle in errors. Raises RoadError naming the file and field.
+    route's first edges is a lead-in (:attr:`Corridor.lead_in`). Only lanes that allow the
+    ego's ``vclass`` (its vType's vClass) count: a sidewalk, a bike or a bus lane beside
+    the ego (OSM imports have them) is no lane to merge into, and the target lane ends
+    where it runs on only into such a lane. ``where`` names the route file and vehicle in
+    errors. Raises RoadError naming the file and field.
     """
     net = net if net is not None else read_net(net_path)
     nname = net_path.name
@@ -284,16 +290,21 @@ def build_corridor(
             f"{where} departLane: {depart_lane} is not a lane of edge {first.getID()} "
             f"({n} lanes in {nname})"
         )
-    lead = _lead_in(edges, depart_lane, target)
+    if not first.getLane(depart_lane).allows(vclass):
+        raise RoadError(
+            f"{where} departLane: lane {first.getLane(depart_lane).getID()} of {nname} does "
+            f"not allow the ego's vClass {vclass} ({_allowed(first.getLane(depart_lane))})"
+        )
+    lead = _lead_in(edges, depart_lane, target, vclass)
     if lead:  # the corridor starts where the ego's lane first has a neighbour
         edges = edges[len(lead) :]
         first, depart_lane = edges[0], lead[-1][1].getToLane().getIndex()
-    sides = _target_sides(first, depart_lane, target, where, nname)
+    sides = _target_sides(first, depart_lane, target, where, nname, vclass)
     errors: list[str] = []
     built: list[Corridor] = []
     for side in sides:
         try:
-            road = _build(net, nname, edges, depart_lane, side, where, lead)
+            road = _build(net, nname, edges, depart_lane, side, where, lead, vclass)
         except RoadError as exc:
             errors.append(str(exc))
             continue
@@ -305,22 +316,28 @@ def build_corridor(
     raise RoadError(errors[0])
 
 
-def _lead_in(edges: list[Any], depart_lane: int, target: str | None) -> list[tuple[Any, Any]]:
-    """The ego's lanes before the first route edge where its lane has a neighbour (on the
-    side ``target`` names, else either): (lane, its connection onward), in driving order;
-    empty where the depart lane has one (or never gets one: the caller names the error)."""
+def _lead_in(
+    edges: list[Any], depart_lane: int, target: str | None, vclass: str
+) -> list[tuple[Any, Any]]:
+    """The ego's lanes before the first route edge where its lane has a neighbour that
+    allows ``vclass`` (on the side ``target`` names, else either): (lane, its connection
+    onward), in driving order; empty where the depart lane has one (or never gets one: the
+    caller names the error)."""
 
     def beside(lane: Any) -> bool:
-        i, n = lane.getIndex(), lane.getEdge().getLaneNumber()
-        have = {"left": i + 1 < n, "right": i >= 1}
-        return have[target] if target in have else any(have.values())
+        have = _neighbours(lane.getEdge(), lane.getIndex(), vclass)
+        return (
+            have[TARGET_SIDES_SIGN[target]] if target in TARGET_SIDES_SIGN else any(have.values())
+        )
 
     lane = edges[0].getLane(depart_lane)
     chain: list[tuple[Any, Any]] = []
     for nxt in edges[1:]:
         if beside(lane):
             return chain
-        conn = _pick(_onward(lane, nxt), lane.getIndex())
+        conn = _pick(
+            [c for c in _onward(lane, nxt) if c.getToLane().allows(vclass)], lane.getIndex()
+        )
         if conn is None:
             return []
         chain.append((lane, conn))
@@ -328,26 +345,57 @@ def _lead_in(edges: list[Any], depart_lane: int, target: str | None) -> list[tup
     return chain if beside(lane) else []
 
 
+#: ``qlk.targetLane`` -> the side's sign (+1 left, -1 right).
+TARGET_SIDES_SIGN = {"left": +1, "right": -1}
+
+
+def _neighbours(edge: Any, index: int, vclass: str) -> dict[int, bool]:
+    """Whether lane ``index`` of ``edge`` has a neighbour that allows ``vclass``, per side
+    (+1 left, -1 right)."""
+    n = edge.getLaneNumber()
+    return {s: 0 <= index + s < n and edge.getLane(index + s).allows(vclass) for s in (+1, -1)}
+
+
+def _allowed(lane: Any) -> str:
+    """What a lane allows, for an error message (SUMO's vClass names)."""
+    perms = sorted(lane.getPermissions())
+    return f"it allows {' '.join(perms)}" if perms else "it allows no vehicle class"
+
+
 def _target_sides(
-    first: Any, depart_lane: int, target: str | None, where: str, nname: str
+    first: Any, depart_lane: int, target: str | None, where: str, nname: str, vclass: str
 ) -> list[int]:
-    n = first.getLaneNumber()
-    have = {+1: depart_lane + 1 < n, -1: depart_lane - 1 >= 0}
+    have = _neighbours(first, depart_lane, vclass)
     if target is not None:
         if target not in TARGET_SIDES:
             raise RoadError(f"{where} {TARGET_KEY}: {target!r} not in {TARGET_SIDES}")
-        side = +1 if target == "left" else -1
+        side = TARGET_SIDES_SIGN[target]
         if not have[side]:
+            j = depart_lane + side
+            why = (
+                f" (lane {first.getLane(j).getID()}: {_allowed(first.getLane(j))}, not the "
+                f"ego's vClass {vclass})"
+                if 0 <= j < first.getLaneNumber()
+                else ""
+            )
             raise RoadError(
                 f"{where} {TARGET_KEY}: no lane to the {target} of lane {depart_lane} on "
-                f"edge {first.getID()} of {nname}"
+                f"edge {first.getID()} of {nname}{why}"
             )
         return [side]
     sides = [s for s in (+1, -1) if have[s]]
     if not sides:
+        others = [
+            first.getLane(depart_lane + s)
+            for s in (+1, -1)
+            if 0 <= depart_lane + s < first.getLaneNumber()
+        ]
+        why = "".join(
+            f"; lane {o.getID()}: {_allowed(o)}, not the ego's vClass {vclass}" for o in others
+        )
         raise RoadError(
             f"{where} departLane: edge {first.getID()} of {nname} has no lane beside lane "
-            f"{depart_lane}: no lane to merge into"
+            f"{depart_lane}: no lane to merge into{why}"
         )
     return sides
 
@@ -360,6 +408,7 @@ def _build(
     side: int,
     where: str,
     lead: Sequence[tuple[Any, Any]] = (),
+    vclass: str = "passenger",
 ) -> Corridor:
     b = _Builder(net=net, spans={})
     first_ego: Any = edges[0].getLane(depart_lane)
@@ -377,7 +426,9 @@ def _build(
             s = end
             break
         nxt = edges[i + 1]
-        t_conn = _pick(_onward(tgt, nxt), tgt.getIndex())
+        t_conn = _pick(
+            [c for c in _onward(tgt, nxt) if c.getToLane().allows(vclass)], tgt.getIndex()
+        )
         if t_conn is None:  # the corridor ends with the target lane (module doc)
             s = end
             target_end = TargetEnd(end, tgt.getID(), nxt.getID())
@@ -386,7 +437,7 @@ def _build(
         e_conn = None
         if ego is not None:
             want = t_conn.getToLane().getIndex() - side
-            e_conn = _pick(_onward(ego, nxt), want)
+            e_conn = _pick([c for c in _onward(ego, nxt) if c.getToLane().allows(vclass)], want)
             if e_conn is not None and e_conn.getToLane() is t_conn.getToLane():
                 e_conn = None  # the lanes flow into one: a lane drop
             if e_conn is None:

@@ -268,7 +268,8 @@ def _road(net: Path, network: Any, ego: _Cast, routes: dict[str, tuple[str, ...]
         edges = vehicle_route(ego.path, ego.veh, routes)
         lane = depart_lane_index(ego.veh.get("departLane"), where)
         target = ego.params.get(TARGET_KEY)
-        return build_corridor(net, edges, lane, target, where, network)
+        vclass = ego.vt.get("vClass", "passenger")
+        return build_corridor(net, edges, lane, target, where, network, vclass)
     except (RouteError, RoadError) as exc:
         raise ScenarioError(str(exc)) from None
 

@@ -314,3 +314,76 @@ def test_sumo_drives_the_lead_in_and_the_planner_takes_over_on_the_acceleration_
     on_ramp = [row["ego_speed"] for row in lead if row["ego_x"] < ramp.s(ramp.length)]
     assert max(on_ramp) <= ramp.speed + 1e-6  # SUMO's own speed model, the ramp's limit
     assert any(row["action"] for row in r.trace if row["ego_x"] >= 0.0)
+
+
+def _with_sidewalks(net: Path) -> None:
+    """Re-make the network file ``net`` with netconvert's guessed sidewalks, as an OSM
+    import gives them: every road gets a pedestrian lane 0, its car lanes move up one."""
+    exe = Path(sys.executable).with_name("netconvert")
+    out = net.with_suffix(".sidewalks.xml")
+    subprocess.run(
+        [str(exe), "--sumo-net-file", str(net), "--sidewalks.guess", "true", "-o", str(out)]
+        + ["--no-warnings"],
+        check=True,
+        capture_output=True,
+    )
+    out.replace(net)
+
+
+def test_a_sidewalk_beside_the_ego_is_no_lane_to_merge_into(tmp_path) -> None:
+    net = tmp_path / "junction_route.net.xml"
+    shutil.copy(SCENARIOS / net.name, net)
+    _with_sidewalks(net)
+    # the one-lane side road has only a sidewalk beside it: a lead-in, not a merge onto it
+    side = build_corridor(net, ("side", "d"), 1, None, "r")
+    assert (side.lead_in, side.route, side.target_start_lane) == (0.0, ("d",), "d_2")
+    # on the two-lane road the car lane to the left, not the sidewalk to the right
+    road = build_corridor(net, ("a", "b", "c", "d"), 1, None, "r")
+    assert (road.ego_start_lane, road.target_start_lane, road.side) == ("a_1", "a_2", 1)
+    with pytest.raises(RoadError, match=r"lane a_0: it allows pedestrian, not the ego's vClass"):
+        build_corridor(net, ("a",), 1, "right", "r.rou.xml: vehicle ego")
+    with pytest.raises(RoadError, match=r"departLane: lane a_0 .* does not allow the ego's vClass"):
+        build_corridor(net, ("a",), 0, None, "r.rou.xml: vehicle ego")
+
+
+def test_a_target_lane_that_becomes_a_bus_lane_ends_the_corridor_there(tmp_path) -> None:
+    (tmp_path / "bus.nod.xml").write_text(
+        '<nodes><node id="n0" x="0" y="0"/><node id="n1" x="200" y="0"/>'
+        '<node id="n2" x="400" y="0"/></nodes>'
+    )
+    (tmp_path / "bus.edg.xml").write_text(
+        '<edges><edge id="a" from="n0" to="n1" numLanes="2" speed="13.89"/>'
+        '<edge id="b" from="n1" to="n2" numLanes="2" speed="13.89">'
+        '<lane index="1" allow="bus"/></edge></edges>'
+    )
+    net = tmp_path / "bus.net.xml"
+    _netconvert(tmp_path, "bus", net)
+    road = build_corridor(net, ("a", "b"), 0, None, "r")
+    assert road.target_end is not None and road.target_end.lane_id == "a_1"
+    assert road.route == ("a",) and road.span("b_1") is None
+    # a bus may go on into it
+    assert build_corridor(net, ("a", "b"), 0, None, "r", vclass="bus").target_end is None
+
+
+@pytest.mark.sumo
+def test_an_ego_on_a_ramp_with_a_sidewalk_leads_in_and_merges_into_the_car_lane(
+    tmp_path,
+) -> None:
+    cfg = copy_scenario(tmp_path, "onramp_50")
+    _with_sidewalks(tmp_path / "onramp_50.net.xml")
+    rou = tmp_path / "onramp_50.rou.xml"
+    edit_file(rou, 'departLane="0"', 'departLane="1"')  # every vehicle on the car lane
+    edit_file(
+        rou, '<route id="merge" edges="acc hw_out"/>', '<route id="merge" edges="ramp acc hw_out"/>'
+    )
+    edit_file(
+        rou,
+        'route="merge" depart="0" departLane="1" departPos="20.00"',
+        'route="merge" depart="0" departLane="1" departPos="100.00"',
+    )
+    sc = load_scenario(cfg)
+    assert sc.road.lead_in == 0.0
+    assert (sc.road.ego_start_lane, sc.road.target_start_lane) == ("acc_1", "acc_2")
+    r = run(cfg, _planner("qlk", sc), "qlk", 0, EpisodeConfig(trace=True)).episode
+    assert (r.outcome, r.collision) == ("merge", False)
+    assert r.trace[0]["ego_x"] < 0.0  # it departed on the ramp, before the corridor

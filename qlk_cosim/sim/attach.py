@@ -158,7 +158,7 @@ def run_attached(
 
     sc = for_ego(scenario, options.ego)
     with attach(options) as session:
-        conn = TimedConnection(subscribed(session.conn, sc))
+        conn = TimedConnection(subscribed(session.conn))
         try:
             result = run_episode(conn, sc, planner, seed, cfg, _owner_drives, place=False)
         except traci.FatalTraCIError as exc:

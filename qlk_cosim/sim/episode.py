@@ -642,7 +642,7 @@ def run(
     view = gui_options or GuiOptions()
     extra = sumo_gui_args(view) if gui else ()
     with open_session(sc.sumocfg, seed, backend=backend, gui=gui, extra_args=extra) as session:
-        conn = TimedConnection(subscribed(session.conn, sc) if subscribe else session.conn)
+        conn = TimedConnection(subscribed(session.conn) if subscribe else session.conn)
         if gui:
             frame_merge_area(session.conn, sc, view)
         result = run_episode(conn, sc, planner, seed, cfg, make_drivers)

@@ -9,6 +9,12 @@ a 50 m-radius bend), a game lane (0 the ego's lane, 1 the target lane, -1 the la
 the ego's far side, ...) and a lateral offset toward the target lane (m). Four getters per
 vehicle per step (lane id, lane position, lateral position, speed); sizes come from the
 scenario. A vehicle on a lane outside the corridor is not observed.
+
+Vehicles without a role (a ``<flow>``, trips, SUMO-driven traffic a user's route file
+brings) are observed as humans where they are on the corridor: the game, the safety layer
+and the metrics see them as they see the role humans (SUMO drives them; they have no
+driver of ours). Their sizes are SUMO's (``getLength`` / ``getWidth``), and a vehicle
+without a role costs one getter per step (its lane) while it is off the corridor.
 """
 
 from __future__ import annotations
@@ -40,7 +46,9 @@ class VehicleObs:
 
 @dataclass(frozen=True)
 class Observation:
-    """All role vehicles on the corridor at one instant (time s); ``lane_end``: where the
+    """All vehicles on the corridor at one instant (time s): the ego, the humans (the role
+    humans in scenario order, then every vehicle without a role by id) and the obstacles;
+    ``lane_end``: where the
     ego's lane ends (m, frame), None if it runs on to the route's end; ``signal``: the
     next traffic light on the ego's route as (its stop line's frame position m, the state
     of the ego's link: SUMO's character, "r" red, "y" yellow, "G" green, ...), None where
@@ -87,6 +95,13 @@ def observe(conn: Any, scenario: Scenario) -> Observation:
         seen = (observe_vehicle(conn, road, v, sizes[v]) for v in ids if v in present)
         return tuple(o for o in seen if o is not None)
 
+    others = []  # vehicles without a role on the corridor (module doc)
+    for vid in sorted(present.difference(sizes)):
+        if road.span(conn.vehicle.getLaneID(vid)) is not None:
+            size = (conn.vehicle.getLength(vid), conn.vehicle.getWidth(vid))
+            seen = observe_vehicle(conn, road, vid, size)
+            if seen is not None:
+                others.append(seen)
     eid = scenario.ego_id
     ego = observe_vehicle(conn, road, eid, sizes[eid])
     if ego is None:
@@ -103,7 +118,7 @@ def observe(conn: Any, scenario: Scenario) -> Observation:
     return Observation(
         time=conn.simulation.getTime(),
         ego=ego,
-        humans=obs(scenario.human_ids),
+        humans=obs(scenario.human_ids) + tuple(others),
         obstacles=obs(scenario.obstacle_ids),
         lane_end=road.lane_end,
         signal=signal,

@@ -2,11 +2,13 @@
 per getter.
 
 :class:`Subscribed` wraps a connection (a traci ``Connection`` or the libsumo module):
-after each ``simulationStep`` it reads the vehicle ID list once, subscribes every role
-vehicle of the scenario (ego, humans, obstacles) the first time it is present, and keeps
+after each ``simulationStep`` it reads the vehicle ID list once, subscribes every vehicle
+(the scenario's role vehicles and any other the network carries, which the observation
+looks at too) the first time it is present, and keeps
 ``getAllSubscriptionResults()`` (over traci they come back with the step's answer, no
 extra round trip). ``vehicle.getSpeed``, ``getLanePosition``, ``getLaneIndex``,
-``getLateralLanePosition``, ``vehicle.getIDList`` and ``simulation.getTime`` are then
+``getLateralLanePosition``, ``getLength``, ``getWidth``, ``vehicle.getIDList`` and
+``simulation.getTime`` are then
 served from those values; every other call goes to SUMO. The values are SUMO's own
 doubles, the same as the getters give (the golden rows do not change).
 
@@ -19,7 +21,6 @@ the next step).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from typing import Any
 
 import traci.constants as tc
@@ -31,6 +32,8 @@ GETTERS = {
     "getLaneIndex": tc.VAR_LANE_INDEX,
     "getLaneID": tc.VAR_LANE_ID,
     "getLateralLanePosition": tc.VAR_LANEPOSITION_LAT,
+    "getLength": tc.VAR_LENGTH,
+    "getWidth": tc.VAR_WIDTH,
 }
 VARS = tuple(GETTERS.values())
 #: Vehicle commands whose effect a getter sees before the next step.
@@ -40,9 +43,8 @@ IMMEDIATE = frozenset({"moveTo", "moveToXY", "setPreviousSpeed", "add", "addFull
 class Subscribed:
     """A connection whose per-step vehicle state comes from subscriptions (module doc)."""
 
-    def __init__(self, conn: Any, vids: Iterable[str]) -> None:
+    def __init__(self, conn: Any) -> None:
         self._conn = conn
-        self._wanted = frozenset(vids)
         self._subscribed: set[str] = set()
         self._ids: tuple[str, ...] | None = None
         self._time: float | None = None
@@ -58,7 +60,7 @@ class Subscribed:
 
     def _refresh(self) -> None:
         ids = tuple(self._conn.vehicle.getIDList())
-        for vid in self._wanted.intersection(ids) - self._subscribed:
+        for vid in set(ids) - self._subscribed:
             self._conn.vehicle.subscribe(vid, VARS)
             self._subscribed.add(vid)
         self._subscribed.intersection_update(ids)  # a vehicle that left is unsubscribed
@@ -123,6 +125,6 @@ class _Simulation:
         return getattr(self._domain, name)
 
 
-def subscribed(conn: Any, scenario: Any) -> Subscribed:
-    """``conn`` with the scenario's role vehicles (ego, humans, obstacles) subscribed."""
-    return Subscribed(conn, scenario.sizes)
+def subscribed(conn: Any) -> Subscribed:
+    """``conn`` with every vehicle subscribed."""
+    return Subscribed(conn)

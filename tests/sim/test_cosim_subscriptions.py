@@ -37,7 +37,7 @@ def test_subscribed_runs_equal_getter_runs_on_libsumo_and_traci(name) -> None:
 def test_subscriptions_fewer_calls_and_a_moveto_reads_sumo_again() -> None:
     sc = load_scenario(SCENARIOS / "one_vehicle.sumocfg")
     with open_session(sc.sumocfg, 0, backend="traci") as s:
-        conn = TimedConnection(subscribed(s.conn, sc))
+        conn = TimedConnection(subscribed(s.conn))
         for _ in range(5):
             conn.simulationStep()
         human = sc.human_ids[0]

@@ -486,10 +486,15 @@ def _build(
     )
 
 
-def depart_lane_index(text: str | None, where: str) -> int:
-    """A vehicle's departLane as an index (``first`` and unset are 0)."""
+def depart_lane_index(
+    text: str | None, where: str, edge: Any | None = None, vclass: str = "passenger"
+) -> int:
+    """A vehicle's departLane as an index. ``first`` and unset are SUMO's: the first lane
+    of its departure ``edge`` (a sumolib edge) that allows its ``vclass`` (lane 1 on a
+    road with a sidewalk); 0 without an edge."""
     if text is None or text in ("", "first"):
-        return 0
+        lanes = edge.getLanes() if edge is not None else []
+        return next((la.getIndex() for la in lanes if la.allows(vclass)), 0)
     try:
         return int(text)
     except ValueError:

@@ -266,9 +266,10 @@ def _road(net: Path, network: Any, ego: _Cast, routes: dict[str, tuple[str, ...]
     where = f"{ego.path.name}: vehicle {ego.vid}"
     try:
         edges = vehicle_route(ego.path, ego.veh, routes)
-        lane = depart_lane_index(ego.veh.get("departLane"), where)
-        target = ego.params.get(TARGET_KEY)
         vclass = ego.vt.get("vClass", "passenger")
+        edge = network.getEdge(edges[0]) if network.hasEdge(edges[0]) else None
+        lane = depart_lane_index(ego.veh.get("departLane"), where, edge, vclass)
+        target = ego.params.get(TARGET_KEY)
         return build_corridor(net, edges, lane, target, where, network, vclass)
     except (RouteError, RoadError) as exc:
         raise ScenarioError(str(exc)) from None
@@ -536,7 +537,9 @@ def _placed(c: _Cast, road: Corridor, network: Any, routes: dict[str, tuple[str,
     where = f"{c.path.name}: vehicle {c.vid}"
     try:
         edges = vehicle_route(c.path, c.veh, routes)
-        index = depart_lane_index(c.veh.get("departLane"), where)
+        edge = network.getEdge(edges[0]) if network.hasEdge(edges[0]) else None
+        vclass = c.vt.get("vClass", "passenger")
+        index = depart_lane_index(c.veh.get("departLane"), where, edge, vclass)
     except (RouteError, RoadError) as exc:
         raise ScenarioError(str(exc)) from None
     lane_id = f"{edges[0]}_{index}"

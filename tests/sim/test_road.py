@@ -387,3 +387,16 @@ def test_an_ego_on_a_ramp_with_a_sidewalk_leads_in_and_merges_into_the_car_lane(
     r = run(cfg, _planner("qlk", sc), "qlk", 0, EpisodeConfig(trace=True)).episode
     assert (r.outcome, r.collision) == ("merge", False)
     assert r.trace[0]["ego_x"] < 0.0  # it departed on the ramp, before the corridor
+
+
+def test_an_unset_departlane_is_the_first_lane_the_vehicle_may_drive(tmp_path) -> None:
+    # SUMO's default departLane, "first": on a road with a sidewalk the car lane 1
+    cfg = copy_scenario(tmp_path, "one_vehicle")
+    _with_sidewalks(tmp_path / "road.net.xml")
+    rou = tmp_path / "one.rou.xml"
+    edit_file(rou, 'departLane="1"', 'departLane="2"')
+    edit_file(rou, ' departLane="0"', "")
+    edit_file(rou, 'lane="road_0"', 'lane="road_1"')
+    sc = load_scenario(cfg)
+    assert (sc.road.ego_start_lane, sc.road.target_start_lane) == ("road_1", "road_2")
+    assert {o.vid for o in sc.obstacles} == {"stopped", "bicycle"}  # in the ego's lane

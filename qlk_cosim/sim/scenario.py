@@ -308,19 +308,31 @@ def _human_spec(
     return spec
 
 
-def _check_depart(path: Path, vid: str, veh: ET.Element, tid: str, max_speed: float) -> None:
-    """``depart`` within DEPART_MAX s; a numeric departSpeed at most ``max_speed`` m/s
-    (SUMO refuses to insert a faster vehicle, a fatal error inside the episode)."""
+def _check_depart(
+    path: Path,
+    vid: str,
+    veh: ET.Element,
+    tid: str,
+    max_speed: float,
+    begin: tuple[str, float] = ("", 0.0),
+) -> None:
+    """``depart`` within DEPART_MAX s of the configuration's ``begin`` (its file name and
+    s: SUMO drops a vehicle that departs before it); a numeric departSpeed at most
+    ``max_speed`` m/s (SUMO refuses to insert a faster vehicle, a fatal error inside the
+    episode)."""
     where = f"{path.name}: vehicle {vid}"
     text = veh.get("depart", "0")
     try:
         t = float(text)
     except ValueError:
         t = math.nan
-    if not (math.isfinite(t) and 0 <= t <= DEPART_MAX):
+    t0 = begin[1]
+    if not (math.isfinite(t) and t0 <= t <= t0 + DEPART_MAX):
+        since = f"; {begin[0]} begins at {t0:g} s" if t0 else ""
         raise ScenarioError(
-            f"{where} depart: {text!r}: need a number of seconds in 0..{DEPART_MAX:g} (an "
-            f"episode waits {DEPART_MAX:g} s for its vehicles to be inserted, then starts)"
+            f"{where} depart: {text!r}: need a number of seconds in {t0:g}..{t0 + DEPART_MAX:g}"
+            f" (an episode waits {DEPART_MAX:g} s for its vehicles to be inserted, then "
+            f"starts{since})"
         )
     speed = veh.get("departSpeed")
     try:
@@ -379,9 +391,12 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
     rou = ", ".join(p.name for p in route_files)
     routes = route_index(roots)
     cast = _cast(roots, vtypes)
+    begin = (cfg.name, _float(_option(root, "time", "begin"), 0.0, f"{cfg.name}: begin"))
     egos = [c for c in cast if c.role == "ego"]
     if not egos:
-        raise ScenarioError(f"{rou}: no vehicle with vType param {ROLE_KEY}=ego")
+        raise ScenarioError(
+            f"{rou}: no vehicle with vType param {ROLE_KEY}=ego{_ego_elsewhere(roots, vtypes)}"
+        )
     if len(egos) > 1:
         raise ScenarioError(f"{rou}: more than one vehicle with {ROLE_KEY}=ego")
     ego = egos[0]
@@ -404,7 +419,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
                 f"{road.min_width:g} m lane of {net.name} along the ego's route"
             )
         pv = _placed(c, road, network, routes)
-        _check_depart(c.path, c.vid, c.veh, c.tid, min(size[2], pv.lane_speed))
+        _check_depart(c.path, c.vid, c.veh, c.tid, min(size[2], pv.lane_speed), begin)
         placed.append(pv)
         if c.role == "obstacle":
             obstacles.append(ObstacleSpec(c.vid, size[0], size[1]))
@@ -421,6 +436,7 @@ def load_scenario(sumocfg: str | Path) -> Scenario:
             f"{rou}: no reason to merge: no vehicle with vType param {ROLE_KEY}=obstacle "
             f"and the ego's lane does not end along its route in {net.name}"
         )
+    _check_order(roots, {c.vid for c in cast})
     humans.sort(key=lambda h: -h.depart_s if math.isfinite(h.depart_s) else math.inf)
     if road.target_end is not None:
         full = vehicle_route(ego.path, ego.veh, routes)
@@ -495,6 +511,52 @@ def _cast(
                 )
             out.append(_Cast(path, veh, vid, tid, tpath, vt, params, role))
     return out
+
+
+#: Route-file elements that depart (``depart``, a flow's ``begin``), in SUMO's order check.
+DEPARTING = ("vehicle", "trip", "flow", "person", "container")
+
+
+def _check_order(roots: list[tuple[Path, ET.Element]], roles: set[str]) -> None:
+    """ScenarioError if a role vehicle departs earlier than an element before it in its
+    route file: SUMO reads route files in departure order and ignores such a vehicle
+    ("Route file should be sorted by departure time"), so the episode would wait for it."""
+    for path, r in roots:
+        latest: tuple[float, str] | None = None
+        for el in r:
+            if el.tag not in DEPARTING:
+                continue
+            try:
+                t = float(el.get("begin" if el.tag == "flow" else "depart", "0"))
+            except ValueError:
+                continue  # "triggered", "now", ...: no time to compare
+            vid = el.get("id", "")
+            if latest is not None and t < latest[0] and el.tag == "vehicle" and vid in roles:
+                raise ScenarioError(
+                    f"{path.name}: vehicle {vid} departs at {t:g} s, after {latest[1]} "
+                    f"({latest[0]:g} s) in the file: SUMO reads a route file in departure "
+                    f"order and would ignore it; sort the file by depart"
+                )
+            if latest is None or t > latest[0]:
+                latest = (t, f"{el.tag} {vid}")
+
+
+def _ego_elsewhere(
+    roots: list[tuple[Path, ET.Element]], vtypes: dict[str, tuple[Path, ET.Element]]
+) -> str:
+    """Where the ego role sits on an element the runner does not read (a trip or a
+    flow), for the error that there is no ego vehicle; else ''."""
+    for path, r in roots:
+        for tag in ("trip", "flow"):
+            for el in r.iter(tag):
+                vt = vtypes.get(el.get("type", "DEFAULT_VEHTYPE"))
+                params = (_params(vt[1]) if vt else {}) | _params(el)
+                if params.get(ROLE_KEY) == "ego":
+                    return (
+                        f" ({path.name}: {tag} {el.get('id', '')} has it, but the ego must be "
+                        f"a <vehicle> with a route: write its edges as a route)"
+                    )
+    return ""
 
 
 def _check_target_end(

@@ -194,3 +194,36 @@ def test_two_opponents_puts_one_human_ahead_of_the_ego_and_one_behind_it_in_the_
         assert ego_front < pos["h0"] < ego_front + half_window, seed
         assert ego_front - half_window < pos["h1"] < ego_front, seed
         assert 8.0 <= pos["h0"] - h0.length - pos["h1"] <= 14.0, seed  # room for the 5 m ego
+
+
+EGO = '<vehicle id="ego" type="ego_type" route="r" depart="0"'
+
+
+def test_a_role_vehicle_out_of_departure_order_is_refused_naming_it(tmp_path: Path) -> None:
+    # SUMO ignores a vehicle that departs earlier than one before it in the file
+    cfg = copy_scenario(tmp_path)
+    edit_file(tmp_path / "one.rou.xml", EGO, EGO.replace('depart="0"', 'depart="2"'))
+    with pytest.raises(ScenarioError, match=r"vehicle h0 departs at 0 s, after vehicle ego"):
+        load_scenario(cfg)
+
+
+def test_departs_count_from_the_configurations_begin(tmp_path: Path) -> None:
+    cfg = copy_scenario(tmp_path)
+    edit_file(cfg, '<begin value="0"/>', '<begin value="10"/>')
+    with pytest.raises(
+        ScenarioError, match=r"depart: '0': need .* in 10\.\.15 .*one_vehicle\.sumocfg begins"
+    ):
+        load_scenario(cfg)
+    edit_file(tmp_path / "one.rou.xml", 'depart="0"', 'depart="10"')
+    assert load_scenario(cfg).ego_id == "ego"
+
+
+def test_an_ego_written_as_a_trip_is_named(tmp_path: Path) -> None:
+    cfg = copy_scenario(tmp_path)
+    edit_file(
+        tmp_path / "one.rou.xml",
+        EGO,
+        '<trip id="ego" type="ego_type" from="road" to="road" depart="0"',
+    )
+    with pytest.raises(ScenarioError, match=r"trip ego has it, but the ego must be a <vehicle>"):
+        load_scenario(cfg)

@@ -299,6 +299,8 @@ class Episode:
         #: The ego is on its lead-in (``Corridor.lead_in``): SUMO's own car-following
         #: drives it, in its lane, until it reaches the corridor's first edge.
         self.leading = False
+        #: The ego left its corridor during the run-on (:meth:`advance`).
+        self.left = False
 
     # ------------------------------------------------------------------ the steps
     def start(self) -> None:
@@ -406,9 +408,14 @@ class Episode:
             drv.on_step(conn, self.obs)
 
     def advance(self, info: DecisionInfo | None) -> None:
-        """One SUMO step; the new observation (and its trace row)."""
+        """One SUMO step; the new observation (and its trace row). In the run-on after
+        the merge an ego that left its corridor (at its route's end SUMO removes it) ends
+        the episode (``self.left``) with the observation before."""
         self.conn.simulationStep()
         self.k += 1
+        if self.tally.outcome is not None and not self._ego_on_corridor():
+            self.left = True
+            return
         self.obs = observe(self.conn, self.scenario)
         lead_in = self.scenario.road.lead_in
         if self.leading and lead_in is not None and self.obs.ego.s >= lead_in:
@@ -416,6 +423,13 @@ class Episode:
         if self.cfg.trace:
             row = TraceRow(self.obs, self.action, info, "+".join(self.guard.events))
             self.tally.trace.append(row)
+
+    def _ego_on_corridor(self) -> bool:
+        """Whether the ego is still in the network, on a lane of its corridor."""
+        conn, ego = self.conn, self.scenario.ego_id
+        if ego not in conn.vehicle.getIDList():
+            return False
+        return self.scenario.road.span(conn.vehicle.getLaneID(ego)) is not None
 
     def _end_lead_in(self) -> None:
         """The ego reached the corridor's first edge: the controller takes it over at its
@@ -436,6 +450,8 @@ class Episode:
         )
         elapsed = obs.time - self.t0
         tally.watch.update(obs, width, self.step)
+        if tally.outcome and self.left:  # the ego left its corridor in the run-on
+            return True
         if tally.outcome:  # running on after the merge (cfg.run_on)
             # what the merge leads to is still measured: the gaps, and a contact, which
             # makes the run a collision (a cut-in rear-ended a second later is no merge)

@@ -144,3 +144,13 @@ def test_a_planners_controller_kp_is_the_speed_controller_of_its_episode() -> No
 
     slow, fast = speed_after_one_period(), speed_after_one_period(controller_kp=10.0)
     assert slow < 2.8 < fast <= 3.0 + 1e-6
+
+
+def test_an_ego_that_reaches_its_routes_end_in_the_run_on_ends_the_episode_a_merge() -> None:
+    # sumo-lc's ego drives on at the road's speed after its merge and leaves the 422 m road
+    sc = load_scenario(SCENARIOS / "one_vehicle.sumocfg")
+    cfg = EpisodeConfig(run_on=50.0, max_time=100.0, trace=True)
+    r = run(sc, make_planner("sumo-lc", 0), "sumo-lc", 0, cfg).episode
+    assert (r.outcome, r.collision) == ("merge", False)
+    assert r.trace[-1]["ego_x"] > sc.road.length - 20.0  # it ran on to the end, not 50 s
+    assert r.trace[-1]["time"] < 50.0

@@ -489,6 +489,18 @@ class _Cast:
     role: str
 
 
+#: The vTypes SUMO defines itself, with their vClass (a route file may use them
+#: undeclared, as randomTrips.py's output does).
+SUMO_DEFAULT_TYPES = {
+    "DEFAULT_VEHTYPE": "passenger",
+    "DEFAULT_PEDTYPE": "pedestrian",
+    "DEFAULT_BIKETYPE": "bicycle",
+    "DEFAULT_TAXITYPE": "taxi",
+    "DEFAULT_RAILTYPE": "rail",
+    "DEFAULT_CONTAINERTYPE": "ignoring",
+}
+
+
 def _cast(
     roots: list[tuple[Path, ET.Element]], vtypes: dict[str, tuple[Path, ET.Element]]
 ) -> list[_Cast]:
@@ -498,9 +510,15 @@ def _cast(
         for veh in r.iter("vehicle"):
             vid = veh.get("id", "")
             tid = veh.get("type", "DEFAULT_VEHTYPE")
-            if tid not in vtypes:
+            if tid in vtypes:
+                tpath, vt = vtypes[tid]
+            elif tid in SUMO_DEFAULT_TYPES:  # SUMO's own, undeclared: its vClass, no params
+                tpath, vt = (
+                    path,
+                    ET.Element("vType", {"id": tid, "vClass": SUMO_DEFAULT_TYPES[tid]}),
+                )
+            else:
                 raise ScenarioError(f"{path.name}: vehicle {vid}: unknown type {tid!r}")
-            tpath, vt = vtypes[tid]
             params = _params(vt) | _params(veh)
             role = params.get(ROLE_KEY)
             if role is None:

@@ -227,3 +227,18 @@ def test_an_ego_written_as_a_trip_is_named(tmp_path: Path) -> None:
     )
     with pytest.raises(ScenarioError, match=r"trip ego has it, but the ego must be a <vehicle>"):
         load_scenario(cfg)
+
+
+def test_vehicles_of_sumos_undeclared_default_type_load(tmp_path: Path) -> None:
+    # randomTrips.py writes vehicles without a type: SUMO's DEFAULT_VEHTYPE, undeclared
+    cfg = copy_scenario(tmp_path)
+    edit_file(
+        tmp_path / "one.rou.xml",
+        "</routes>",
+        '<vehicle id="bg" route="r" depart="0" departLane="1" departPos="20"/>'
+        '<vehicle id="h9" route="r" depart="0" departLane="1" departPos="10">'
+        '<param key="qlk.role" value="human"/></vehicle></routes>',
+    )
+    sc = load_scenario(cfg)
+    assert "bg" not in sc.sizes  # traffic without a role
+    assert sc.sizes["h9"][:2] == (5.0, 1.8)  # a human of SUMO's default passenger car

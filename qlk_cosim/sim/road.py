@@ -240,13 +240,47 @@ def _upstream(b: _Builder, lane: Any, game: int, start: float) -> None:
 
 
 def read_net(path: Path) -> Any:
-    """The sumolib network of ``path``, junction lanes included; RoadError if unreadable."""
+    """The sumolib network of ``path``, junction lanes included, with the lanes'
+    lane-change restrictions (:func:`_change_rules`); RoadError if unreadable."""
     import sumolib
 
     try:
-        return sumolib.net.readNet(str(path), withInternal=True)
+        net = sumolib.net.readNet(str(path), withInternal=True)
+        net.qlk_change_rules = _change_rules(path)
     except Exception as exc:  # sumolib raises what its SAX parser raises
         raise RoadError(f"{path.name}: cannot read the network ({exc})") from exc
+    return net
+
+
+def _change_rules(path: Path) -> dict[str, tuple[str | None, str | None]]:
+    """Lane id -> its ``changeLeft`` / ``changeRight`` attributes (the vClasses that may
+    change to that side; None: every class), for the lanes that restrict it (a solid
+    line, netedit's lane-change restrictions). sumolib does not read them; the file is
+    parsed again only if it holds such an attribute."""
+    import gzip
+    import xml.etree.ElementTree as ET
+
+    raw = path.read_bytes()
+    if raw[:2] == b"\x1f\x8b":  # a .net.xml.gz
+        raw = gzip.decompress(raw)
+    if b"changeLeft" not in raw and b"changeRight" not in raw:
+        return {}
+    rules = {}
+    for el in ET.fromstring(raw).iter("lane"):
+        left, right = el.get("changeLeft"), el.get("changeRight")
+        if left is not None or right is not None:
+            rules[el.get("id", "")] = (left, right)
+    return rules
+
+
+def may_change(net: Any, lane: Any, side: int, vclass: str) -> bool:
+    """Whether a ``vclass`` vehicle may change from ``lane`` to its neighbour on ``side``
+    (+1 left, -1 right) by the lane's ``changeLeft`` / ``changeRight``."""
+    rule = getattr(net, "qlk_change_rules", {}).get(lane.getID())
+    if rule is None:
+        return True
+    allowed = rule[0] if side > 0 else rule[1]
+    return allowed is None or vclass in allowed.split() or allowed == "all"
 
 
 def build_corridor(
@@ -467,6 +501,20 @@ def _build(
     _upstream(b, first_tgt, TARGET, 0.0)
     chains = [sp for sp in b.spans.values() if sp.game_lane in (EGO, TARGET)]
     route_ids = {e.getID() for e in edges}
+    ego_lanes = [
+        net.getLane(sp.lane_id)
+        for sp in b.spans.values()
+        if sp.game_lane == EGO and not sp.internal and sp.edge_id in route_ids
+    ]
+    if not any(may_change(net, lane, side, vclass) for lane in ego_lanes):
+        toward = "left" if side > 0 else "right"
+        attr = "changeLeft" if side > 0 else "changeRight"
+        raise RoadError(
+            f"{where}: no lane of the ego's route in {nname} lets a {vclass} change to the "
+            f"{toward} ({attr} of {ego_lanes[0].getID()}: "
+            f"{net.qlk_change_rules[ego_lanes[0].getID()][0 if side > 0 else 1]!r}): "
+            f"no lane to merge into"
+        )
     return Corridor(
         route=tuple(e.getID() for e in edges),
         side=side,

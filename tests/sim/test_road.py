@@ -400,3 +400,31 @@ def test_an_unset_departlane_is_the_first_lane_the_vehicle_may_drive(tmp_path) -
     sc = load_scenario(cfg)
     assert (sc.road.ego_start_lane, sc.road.target_start_lane) == ("road_1", "road_2")
     assert {o.vid for o in sc.obstacles} == {"stopped", "bicycle"}  # in the ego's lane
+
+
+def _restricted_road(tmp_path: Path, lanes: int, rule: str) -> Path:
+    """A straight 300 m road of ``lanes`` lanes whose lane 1 (or 0 if alone) carries the
+    lane-change restriction ``rule`` (e.g. changeLeft="emergency": a solid line)."""
+    (tmp_path / "r.nod.xml").write_text(
+        '<nodes><node id="a" x="0" y="0"/><node id="b" x="300" y="0"/></nodes>'
+    )
+    (tmp_path / "r.edg.xml").write_text(
+        f'<edges><edge id="road" from="a" to="b" numLanes="{lanes}" speed="13.89">'
+        f'<lane index="{min(1, lanes - 2)}" {rule}/></edge></edges>'
+    )
+    net = tmp_path / "r.net.xml"
+    _netconvert(tmp_path, "r", net)
+    return net
+
+
+def test_a_solid_line_beside_the_ego_is_no_lane_to_merge_into(tmp_path) -> None:
+    net = _restricted_road(tmp_path, 2, 'changeLeft="emergency"')
+    with pytest.raises(
+        RoadError, match=r"lets a passenger change to the left \(changeLeft of road_0"
+    ):
+        build_corridor(net, ("road",), 0, None, "r")
+    # the emergency vehicles the line lets through may merge
+    assert build_corridor(net, ("road",), 0, None, "r", vclass="emergency").side == 1
+    (tmp_path / "3").mkdir()
+    three = _restricted_road(tmp_path / "3", 3, 'changeLeft="emergency"')
+    assert build_corridor(three, ("road",), 1, None, "r").side == -1  # the open side

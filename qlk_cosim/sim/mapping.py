@@ -48,11 +48,11 @@ class VehicleObs:
 class Observation:
     """All vehicles on the corridor at one instant (time s): the ego, the humans (the role
     humans in scenario order, then every vehicle without a role by id) and the obstacles;
-    ``lane_end``: where the
-    ego's lane ends (m, frame), None if it runs on to the route's end; ``signal``: the
-    next traffic light on the ego's route as (its stop line's frame position m, the state
-    of the ego's link: SUMO's character, "r" red, "y" yellow, "G" green, ...), None where
-    the route has none ahead (read only on routes with signals, ``Corridor.signals``)."""
+    ``lane_end``: where the ego's lane ends (m, frame), None if it runs on to the route's
+    end; ``signal``: the next traffic light on the ego's route as (its stop line's frame
+    position m, the state of the ego's link: SUMO's character, "r" red, "y" yellow, "G"
+    green, ...), None where the route has none ahead (read only on routes with signals,
+    ``Corridor.signals``)."""
 
     time: float
     ego: VehicleObs

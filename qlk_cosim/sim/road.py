@@ -181,8 +181,13 @@ def _pick(conns: Sequence[Any], want: int) -> Any | None:
     )
 
 
-def _onward(lane: Any, to_edge: Any) -> list[Any]:
-    return [c for c in lane.getOutgoing() if c.getTo() is to_edge]
+def _onward(lane: Any, to_edge: Any, vclass: str | None = None) -> list[Any]:
+    """``lane``'s connections onto ``to_edge`` (with ``vclass``: into lanes it may drive)."""
+    return [
+        c
+        for c in lane.getOutgoing()
+        if c.getTo() is to_edge and (vclass is None or c.getToLane().allows(vclass))
+    ]
 
 
 @dataclass
@@ -369,9 +374,7 @@ def _lead_in(
     for nxt in edges[1:]:
         if beside(lane):
             return chain
-        conn = _pick(
-            [c for c in _onward(lane, nxt) if c.getToLane().allows(vclass)], lane.getIndex()
-        )
+        conn = _pick(_onward(lane, nxt, vclass), lane.getIndex())
         if conn is None:
             return []
         chain.append((lane, conn))
@@ -460,9 +463,7 @@ def _build(
             s = end
             break
         nxt = edges[i + 1]
-        t_conn = _pick(
-            [c for c in _onward(tgt, nxt) if c.getToLane().allows(vclass)], tgt.getIndex()
-        )
+        t_conn = _pick(_onward(tgt, nxt, vclass), tgt.getIndex())
         if t_conn is None:  # the corridor ends with the target lane (module doc)
             s = end
             target_end = TargetEnd(end, tgt.getID(), nxt.getID())
@@ -471,7 +472,7 @@ def _build(
         e_conn = None
         if ego is not None:
             want = t_conn.getToLane().getIndex() - side
-            e_conn = _pick([c for c in _onward(ego, nxt) if c.getToLane().allows(vclass)], want)
+            e_conn = _pick(_onward(ego, nxt, vclass), want)
             if e_conn is not None and e_conn.getToLane() is t_conn.getToLane():
                 e_conn = None  # the lanes flow into one: a lane drop
             if e_conn is None:

@@ -14,6 +14,16 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "sumo_scenarios"
 PAPER_CONFIGS = ("one_vehicle", "two_vehicles", "six_vehicles")
 CONFIGS = (*PAPER_CONFIGS, "narrow_bend", "platoon_beside", "dense_stream")
 
+#: vTypes of the three roles for route files the tests write: an ego that accelerates 3
+#: and brakes 5 m/s^2, IDM humans that keep their lane, a parked obstacle.
+ROLE_VTYPES = """
+    <vType id="ego_t" vClass="passenger" accel="3.0" decel="5.0" sigma="0" maxSpeedLat="2.5"
+           latAlignment="center"><param key="qlk.role" value="ego"/></vType>
+    <vType id="car" vClass="passenger" carFollowModel="IDM" lcStrategic="-1" lcSpeedGain="0"
+           lcKeepRight="0"><param key="qlk.role" value="human"/></vType>
+    <vType id="parked" vClass="passenger"><param key="qlk.role" value="obstacle"/></vType>
+"""
+
 
 def copy_scenario(tmp: Path, name: str = "one_vehicle", drop: str = "") -> Path:
     """Copy a scenario (its .sumocfg, net and route file) into ``tmp``; ``drop`` is a

@@ -45,6 +45,23 @@ class VehicleObs:
 
 
 @dataclass(frozen=True)
+class JunctionFoe:
+    """A vehicle with the right of way at a junction ahead where the ego's link is minor
+    (``Corridor.yields``): the ego's stop line there and the junction's length (m, frame;
+    m), the foe's distance to the junction (m, 0 inside it) and its speed (m/s)."""
+
+    vid: str
+    line: float
+    length: float
+    foe_dist: float
+    foe_speed: float
+
+
+#: How far ahead (m) of the ego a junction where it yields is watched.
+YIELD_RANGE = 100.0
+
+
+@dataclass(frozen=True)
 class Observation:
     """All vehicles on the corridor at one instant (time s): the ego, the humans (the role
     humans in scenario order, then every vehicle without a role by id) and the obstacles;
@@ -52,7 +69,8 @@ class Observation:
     end; ``signal``: the next traffic light on the ego's route as (its stop line's frame
     position m, the state of the ego's link: SUMO's character, "r" red, "y" yellow, "G"
     green, ...), None where the route has none ahead (read only on routes with signals,
-    ``Corridor.signals``)."""
+    ``Corridor.signals``); ``junction_foes``: the vehicles with the right of way at the
+    junctions ahead where the ego's link is minor (:func:`junction_foes`)."""
 
     time: float
     ego: VehicleObs
@@ -60,6 +78,7 @@ class Observation:
     obstacles: tuple[VehicleObs, ...]
     lane_end: float | None = None
     signal: tuple[float, str] | None = None
+    junction_foes: tuple[JunctionFoe, ...] = ()
 
 
 class OffRoadError(RuntimeError):
@@ -115,6 +134,7 @@ def observe(conn: Any, scenario: Scenario) -> Observation:
         if ahead:
             _, _, dist, state = ahead[0]
             signal = (ego.s + float(dist), str(state))
+    foes = junction_foes(conn, road, ego.s, eid) if road.yields else ()
     return Observation(
         time=conn.simulation.getTime(),
         ego=ego,
@@ -122,7 +142,26 @@ def observe(conn: Any, scenario: Scenario) -> Observation:
         obstacles=obs(scenario.obstacle_ids),
         lane_end=road.lane_end,
         signal=signal,
+        junction_foes=foes,
     )
+
+
+def junction_foes(conn: Any, road: Corridor, s: float, ego: str) -> tuple[JunctionFoe, ...]:
+    """The vehicles on the lanes with the right of way (``YieldLink.foe_lanes``) at each
+    junction of ``road.yields`` whose line is ahead of the ego's front ``s`` (m, frame)
+    within YIELD_RANGE, or under it; one ``lane.getLastStepVehicleIDs`` per such lane."""
+    out = []
+    for link in road.yields:
+        if not -link.length <= link.line - s <= YIELD_RANGE:
+            continue
+        for lane, length in link.foe_lanes:
+            for vid in conn.lane.getLastStepVehicleIDs(lane):
+                if vid == ego:
+                    continue
+                dist = max(length - conn.vehicle.getLanePosition(vid), 0.0) if length else 0.0
+                speed = conn.vehicle.getSpeed(vid)
+                out.append(JunctionFoe(vid, link.line, link.length, dist, speed))
+    return tuple(out)
 
 
 def obstacle_distance(obs: Observation) -> float | None:

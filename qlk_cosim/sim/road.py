@@ -92,6 +92,23 @@ class TargetEnd:
 
 
 @dataclass(frozen=True)
+class YieldLink:
+    """A junction where the ego's route has a minor link (SUMO's link state "m", "=",
+    "s" or "w", no traffic light): ``line`` (m, frame) where the ego's front enters it,
+    ``length`` (m) across it, and the lanes whose vehicles have the right of way over
+    it, with their lengths (m): the approach lanes of the links that prohibit the route's
+    (``sumolib`` Node.forbids) and those links' junction lanes (length 0: already in)."""
+
+    line: float
+    length: float
+    foe_lanes: tuple[tuple[str, float], ...]
+
+
+#: SUMO's link states of a link that yields to others (minor, equal, stop, all-way stop).
+MINOR_STATES = frozenset("m=sw")
+
+
+@dataclass(frozen=True)
 class Corridor:
     """The road along the ego's route (module doc; lengths m, speeds m/s).
 
@@ -115,6 +132,9 @@ class Corridor:
     #: Whether a traffic light controls a link out of a lane of the route's edges (the
     #: episode then reads the ego's next signal each step: ``mapping.Observation.signal``).
     signals: bool = False
+    #: The junctions where the ego's or the target lane's link yields to others (the
+    #: safety layer stops the ego there for a vehicle with the right of way).
+    yields: tuple[YieldLink, ...] = ()
     #: Where the target lane stops before the route's end (the corridor, and ``route``,
     #: end there); None: it runs to the route's end.
     target_end: TargetEnd | None = None
@@ -455,6 +475,7 @@ def _build(
     s = 0.0
     lane_end: float | None = None
     target_end: TargetEnd | None = None
+    yields: list[YieldLink] = []
     for i, edge in enumerate(edges):
         ref, ref_game = (ego, EGO) if ego is not None else (tgt, TARGET)
         b.add_edge(edge, ref, ref_game, side, s)
@@ -480,6 +501,9 @@ def _build(
         t_vias = _via_lanes(net, t_conn)
         e_vias = _via_lanes(net, e_conn) if e_conn is not None else t_vias
         gap = sum(v.getLength() for v in e_vias)  # the frame runs along the ego chain
+        link = _yield_link(net, edge, (t_conn, e_conn), end, gap)
+        if link is not None:
+            yields.append(link)
         b.add_vias(t_vias, TARGET, end, gap)
         if e_conn is not None:
             b.add_vias(e_vias, EGO, end, gap)
@@ -532,7 +556,29 @@ def _build(
         ),
         target_end=target_end,
         lead_in=0.0 if lead else None,
+        yields=tuple(yields),
     )
+
+
+def _yield_link(
+    net: Any, edge: Any, conns: Sequence[Any], line: float, length: float
+) -> YieldLink | None:
+    """The :class:`YieldLink` at the junction after ``edge`` where one of the chains'
+    connections ``conns`` (None skipped) is minor and not signalled; None if none is."""
+    minor = [
+        c for c in conns if c is not None and c.getState() in MINOR_STATES and not c.getTLSID()
+    ]
+    if not minor:
+        return None
+    node = edge.getToNode()
+    lanes: dict[str, float] = {}
+    for d in node.getConnections():
+        if d.getFromLane().getID().startswith(":") or not any(node.forbids(d, c) for c in minor):
+            continue
+        lanes[d.getFromLane().getID()] = d.getFromLane().getLength()
+        for via in _via_lanes(net, d):
+            lanes[via.getID()] = 0.0
+    return YieldLink(line, length, tuple(lanes.items()))
 
 
 def depart_lane_index(

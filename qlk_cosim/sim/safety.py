@@ -16,6 +16,8 @@ plus a standstill ``margin``. Two rules use it:
   ego's route that shows red, or yellow while the ego can still stop, is a standing body
   at its stop line in every lane (:func:`stop_line`): the ego stops for it as SUMO's own
   drivers do (its speed mode lets it pass signals; the planner's grid does not see them).
+  Likewise a junction where the ego's link is minor, while a vehicle with the right of
+  way would reach it first (:func:`yield_line`).
   The guard keeps the PID's acceleration if the gap still holds after it, else holds the
   speed, else brakes at ``ego_brake``.
 - **Lane change**: while the ego crosses and its body has not yet left its own lane,
@@ -30,6 +32,7 @@ plus a standstill ``margin``. Two rules use it:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 from planner.grid import GridConfig, GridState
@@ -67,6 +70,9 @@ def following_accel(
     line = stop_line(obs, cfg)
     if line is not None:  # a standing body at the stop line, across the lanes
         leads.append(VehicleObs("signal", line, 0.0, 0, ego.lat, 0.0, 0.0))
+    line = yield_line(obs, cfg)
+    if line is not None:  # a standing body where the ego gives way at a junction
+        leads.append(VehicleObs("junction", line, 0.0, 0, ego.lat, 0.0, 0.0))
     if not leads:
         return accel
 
@@ -103,6 +109,33 @@ def stop_line(obs: Observation, cfg: SafetyConfig) -> float | None:
         v = obs.ego.speed
         return line if v * v / (2 * cfg.ego_brake) + cfg.margin <= line - obs.ego.s else None
     return None
+
+
+#: Giving way at a junction: the ego goes only if its rear is across the junction this
+#: long (s) before a foe with the right of way reaches it (SUMO's jmTimegapMinor default),
+#: counting on this acceleration (m/s^2) from its speed now.
+YIELD_TIME_GAP = 1.0
+YIELD_ACCEL = 2.0
+
+
+def yield_line(obs: Observation, cfg: SafetyConfig) -> float | None:
+    """The frame position (m) of the nearest junction line where the ego must give way
+    (``obs.junction_foes``): a foe with the right of way reaches the junction before the
+    ego's rear is across it with ``YIELD_TIME_GAP`` to spare; None where the ego is
+    already at or over the line, or can no longer stop before it braking at
+    ``cfg.ego_brake`` (it goes on, as past a yellow light), or no foe is that close."""
+    ego = obs.ego
+    v, a = ego.speed, YIELD_ACCEL
+    lines = []
+    for f in obs.junction_foes:
+        ahead = f.line - ego.s
+        if ahead <= 0.0 or v * v / (2 * cfg.ego_brake) > ahead:
+            continue  # in it, or too close to stop: committed
+        d = ahead + f.length + ego.length
+        t_clear = (math.sqrt(v * v + 2 * a * d) - v) / a
+        if f.foe_dist / max(f.foe_speed, 0.1) < t_clear + YIELD_TIME_GAP:
+            lines.append(f.line)
+    return min(lines, default=None)
 
 
 def lane_change_conflict(

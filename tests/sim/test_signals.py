@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 import sumolib
+from cosim_helpers import ROLE_VTYPES
 
 from qlk_cosim.sim.episode import EpisodeConfig, run
 from qlk_cosim.sim.mapping import Observation, VehicleObs
@@ -24,12 +25,10 @@ EDGES = """<edges>
     <edge id="e1" from="a" to="j" numLanes="2" speed="13.89" width="3.5"/>
     <edge id="e2" from="j" to="b" numLanes="2" speed="13.89" width="3.5"/>
 </edges>"""
-ROUTES = """<routes>
-    <vType id="ego_t" vClass="passenger" accel="3.0" decel="5.0" sigma="0" maxSpeedLat="2.5"
-           latAlignment="center"><param key="qlk.role" value="ego"/></vType>
-    <vType id="car" vClass="passenger" carFollowModel="IDM" lcStrategic="-1" lcSpeedGain="0"
-           lcKeepRight="0"><param key="qlk.role" value="human"/></vType>
-    <vType id="parked" vClass="passenger"><param key="qlk.role" value="obstacle"/></vType>
+ROUTES = (
+    "<routes>"
+    + ROLE_VTYPES
+    + """
     <route id="r" edges="e1 e2"/>
     <route id="rs" edges="e2"/>
     <vehicle id="ego" type="ego_t" route="r" depart="0" departLane="0" departPos="230"
@@ -40,6 +39,7 @@ ROUTES = """<routes>
         <stop lane="e2_0" endPos="100" duration="100000" parking="false"/>
     </vehicle>
 </routes>"""
+)
 
 
 def _signal_road(folder: Path) -> tuple[Path, float]:

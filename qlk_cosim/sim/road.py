@@ -43,7 +43,9 @@ EGO, TARGET = 0, 1
 #: coming up a feeder road (the main road beside an on-ramp) is seen before it arrives.
 UPSTREAM = 250.0
 #: Values of the ego's vType or vehicle param ``qlk.targetLane``.
-TARGET_SIDES = ("left", "right")
+#: ``qlk.targetLane`` -> the side's sign (+1 left, -1 right).
+TARGET_SIDES_SIGN = {"left": +1, "right": -1}
+TARGET_SIDES = tuple(TARGET_SIDES_SIGN)
 TARGET_KEY = "qlk.targetLane"
 
 
@@ -402,10 +404,6 @@ def _lead_in(
     return chain if beside(lane) else []
 
 
-#: ``qlk.targetLane`` -> the side's sign (+1 left, -1 right).
-TARGET_SIDES_SIGN = {"left": +1, "right": -1}
-
-
 def _neighbours(edge: Any, index: int, vclass: str) -> dict[int, bool]:
     """Whether lane ``index`` of ``edge`` has a neighbour that allows ``vclass``, per side
     (+1 left, -1 right)."""
@@ -419,6 +417,11 @@ def _allowed(lane: Any) -> str:
     return f"it allows {' '.join(perms)}" if perms else "it allows no vehicle class"
 
 
+def _not_for(lane: Any, vclass: str) -> str:
+    """Why ``lane`` is no lane to merge into, for an error message."""
+    return f"lane {lane.getID()}: {_allowed(lane)}, not the ego's vClass {vclass}"
+
+
 def _target_sides(
     first: Any, depart_lane: int, target: str | None, where: str, nname: str, vclass: str
 ) -> list[int]:
@@ -430,10 +433,7 @@ def _target_sides(
         if not have[side]:
             j = depart_lane + side
             why = (
-                f" (lane {first.getLane(j).getID()}: {_allowed(first.getLane(j))}, not the "
-                f"ego's vClass {vclass})"
-                if 0 <= j < first.getLaneNumber()
-                else ""
+                f" ({_not_for(first.getLane(j), vclass)})" if 0 <= j < first.getLaneNumber() else ""
             )
             raise RoadError(
                 f"{where} {TARGET_KEY}: no lane to the {target} of lane {depart_lane} on "
@@ -447,9 +447,7 @@ def _target_sides(
             for s in (+1, -1)
             if 0 <= depart_lane + s < first.getLaneNumber()
         ]
-        why = "".join(
-            f"; lane {o.getID()}: {_allowed(o)}, not the ego's vClass {vclass}" for o in others
-        )
+        why = "".join(f"; {_not_for(o, vclass)}" for o in others)
         raise RoadError(
             f"{where} departLane: edge {first.getID()} of {nname} has no lane beside lane "
             f"{depart_lane}: no lane to merge into{why}"

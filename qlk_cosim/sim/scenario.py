@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
@@ -232,7 +233,7 @@ def _params(el: ET.Element) -> dict[str, str]:
 
 def _size(path: Path, tid: str, vt: ET.Element) -> tuple[float, float, float]:
     """Length, width (m) and maxSpeed (m/s) of a vType, SUMO's vClass defaults if unset."""
-    vclass = vt.get("vClass", "passenger")
+    vclass = _vclass(vt)
     default = VCLASS_DEFAULTS.get(vclass)
     where = f"{path.name}: vType {tid}"
     values = []
@@ -250,7 +251,7 @@ def _size(path: Path, tid: str, vt: ET.Element) -> tuple[float, float, float]:
 def _dynamics(path: Path, tid: str, vt: ET.Element) -> tuple[float, float]:
     """accel and decel (m/s^2) of a vType, SUMO's vClass defaults (passenger's for an
     unknown class) if unset."""
-    default = VCLASS_DYNAMICS.get(vt.get("vClass", "passenger"), VCLASS_DYNAMICS["passenger"])
+    default = VCLASS_DYNAMICS.get(_vclass(vt), VCLASS_DYNAMICS["passenger"])
     where = f"{path.name}: vType {tid}"
     values = []
     for i, key in enumerate(("accel", "decel")):
@@ -266,13 +267,23 @@ def _road(net: Path, network: Any, ego: _Cast, routes: dict[str, tuple[str, ...]
     where = f"{ego.path.name}: vehicle {ego.vid}"
     try:
         edges = vehicle_route(ego.path, ego.veh, routes)
-        vclass = ego.vt.get("vClass", "passenger")
-        edge = network.getEdge(edges[0]) if network.hasEdge(edges[0]) else None
-        lane = depart_lane_index(ego.veh.get("departLane"), where, edge, vclass)
+        lane = _depart_lane(ego, edges, network, where)
         target = ego.params.get(TARGET_KEY)
-        return build_corridor(net, edges, lane, target, where, network, vclass)
+        return build_corridor(net, edges, lane, target, where, network, _vclass(ego.vt))
     except (RouteError, RoadError) as exc:
         raise ScenarioError(str(exc)) from None
+
+
+def _vclass(vt: ET.Element) -> str:
+    """A vType's vClass (SUMO's default: passenger)."""
+    return vt.get("vClass", "passenger")
+
+
+def _depart_lane(c: _Cast, edges: Sequence[str], network: Any, where: str) -> int:
+    """The index of ``c``'s departLane on its route's first edge (``first`` and unset:
+    the first lane its vClass may drive there)."""
+    edge = network.getEdge(edges[0]) if network.hasEdge(edges[0]) else None
+    return depart_lane_index(c.veh.get("departLane"), where, edge, _vclass(c.vt))
 
 
 def _human_spec(
@@ -617,9 +628,7 @@ def _placed(c: _Cast, road: Corridor, network: Any, routes: dict[str, tuple[str,
     where = f"{c.path.name}: vehicle {c.vid}"
     try:
         edges = vehicle_route(c.path, c.veh, routes)
-        edge = network.getEdge(edges[0]) if network.hasEdge(edges[0]) else None
-        vclass = c.vt.get("vClass", "passenger")
-        index = depart_lane_index(c.veh.get("departLane"), where, edge, vclass)
+        index = _depart_lane(c, edges, network, where)
     except (RouteError, RoadError) as exc:
         raise ScenarioError(str(exc)) from None
     lane_id = f"{edges[0]}_{index}"
